@@ -7,7 +7,8 @@
 
 use crate::error::Result;
 use crate::kinematics::{
-    frame_world, joint_motion, joint_project, update_parent_placements, update_world_placements,
+    cross_joint_motion, frame_world, joint_motion, joint_project, update_parent_placements,
+    update_world_placements,
 };
 use crate::model::{FrameId, Model};
 use crate::spatial::{Force, Motion};
@@ -69,7 +70,7 @@ fn forward_sweep(
         let f = if let (Some(v), Some(vp)) = (v, vp) {
             let s_v = joint_motion(&body.joint, v[i]);
             let vi = vp.add(&s_v);
-            ai = ai.add(&vi.cross_motion(&s_v));
+            ai = ai.add(&cross_joint_motion(&body.joint, &vi, v[i]));
             data.velocity[i] = vi;
             let h = body.inertia.apply(&vi);
             let fa = body.inertia.apply(&ai);

@@ -4,20 +4,45 @@ use crate::error::Result;
 use crate::model::{FrameId, Joint, JointKind, Model};
 use crate::spatial::{Motion, Transform, axis_angle_matrix};
 use crate::{Data, Real};
-use nalgebra::{Matrix6xX, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6xX, Vector3, Vector6};
 
 /// Placement of a joint's child body in its parent body at position `q` (rad or m).
 #[inline]
 pub(crate) fn joint_placement(joint: &Joint, q: Real) -> Transform {
     match joint.kind {
         JointKind::Revolute => Transform {
-            rot: joint.origin.rot * axis_angle_matrix(&joint.axis, q),
+            rot: rotate_about_axis(&joint.origin.rot, &joint.axis, q),
             pos: joint.origin.pos,
         },
         JointKind::Prismatic => Transform {
             rot: joint.origin.rot,
             pos: joint.origin.pos + joint.origin.rot * (joint.axis * q),
         },
+    }
+}
+
+/// `rot * R(axis, q)`, with a fast path for axes along a coordinate axis (the common case in
+/// URDFs), where only two columns of `rot` change.
+#[inline]
+fn rotate_about_axis(rot: &Matrix3<Real>, axis: &Vector3<Real>, q: Real) -> Matrix3<Real> {
+    let aligned = |i: usize| {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        if axis[j] == 0.0 && axis[k] == 0.0 {
+            Some((j, k, axis[i]))
+        } else {
+            None
+        }
+    };
+    if let Some((j, k, sign)) = aligned(2).or_else(|| aligned(0)).or_else(|| aligned(1)) {
+        // Rotation by sign * q about coordinate axis i: columns j, k rotate in their plane.
+        let (s, c) = (sign * q).sin_cos();
+        let mut out = *rot;
+        let (cj, ck) = (rot.column(j).into_owned(), rot.column(k).into_owned());
+        out.set_column(j, &(cj * c + ck * s));
+        out.set_column(k, &(ck * c - cj * s));
+        out
+    } else {
+        rot * axis_angle_matrix(axis, q)
     }
 }
 
@@ -32,6 +57,22 @@ pub(crate) fn joint_motion(joint: &Joint, qdot: Real) -> Motion {
         JointKind::Prismatic => Motion {
             ang: Vector3::zeros(),
             lin: joint.axis * qdot,
+        },
+    }
+}
+
+/// `v x (S qdot)`: the velocity-product acceleration of a joint, with S's zero half skipped.
+#[inline]
+pub(crate) fn cross_joint_motion(joint: &Joint, v: &Motion, qdot: Real) -> Motion {
+    let s = joint.axis * qdot;
+    match joint.kind {
+        JointKind::Revolute => Motion {
+            ang: v.ang.cross(&s),
+            lin: v.lin.cross(&s),
+        },
+        JointKind::Prismatic => Motion {
+            ang: Vector3::zeros(),
+            lin: v.ang.cross(&s),
         },
     }
 }
@@ -141,9 +182,8 @@ fn motion_pass(model: &Model, data: &mut Data, v: &[Real], a: Option<&[Real]>) {
             ),
             None => (Motion::zero(), Motion::zero()),
         };
-        let s_v = joint_motion(&body.joint, v[i]);
-        let vi = vp.add(&s_v);
-        let mut ai = ap.add(&vi.cross_motion(&s_v));
+        let vi = vp.add(&joint_motion(&body.joint, v[i]));
+        let mut ai = ap.add(&cross_joint_motion(&body.joint, &vi, v[i]));
         if let Some(a) = a {
             ai = ai.add(&joint_motion(&body.joint, a[i]));
         }

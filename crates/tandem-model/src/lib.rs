@@ -32,9 +32,10 @@
 //!     link = { name = "rod", length = 1.0, mass = 2.0 }
 //! "#).unwrap();
 //! let mut data = model.create_data();
-//! // Holding a 2 kg point mass 0.5 m out along x against gravity -z about +y.
+//! // A 2 kg point mass at mid-rod, 0.5 m out along x, gravity along -z: gravity turns it
+//! // positively about +y, so holding it still takes -m g l/2 about the hinge.
 //! let tau = rnea(&model, &mut data, &[0.0], &[0.0], &[0.0]).unwrap();
-//! assert!((tau[0] - 2.0 * 9.81 * 0.5).abs() < 1e-12);
+//! assert!((tau[0] + 2.0 * 9.81 * 0.5).abs() < 1e-12);
 //! ```
 
 /// The floating-point type used everywhere in Tandem.
@@ -47,6 +48,7 @@ mod dynamics;
 mod error;
 mod kinematics;
 mod model;
+pub mod sample;
 pub mod spatial;
 mod urdf;
 

@@ -80,10 +80,9 @@ impl Transform {
     /// Expresses a parent-frame motion in the child frame (referred to the child origin).
     #[inline]
     pub fn motion_to_child(&self, m: &Motion) -> Motion {
-        let rt = self.rot.transpose();
         Motion {
-            ang: rt * m.ang,
-            lin: rt * (m.lin + m.ang.cross(&self.pos)),
+            ang: self.rot.tr_mul(&m.ang),
+            lin: self.rot.tr_mul(&(m.lin + m.ang.cross(&self.pos))),
         }
     }
 
@@ -110,10 +109,9 @@ impl Transform {
     /// Expresses a parent-frame force in the child frame (moment about the child origin).
     #[inline]
     pub fn force_to_child(&self, f: &Force) -> Force {
-        let rt = self.rot.transpose();
         Force {
-            ang: rt * (f.ang - self.pos.cross(&f.lin)),
-            lin: rt * f.lin,
+            ang: self.rot.tr_mul(&(f.ang - self.pos.cross(&f.lin))),
+            lin: self.rot.tr_mul(&f.lin),
         }
     }
 
