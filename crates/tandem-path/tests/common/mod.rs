@@ -4,13 +4,13 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::path::{Path, PathBuf};
+use std::path::{Path as FsPath, PathBuf};
 use tandem_path::Real;
 
 /// The shared fixtures directory: `$TANDEM_FIXTURES`, `<workspace>/../shared/fixtures`, or
 /// `/work/shared/fixtures`. Panics (the test fails) when none exists.
 pub fn fixtures_dir() -> PathBuf {
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let workspace = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut candidates = Vec::new();
     if let Ok(p) = std::env::var("TANDEM_FIXTURES") {
         candidates.push(PathBuf::from(p));
@@ -53,4 +53,56 @@ pub fn assert_close(what: &str, got: &[Real], want: &[Real], tol: Real) {
             (g - w).abs()
         );
     }
+}
+
+use tandem_path::{CartesianPath, Path};
+
+/// Worst relative disagreement of `q'` and `q''` with central differences of `q` and `q'` at `s`
+/// (step `h`), staying inside one smooth piece (the caller avoids breakpoints).
+pub fn path_fd_error(path: &dyn Path, s: f64, h: f64) -> f64 {
+    let n = path.dof();
+    let mut buf = vec![0.0; 9 * n];
+    let (q0, rest) = buf.split_at_mut(3 * n);
+    let (qp, qm) = rest.split_at_mut(3 * n);
+    let (q, r0) = q0.split_at_mut(n);
+    let (dq, ddq) = r0.split_at_mut(n);
+    path.eval(s, q, dq, ddq);
+    let (qpq, rp) = qp.split_at_mut(n);
+    let (dqp, ddqp) = rp.split_at_mut(n);
+    path.eval(s + h, qpq, dqp, ddqp);
+    let (qmq, rm) = qm.split_at_mut(n);
+    let (dqm, ddqm) = rm.split_at_mut(n);
+    path.eval(s - h, qmq, dqm, ddqm);
+    let mut worst: f64 = 0.0;
+    for j in 0..n {
+        let fd1 = (qpq[j] - qmq[j]) / (2.0 * h);
+        let fd2 = (dqp[j] - dqm[j]) / (2.0 * h);
+        worst = worst.max((fd1 - dq[j]).abs() / dq[j].abs().max(1.0));
+        worst = worst.max((fd2 - ddq[j]).abs() / ddq[j].abs().max(1.0));
+    }
+    worst
+}
+
+/// The same for a Cartesian path (`p'` vs differences of `p`, `p''` vs differences of `p'`),
+/// relative to `max(1, |p'|)` and `max(1, |p''|)`.
+pub fn cartesian_fd_error(path: &dyn CartesianPath, s: f64, h: f64) -> f64 {
+    let x = path.eval(s);
+    let xp = path.eval(s + h);
+    let xm = path.eval(s - h);
+    let fd1 = (xp.p - xm.p) / (2.0 * h);
+    let fd2 = (xp.dp - xm.dp) / (2.0 * h);
+    ((fd1 - x.dp).norm() / x.dp.norm().max(1.0)).max((fd2 - x.ddp).norm() / x.ddp.norm().max(1.0))
+}
+
+/// Parameters in (h, 1 - h) at least `2 h` away from every breakpoint, `count` of them, seeded.
+pub fn smooth_parameters(breakpoints: &[f64], count: usize, h: f64, seed: u64) -> Vec<f64> {
+    let mut r = rng(seed);
+    let mut out = Vec::new();
+    while out.len() < count {
+        let s = uniform(&mut r, 3.0 * h, 1.0 - 3.0 * h);
+        if breakpoints.iter().all(|b| (s - b).abs() > 3.0 * h) {
+            out.push(s);
+        }
+    }
+    out
 }
