@@ -1,9 +1,9 @@
 //! Cartesian paths of a point (a tool tip, an object's centre of mass): the
 //! [`CartesianPath`] trait and the primitives [`Line`] and [`CircularArc`].
 
+use crate::Real;
 use crate::error::{PathError, Result, check_finite};
 use crate::path::clamp;
-use crate::Real;
 use nalgebra::Vector3;
 
 /// Position and its first two derivatives with respect to the path parameter at one `s`.
@@ -226,8 +226,9 @@ impl CircularArc {
         let u = p1 - p0;
         let v = p2 - p0;
         let w = u.cross(&v);
-        let center = p0 + (w.cross(&u) * v.norm_squared() + v.cross(&w) * u.norm_squared())
-            / (2.0 * w.norm_squared());
+        let center = p0
+            + (w.cross(&u) * v.norm_squared() + v.cross(&w) * u.norm_squared())
+                / (2.0 * w.norm_squared());
         let n = n.normalize();
         let e1 = (p0 - center).normalize();
         let e2 = n.cross(&e1);

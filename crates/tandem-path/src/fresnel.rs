@@ -41,8 +41,8 @@ fn series(x: Real) -> (Real, Real) {
     let mut k = 0usize;
     loop {
         let contrib = term / (2 * k + 1) as Real;
-        let sign = if (k / 2) % 2 == 0 { 1.0 } else { -1.0 };
-        if k % 2 == 0 {
+        let sign = if (k / 2).is_multiple_of(2) { 1.0 } else { -1.0 };
+        if k.is_multiple_of(2) {
             c += sign * contrib;
         } else {
             s += sign * contrib;

@@ -1,12 +1,34 @@
 //! Orientation along a path, pose paths (position + orientation), and points rigidly attached to
 //! a moving pose (grasp points of a carried object).
 
+use crate::Real;
 use crate::cartesian::{CartesianPath, CartesianPoint};
 use crate::error::{PathError, Result, check_finite};
 use crate::path::{Path, clamp};
-use crate::Real;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::sync::Arc;
+
+/// The rotation vector `w` (axis times angle in [0, pi], rad) with `Exp([w]x) = m`, accurate to
+/// rounding also for small angles (where `acos` of the trace would lose half the digits).
+pub fn rotation_log(m: &Matrix3<Real>) -> Vector3<Real> {
+    let v = 0.5
+        * Vector3::new(
+            m[(2, 1)] - m[(1, 2)],
+            m[(0, 2)] - m[(2, 0)],
+            m[(1, 0)] - m[(0, 1)],
+        );
+    let sin = v.norm();
+    let cos = 0.5 * (m.trace() - 1.0);
+    if cos < 0.0 {
+        // Near pi the skew part vanishes: use the symmetric part (nalgebra).
+        return Rotation3::from_matrix_unchecked(*m).scaled_axis();
+    }
+    if sin < 1e-300 {
+        return Vector3::zeros();
+    }
+    let angle = sin.atan2(cos);
+    v * (angle / sin)
+}
 
 /// A scalar angle along the path (rad), for planar poses: `theta(s)`, `theta'`, `theta''`.
 #[derive(Clone)]
@@ -162,7 +184,7 @@ impl Orientation {
             },
             Orientation::Slerp { from, to } => {
                 let s = clamp(s, 0.0, 1.0);
-                let phi = (from.inverse() * to).scaled_axis();
+                let phi = rotation_log((from.inverse() * to).matrix());
                 let rot = from * Rotation3::new(phi * s);
                 OrientationPoint {
                     rot: *rot.matrix(),
@@ -272,7 +294,7 @@ impl OffsetPointPath {
         Ok(Self { pose, offset })
     }
 
-    fn from_pose(&self, x: PosePoint) -> CartesianPoint {
+    fn point_of(&self, x: PosePoint) -> CartesianPoint {
         let o = x.orientation;
         let r = o.rot * self.offset;
         let wr = o.omega.cross(&r);
@@ -286,10 +308,10 @@ impl OffsetPointPath {
 
 impl CartesianPath for OffsetPointPath {
     fn eval(&self, s: Real) -> CartesianPoint {
-        self.from_pose(self.pose.eval(s))
+        self.point_of(self.pose.eval(s))
     }
     fn eval_left(&self, s: Real) -> CartesianPoint {
-        self.from_pose(self.pose.eval_left(s))
+        self.point_of(self.pose.eval_left(s))
     }
     fn breakpoints(&self) -> Vec<Real> {
         self.pose.breakpoints()

@@ -1,8 +1,8 @@
 //! Piecewise polynomials in scipy's `PPoly` layout, the storage behind every spline here.
 
+use crate::Real;
 use crate::error::{PathError, Result, check_finite, check_increasing};
 use crate::path::{Path, PathSamples, clamp};
-use crate::Real;
 
 /// Relative tolerance (on `max(1, |value|)`) below which one-sided derivatives at an interior
 /// breakpoint count as equal, so that the breakpoint is not reported by [`Path::breakpoints`].
@@ -117,9 +117,9 @@ impl PiecewisePolynomial {
             self.eval_segment(i - 1, x, &mut ql, &mut dl, &mut al);
             self.eval_segment(i, x, &mut qr, &mut dr, &mut ar);
             let jumps = |a: &[Real], b: &[Real]| {
-                a.iter()
-                    .zip(b)
-                    .any(|(u, v)| (u - v).abs() > CONTINUITY_TOLERANCE * u.abs().max(v.abs()).max(1.0))
+                a.iter().zip(b).any(|(u, v)| {
+                    (u - v).abs() > CONTINUITY_TOLERANCE * u.abs().max(v.abs()).max(1.0)
+                })
             };
             if jumps(&dl, &dr) || jumps(&al, &ar) {
                 out.push(x);

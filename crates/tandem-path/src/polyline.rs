@@ -1,11 +1,11 @@
 //! Polylines: sharp corners, or corners smoothed by a circular blend or by a pair of clothoids
 //! (seed 002's "double clothoid" corner).
 
+use crate::Real;
 use crate::cartesian::{CartesianPath, CartesianPoint, GEOMETRY_TOLERANCE, check_point};
 use crate::error::{PathError, Result};
 use crate::fresnel::fresnel;
 use crate::path::clamp;
-use crate::Real;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -287,7 +287,10 @@ impl Polyline {
         }
         let mut segments = Vec::new();
         let mut lengths = Vec::new();
-        let push_line = |segments: &mut Vec<Segment>, lengths: &mut Vec<Real>, a: Vector3<Real>, b: Vector3<Real>| {
+        let push_line = |segments: &mut Vec<Segment>,
+                         lengths: &mut Vec<Real>,
+                         a: Vector3<Real>,
+                         b: Vector3<Real>| {
             let l = (b - a).norm();
             if l > GEOMETRY_TOLERANCE {
                 segments.push(Segment::Line { a, u: (b - a) / l });

@@ -1,9 +1,9 @@
 //! Cubic interpolating splines through joint-space waypoints.
 
+use crate::Real;
 use crate::error::{PathError, Result, check_finite, check_increasing};
 use crate::path::{Path, PathSamples};
 use crate::piecewise::PiecewisePolynomial;
-use crate::Real;
 
 /// The condition a cubic spline satisfies at one end.
 #[derive(Clone, Debug, PartialEq)]
@@ -159,7 +159,8 @@ impl CubicSpline {
                 diag[k] = 2.0 * (dx[k - 1] + dx[k]);
                 upper[k] = dx[k - 1];
                 for j in 0..n {
-                    rhs[k * n + j] = 3.0 * (dx[k] * slope[(k - 1) * n + j] + dx[k - 1] * slope[k * n + j]);
+                    rhs[k * n + j] =
+                        3.0 * (dx[k] * slope[(k - 1) * n + j] + dx[k - 1] * slope[k * n + j]);
                 }
             }
             match &start {
@@ -168,7 +169,9 @@ impl CubicSpline {
                     diag[0] = dx[1];
                     upper[0] = d;
                     for j in 0..n {
-                        rhs[j] = ((dx[0] + 2.0 * d) * dx[1] * slope[j] + dx[0] * dx[0] * slope[n + j]) / d;
+                        rhs[j] = ((dx[0] + 2.0 * d) * dx[1] * slope[j]
+                            + dx[0] * dx[0] * slope[n + j])
+                            / d;
                     }
                 }
                 EndCondition::FirstDerivative(v) => {
@@ -242,12 +245,22 @@ impl CubicSpline {
 
     /// Not-a-knot spline (scipy's and toppra's default) through `waypoints` at `knots`.
     pub fn not_a_knot<W: AsRef<[Real]>>(knots: &[Real], waypoints: &[W]) -> Result<Self> {
-        Self::new(knots, waypoints, EndCondition::NotAKnot, EndCondition::NotAKnot)
+        Self::new(
+            knots,
+            waypoints,
+            EndCondition::NotAKnot,
+            EndCondition::NotAKnot,
+        )
     }
 
     /// Natural spline (`q'' = 0` at both ends).
     pub fn natural<W: AsRef<[Real]>>(knots: &[Real], waypoints: &[W]) -> Result<Self> {
-        Self::new(knots, waypoints, EndCondition::Natural, EndCondition::Natural)
+        Self::new(
+            knots,
+            waypoints,
+            EndCondition::Natural,
+            EndCondition::Natural,
+        )
     }
 
     /// Clamped spline with `q'(s_0) = dq_start` and `q'(s_end) = dq_end` (each length dof).
@@ -306,7 +319,13 @@ fn solve3(mut a: [[Real; 3]; 3], mut b: [Real; 3]) -> [Real; 3] {
 /// Thomas algorithm on `n` right-hand sides stored row-major in `rhs` (overwritten by the
 /// solution). The systems built above are diagonally dominant after the first row's
 /// elimination, so no pivoting is needed.
-fn solve_tridiagonal(lower: &[Real], diag: &mut [Real], upper: &[Real], rhs: &mut [Real], n: usize) {
+fn solve_tridiagonal(
+    lower: &[Real],
+    diag: &mut [Real],
+    upper: &[Real],
+    rhs: &mut [Real],
+    n: usize,
+) {
     let m = diag.len();
     for k in 1..m {
         let w = lower[k] / diag[k - 1];

@@ -1,10 +1,10 @@
 //! Split motion of a robot and a positioning table (seed 002): the relative tool-to-table path
 //! is shared between the two devices.
 
+use crate::Real;
 use crate::cartesian::{CartesianPath, CartesianPoint};
 use crate::error::{PathError, Result};
 use crate::path::{Path, clamp};
-use crate::Real;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -98,7 +98,11 @@ pub struct SplitMotion {
 
 impl SplitMotion {
     /// The split of `relative` with fractions `a` (x) and `b` (y).
-    pub fn new(relative: Arc<dyn CartesianPath>, a: SplitFraction, b: SplitFraction) -> Result<Arc<Self>> {
+    pub fn new(
+        relative: Arc<dyn CartesianPath>,
+        a: SplitFraction,
+        b: SplitFraction,
+    ) -> Result<Arc<Self>> {
         a.validate("split fraction a")?;
         b.validate("split fraction b")?;
         let p0 = relative.eval(0.0).p;
@@ -107,7 +111,11 @@ impl SplitMotion {
 
     /// Constant fractions (seed 002's case).
     pub fn constant(relative: Arc<dyn CartesianPath>, a: Real, b: Real) -> Result<Arc<Self>> {
-        Self::new(relative, SplitFraction::Constant(a), SplitFraction::Constant(b))
+        Self::new(
+            relative,
+            SplitFraction::Constant(a),
+            SplitFraction::Constant(b),
+        )
     }
 
     /// The robot's tool path.

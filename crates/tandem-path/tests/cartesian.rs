@@ -19,6 +19,7 @@ fn random_point(r: &mut rand_chacha::ChaCha8Rng, scale: f64) -> Vector3<f64> {
     )
 }
 
+#[allow(clippy::excessive_precision)]
 /// 20-digit values from mpmath 1.3.0 (`fresnels`, `fresnelc`, same normalization).
 const FRESNEL_REFERENCE: [(f64, f64, f64); 14] = [
     (0.001, 5.2359877559820659249e-10, 0.00099999999999975325989),
@@ -67,7 +68,7 @@ fn quadrature(x: f64) -> (f64, f64) {
     let weights = [
         0.2955242247147529,
         0.2692667193099963,
-        0.2190863625159820,
+        0.219086362515982,
         0.1494513491505806,
         0.0666713443086881,
     ];
@@ -95,7 +96,10 @@ fn fresnel_matches_quadrature_on_random_arguments() {
         let x = uniform(&mut r, 0.0, 6.0);
         let (s, c) = fresnel(x);
         let (sq, cq) = quadrature(x);
-        assert!((s - sq).abs() < 1e-13 && (c - cq).abs() < 1e-13, "x = {x}: ({s}, {c}) vs quadrature ({sq}, {cq})");
+        assert!(
+            (s - sq).abs() < 1e-13 && (c - cq).abs() < 1e-13,
+            "x = {x}: ({s}, {c}) vs quadrature ({sq}, {cq})"
+        );
     }
 }
 
@@ -119,9 +123,18 @@ fn lines_and_arcs_match_finite_differences() {
         assert!((arc.eval(0.0).p - start).norm() < 1e-14);
         for s in smooth_parameters(&[], 5, h, 100 + case as u64) {
             let x = arc.eval(s);
-            assert!(((x.p - arc.center()).norm() - arc.radius()).abs() < 1e-12, "on the circle");
-            assert!((x.dp.norm() - arc.length()).abs() < 1e-12, "arc-length parameterization");
-            assert!(cartesian_fd_error(&arc, s, h) < 1e-7, "arc case {case} s {s}");
+            assert!(
+                ((x.p - arc.center()).norm() - arc.radius()).abs() < 1e-12,
+                "on the circle"
+            );
+            assert!(
+                (x.dp.norm() - arc.length()).abs() < 1e-12,
+                "arc-length parameterization"
+            );
+            assert!(
+                cartesian_fd_error(&arc, s, h) < 1e-7,
+                "arc case {case} s {s}"
+            );
         }
         let p0 = random_point(&mut r, 1.0);
         let p1 = random_point(&mut r, 1.0);
@@ -135,7 +148,10 @@ fn lines_and_arcs_match_finite_differences() {
         let best = (0..=20000)
             .map(|i| (through.eval(i as f64 / 20000.0).p - p1).norm())
             .fold(f64::INFINITY, f64::min);
-        assert!(best < 2e-3 * through.length(), "p1 on the swept part ({best})");
+        assert!(
+            best < 2e-3 * through.length(),
+            "p1 on the swept part ({best})"
+        );
     }
 }
 
@@ -159,25 +175,41 @@ fn polylines_match_finite_differences_and_report_breakpoints() {
         let bp = sharp.breakpoints();
         assert_eq!(bp.len(), v.len() - 2, "one breakpoint per corner");
         for (k, &b) in bp.iter().enumerate() {
-            assert!((sharp.eval(b).p - v[k + 1]).norm() < 1e-12, "the corner is at the vertex");
+            assert!(
+                (sharp.eval(b).p - v[k + 1]).norm() < 1e-12,
+                "the corner is at the vertex"
+            );
             let (l, rt) = (sharp.eval_left(b), sharp.eval(b));
             let ul = (v[k + 1] - v[k]).normalize() * sharp.length();
             let ur = (v[k + 2] - v[k + 1]).normalize() * sharp.length();
-            assert!((l.dp - ul).norm() < 1e-9 && (rt.dp - ur).norm() < 1e-9, "one-sided tangents");
+            assert!(
+                (l.dp - ul).norm() < 1e-9 && (rt.dp - ur).norm() < 1e-9,
+                "one-sided tangents"
+            );
         }
         for s in smooth_parameters(&bp, 10, h, case as u64) {
             assert!(cartesian_fd_error(&sharp, s, h) < 1e-6);
         }
         // Blends small enough to fit: radius / sharpness scaled to the shortest segment.
-        let shortest = v.windows(2).map(|w| (w[1] - w[0]).norm()).fold(f64::INFINITY, f64::min);
+        let shortest = v
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .fold(f64::INFINITY, f64::min);
         let radius = 0.1 * shortest;
         let circular = Polyline::new(&v, CornerBlend::Circular { radius }).unwrap();
         let cb = circular.breakpoints();
-        assert_eq!(cb.len(), 2 * (v.len() - 2), "curvature jumps at both tangent points");
+        assert_eq!(
+            cb.len(),
+            2 * (v.len() - 2),
+            "curvature jumps at both tangent points"
+        );
         for s in smooth_parameters(&cb, 10, h, 50 + case as u64) {
             let x = circular.eval(s);
             assert!((x.dp.norm() - circular.length()).abs() < 1e-9);
-            assert!(cartesian_fd_error(&circular, s, h) < 1e-5, "circular case {case} s {s}");
+            assert!(
+                cartesian_fd_error(&circular, s, h) < 1e-5,
+                "circular case {case} s {s}"
+            );
         }
         // p' is continuous at circular-blend breakpoints; p'' jumps.
         for &b in &cb {
@@ -189,7 +221,10 @@ fn polylines_match_finite_differences_and_report_breakpoints() {
         for s in smooth_parameters(&[], 20, h, 80 + case as u64) {
             let x = clothoid.eval(s);
             assert!((x.dp.norm() - clothoid.length()).abs() < 1e-9);
-            assert!(cartesian_fd_error(&clothoid, s, h) < 1e-5, "clothoid case {case} s {s}");
+            assert!(
+                cartesian_fd_error(&clothoid, s, h) < 1e-5,
+                "clothoid case {case} s {s}"
+            );
         }
         assert!((clothoid.eval(0.0).p - v[0]).norm() < 1e-12);
         assert!((clothoid.eval(1.0).p - v[v.len() - 1]).norm() < 1e-12);
@@ -218,7 +253,10 @@ fn clothoid_corner_has_seed_002_geometry() {
     // Curvature: |p''| / |p'|^2 grows linearly to k L at the middle, where L = 0.04 m.
     let mid = path.eval(0.5);
     let kappa_mid = mid.ddp.norm() / (total * total);
-    assert!((kappa_mid - k * 0.04).abs() < 1e-9, "peak curvature {kappa_mid}");
+    assert!(
+        (kappa_mid - k * 0.04).abs() < 1e-9,
+        "peak curvature {kappa_mid}"
+    );
     // The middle of the blend lies on the bisector (y = 0 here, by symmetry) and the tangent is
     // perpendicular to it.
     assert!(mid.p.y.abs() < 1e-12 && mid.dp.x.abs() < 1e-9);
@@ -236,14 +274,25 @@ fn clothoid_corner_has_seed_002_geometry() {
 
 #[test]
 fn circular_blend_matches_its_radius() {
-    let v = [Vector3::zeros(), Vector3::new(1.0, 0.0, 0.0), Vector3::new(1.0, 1.0, 0.0)];
+    let v = [
+        Vector3::zeros(),
+        Vector3::new(1.0, 0.0, 0.0),
+        Vector3::new(1.0, 1.0, 0.0),
+    ];
     let path = Polyline::new(&v, CornerBlend::Circular { radius: 0.2 }).unwrap();
     // The arc has length 0.2 pi/2; the tangent distance is 0.2; total 2 (1 - 0.2) + 0.1 pi.
     assert!((path.length() - (1.6 + 0.1 * PI)).abs() < 1e-14);
     let mid = path.eval(0.5);
     let l = path.length();
-    assert!((mid.ddp.norm() / (l * l) - 5.0).abs() < 1e-12, "curvature 1/r");
-    assert!((mid.p - (Vector3::new(0.8, 0.2, 0.0) + Vector3::new(1.0, -1.0, 0.0).normalize() * 0.2)).norm() < 1e-12);
+    assert!(
+        (mid.ddp.norm() / (l * l) - 5.0).abs() < 1e-12,
+        "curvature 1/r"
+    );
+    assert!(
+        (mid.p - (Vector3::new(0.8, 0.2, 0.0) + Vector3::new(1.0, -1.0, 0.0).normalize() * 0.2))
+            .norm()
+            < 1e-12
+    );
 }
 
 #[test]
@@ -254,11 +303,15 @@ fn orientations_and_pose_paths_match_finite_differences() {
         let r0 = Rotation3::new(random_point(&mut r, 2.0));
         let r1 = Rotation3::new(random_point(&mut r, 2.0));
         let th = (uniform(&mut r, -2.0, 2.0), uniform(&mut r, -2.0, 2.0));
-        let spline = CubicSpline::not_a_knot(&uniform_knots(4), &[[0.0], [0.4], [-0.3], [1.0]]).unwrap();
+        let spline =
+            CubicSpline::not_a_knot(&uniform_knots(4), &[[0.0], [0.4], [-0.3], [1.0]]).unwrap();
         for o in [
             Orientation::Constant(r0),
             Orientation::Slerp { from: r0, to: r1 },
-            Orientation::Planar(AnglePath::Linear { from: th.0, to: th.1 }),
+            Orientation::Planar(AnglePath::Linear {
+                from: th.0,
+                to: th.1,
+            }),
             Orientation::Planar(AnglePath::Path(Arc::new(spline))),
         ] {
             o.validate().unwrap();
@@ -270,7 +323,11 @@ fn orientations_and_pose_paths_match_finite_differences() {
                 let rd = (xp.rot - xm.rot) / (2.0 * h) * x.rot.transpose();
                 let w = Vector3::new(rd[(2, 1)], rd[(0, 2)], rd[(1, 0)]);
                 let scale = x.omega.norm().max(1.0).powi(3);
-                assert!((w - x.omega).norm() < 1e-8 * scale, "omega, {o:?}: {w} vs {}", x.omega);
+                assert!(
+                    (w - x.omega).norm() < 1e-8 * scale,
+                    "omega, {o:?}: {w} vs {}",
+                    x.omega
+                );
                 assert!(((xp.omega - xm.omega) / (2.0 * h) - x.domega).norm() < 1e-7 * scale);
             }
             if let Orientation::Slerp { from, to } = &o {
@@ -285,7 +342,10 @@ fn orientations_and_pose_paths_match_finite_differences() {
             let bp = off.breakpoints();
             assert_eq!(bp, pose.breakpoints());
             for s in smooth_parameters(&bp, 5, 1e-6, 7 + case as u64) {
-                assert!(cartesian_fd_error(&off, s, 1e-6) < 1e-6, "offset point, {o:?}");
+                assert!(
+                    cartesian_fd_error(&off, s, 1e-6) < 1e-6,
+                    "offset point, {o:?}"
+                );
             }
         }
     }
@@ -298,16 +358,32 @@ fn bad_cartesian_input_is_an_error() {
     assert!(matches!(Line::new(z, z), Err(PathError::Degenerate { .. })));
     assert!(matches!(
         Line::new(Vector3::new(f64::NAN, 0.0, 0.0), x),
-        Err(PathError::NonFinite { index: 0, component: 0, .. })
+        Err(PathError::NonFinite {
+            index: 0,
+            component: 0,
+            ..
+        })
     ));
-    assert!(matches!(CircularArc::new(z, z, Vector3::z(), 1.0), Err(PathError::Degenerate { .. })));
-    assert!(matches!(CircularArc::new(z, x, x, 1.0), Err(PathError::Degenerate { .. })));
-    assert!(matches!(CircularArc::new(z, x, Vector3::z(), 0.0), Err(PathError::BadParameter { .. })));
+    assert!(matches!(
+        CircularArc::new(z, z, Vector3::z(), 1.0),
+        Err(PathError::Degenerate { .. })
+    ));
+    assert!(matches!(
+        CircularArc::new(z, x, x, 1.0),
+        Err(PathError::Degenerate { .. })
+    ));
+    assert!(matches!(
+        CircularArc::new(z, x, Vector3::z(), 0.0),
+        Err(PathError::BadParameter { .. })
+    ));
     assert!(matches!(
         CircularArc::through(z, x, x * 2.0),
         Err(PathError::Degenerate { .. })
     ));
-    assert!(matches!(Polyline::sharp(&[z]), Err(PathError::TooFewPoints { got: 1, min: 2, .. })));
+    assert!(matches!(
+        Polyline::sharp(&[z]),
+        Err(PathError::TooFewPoints { got: 1, min: 2, .. })
+    ));
     assert!(matches!(
         Polyline::sharp(&[z, x, x]),
         Err(PathError::Degenerate { index: 2, .. })
@@ -323,13 +399,18 @@ fn bad_cartesian_input_is_an_error() {
     ));
     assert!(matches!(
         Polyline::new(&v, CornerBlend::Clothoid { sharpness: -1.0 }),
-        Err(PathError::BadParameter { what: "sharpness", .. })
+        Err(PathError::BadParameter {
+            what: "sharpness",
+            ..
+        })
     ));
     assert!(matches!(
         Polyline::new(&[z, x, z], CornerBlend::Circular { radius: 0.1 }),
         Err(PathError::Degenerate { index: 1, .. })
     ));
-    let bad = Orientation::Constant(Rotation3::from_matrix_unchecked(nalgebra::Matrix3::identity() * 2.0));
+    let bad = Orientation::Constant(Rotation3::from_matrix_unchecked(
+        nalgebra::Matrix3::identity() * 2.0,
+    ));
     assert!(bad.validate().is_err());
     assert!(symmetric_corner(z, 0.0, 1.0, x, Vector3::z()).is_err());
     assert!(symmetric_corner(z, 1.0, 1.0, x, x).is_err());

@@ -15,7 +15,11 @@ fn problem(name: &str) -> Value {
 }
 
 fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 fn rows(v: &Value) -> Vec<Vec<f64>> {
@@ -30,7 +34,11 @@ fn not_a_knot_spline_reproduces_scipy_coefficients() {
         let p = problem(name);
         let waypoints = rows(&p["waypoints"]);
         let knots = floats(&p["path"]["ss_waypoints"]);
-        assert_eq!(knots, uniform_knots(waypoints.len()), "{name}: knots = linspace");
+        assert_eq!(
+            knots,
+            uniform_knots(waypoints.len()),
+            "{name}: knots = linspace"
+        );
         let spline = CubicSpline::not_a_knot(&knots, &waypoints).unwrap();
         let want: Vec<Vec<Vec<f64>>> = p["path"]["coefficients"]
             .as_array()
@@ -45,13 +53,19 @@ fn not_a_knot_spline_reproduces_scipy_coefficients() {
                 for (j, (g, w)) in gi.iter().zip(wi).enumerate() {
                     let d = (g - w).abs();
                     worst = worst.max(d);
-                    assert!(d <= 1e-12, "{name}: c[{k}][{i}][{j}] = {g:e}, scipy {w:e}, diff {d:e}");
+                    assert!(
+                        d <= 1e-12,
+                        "{name}: c[{k}][{i}][{j}] = {g:e}, scipy {w:e}, diff {d:e}"
+                    );
                 }
             }
         }
         assert_eq!(got.len(), want.len());
         assert_eq!(got[0].len(), want[0].len());
-        assert_eq!(spline.polynomial().breakpoint_values(), &floats(&p["path"]["breakpoints"])[..]);
+        assert_eq!(
+            spline.polynomial().breakpoint_values(),
+            &floats(&p["path"]["breakpoints"])[..]
+        );
         eprintln!("{name}: max |coefficient - scipy| = {worst:.2e}");
     }
 }
@@ -89,12 +103,17 @@ fn piecewise_polynomial_from_problem_file_matches_spline() {
             pp.eval(spline.knots()[k], &mut q, &mut dq, &mut ddq);
             assert_close("waypoint", &q, w, 1e-13);
         }
-        assert!(pp.breakpoints().is_empty(), "a C2 spline has no q'/q'' jumps");
+        assert!(
+            pp.breakpoints().is_empty(),
+            "a C2 spline has no q'/q'' jumps"
+        );
     }
 }
 
 fn random_waypoints(r: &mut rand_chacha::ChaCha8Rng, m: usize, n: usize) -> Vec<Vec<f64>> {
-    (0..m).map(|_| (0..n).map(|_| uniform(r, -2.0, 2.0)).collect()).collect()
+    (0..m)
+        .map(|_| (0..n).map(|_| uniform(r, -2.0, 2.0)).collect())
+        .collect()
 }
 
 fn random_knots(r: &mut rand_chacha::ChaCha8Rng, m: usize) -> Vec<f64> {
@@ -122,15 +141,28 @@ fn random_splines_match_finite_differences_and_their_end_conditions() {
         let m = 2 + case % 7;
         let n = 1 + case % 7;
         let w = random_waypoints(&mut r, m, n);
-        let knots = if case % 2 == 0 { uniform_knots(m) } else { random_knots(&mut r, m) };
+        let knots = if case % 2 == 0 {
+            uniform_knots(m)
+        } else {
+            random_knots(&mut r, m)
+        };
         let d0: Vec<f64> = (0..n).map(|_| uniform(&mut r, -1.0, 1.0)).collect();
         let d1: Vec<f64> = (0..n).map(|_| uniform(&mut r, -1.0, 1.0)).collect();
         let conditions = [
             (EndCondition::NotAKnot, EndCondition::NotAKnot),
             (EndCondition::Natural, EndCondition::Natural),
-            (EndCondition::FirstDerivative(d0.clone()), EndCondition::FirstDerivative(d1.clone())),
-            (EndCondition::SecondDerivative(d0.clone()), EndCondition::NotAKnot),
-            (EndCondition::NotAKnot, EndCondition::SecondDerivative(d1.clone())),
+            (
+                EndCondition::FirstDerivative(d0.clone()),
+                EndCondition::FirstDerivative(d1.clone()),
+            ),
+            (
+                EndCondition::SecondDerivative(d0.clone()),
+                EndCondition::NotAKnot,
+            ),
+            (
+                EndCondition::NotAKnot,
+                EndCondition::SecondDerivative(d1.clone()),
+            ),
         ];
         for (start, end) in conditions {
             let sp = CubicSpline::new(&knots, &w, start.clone(), end.clone()).unwrap();
@@ -139,7 +171,10 @@ fn random_splines_match_finite_differences_and_their_end_conditions() {
             }
             for s in smooth_parameters(&knots, 10, h, case as u64) {
                 let e = path_fd_error(&sp, s, h);
-                assert!(e < 1e-6, "case {case} {start:?}/{end:?} s {s}: fd error {e:e}");
+                assert!(
+                    e < 1e-6,
+                    "case {case} {start:?}/{end:?} s {s}: fd error {e:e}"
+                );
             }
             // C2 at interior knots.
             for &k in &knots[1..m - 1] {
@@ -171,7 +206,10 @@ fn random_splines_match_finite_differences_and_their_end_conditions() {
                 // Third derivative continuous at the first interior knot.
                 let c = sp.polynomial();
                 for j in 0..n {
-                    assert!((c.coefficient(0, 0, j) - c.coefficient(0, 1, j)).abs() < 1e-8 * c.coefficient(0, 0, j).abs().max(1.0));
+                    assert!(
+                        (c.coefficient(0, 0, j) - c.coefficient(0, 1, j)).abs()
+                            < 1e-8 * c.coefficient(0, 0, j).abs().max(1.0)
+                    );
                 }
             }
         }
@@ -188,7 +226,11 @@ fn piecewise_polynomials_of_any_degree_match_finite_differences() {
         let n = 1 + case % 3;
         let bps = random_knots(&mut r, m + 1);
         let coefs: Vec<Vec<Vec<f64>>> = (0..=degree)
-            .map(|_| (0..m).map(|_| (0..n).map(|_| uniform(&mut r, -1.0, 1.0)).collect()).collect())
+            .map(|_| {
+                (0..m)
+                    .map(|_| (0..n).map(|_| uniform(&mut r, -1.0, 1.0)).collect())
+                    .collect()
+            })
             .collect();
         let pp = PiecewisePolynomial::from_scipy(&bps, &coefs).unwrap();
         assert_eq!(pp.degree(), degree);
@@ -200,7 +242,10 @@ fn piecewise_polynomials_of_any_degree_match_finite_differences() {
             assert_eq!(pp.breakpoints(), bps[1..m].to_vec());
         }
         // eval_grid equals eval, and eval_left differs only at breakpoints.
-        let grid: Vec<f64> = (0..=50).map(|i| i as f64 / 50.0).chain(bps.iter().copied()).collect::<Vec<_>>();
+        let grid: Vec<f64> = (0..=50)
+            .map(|i| i as f64 / 50.0)
+            .chain(bps.iter().copied())
+            .collect::<Vec<_>>();
         let mut grid = grid;
         grid.sort_by(|a, b| a.total_cmp(b));
         let mut out = PathSamples::new(n);
@@ -208,7 +253,10 @@ fn piecewise_polynomials_of_any_degree_match_finite_differences() {
         assert_eq!(out.len(), grid.len());
         for (i, &s) in grid.iter().enumerate() {
             let (q, dq, ddq) = eval(&pp, s);
-            assert_eq!((out.q(i), out.dq(i), out.ddq(i)), (&q[..], &dq[..], &ddq[..]));
+            assert_eq!(
+                (out.q(i), out.dq(i), out.ddq(i)),
+                (&q[..], &dq[..], &ddq[..])
+            );
         }
     }
 }
@@ -235,7 +283,12 @@ fn evaluation_clamps_outside_the_domain_and_survives_nan() {
     let par = CubicSpline::not_a_knot(&[0.0, 0.3, 1.0], &[[0.0], [0.09], [1.0]]).unwrap();
     for s in [0.1, 0.5, 0.9] {
         let (q, dq, ddq) = eval(&par, s);
-        assert_close("parabola", &[q[0], dq[0], ddq[0]], &[s * s, 2.0 * s, 2.0], 1e-13);
+        assert_close(
+            "parabola",
+            &[q[0], dq[0], ddq[0]],
+            &[s * s, 2.0 * s, 2.0],
+            1e-13,
+        );
     }
 }
 
@@ -244,11 +297,19 @@ fn bad_spline_input_is_an_error() {
     let w = [vec![0.0, 1.0], vec![1.0, 2.0], vec![2.0, 0.0]];
     assert!(matches!(
         CubicSpline::not_a_knot(&[0.0], &w[..1]),
-        Err(PathError::TooFewPoints { what: "waypoints", got: 1, min: 2 })
+        Err(PathError::TooFewPoints {
+            what: "waypoints",
+            got: 1,
+            min: 2
+        })
     ));
     assert!(matches!(
         CubicSpline::not_a_knot(&[0.0, 0.5, 0.5], &w),
-        Err(PathError::NotIncreasing { what: "knots", index: 2, .. })
+        Err(PathError::NotIncreasing {
+            what: "knots",
+            index: 2,
+            ..
+        })
     ));
     assert!(matches!(
         CubicSpline::not_a_knot(&[0.0, 0.7, 0.5], &w),
@@ -256,37 +317,72 @@ fn bad_spline_input_is_an_error() {
     ));
     assert!(matches!(
         CubicSpline::not_a_knot(&[0.0, 1.0], &w),
-        Err(PathError::LengthMismatch { what: "knots", expected: 3, got: 2, .. })
+        Err(PathError::LengthMismatch {
+            what: "knots",
+            expected: 3,
+            got: 2,
+            ..
+        })
     ));
     let ragged = [vec![0.0, 1.0], vec![1.0], vec![2.0, 0.0]];
     assert!(matches!(
         CubicSpline::not_a_knot(&uniform_knots(3), &ragged),
-        Err(PathError::LengthMismatch { what: "waypoints", index: 1, expected: 2, got: 1 })
+        Err(PathError::LengthMismatch {
+            what: "waypoints",
+            index: 1,
+            expected: 2,
+            got: 1
+        })
     ));
     let nan = [vec![0.0, 1.0], vec![1.0, f64::NAN], vec![2.0, 0.0]];
     assert!(matches!(
         CubicSpline::not_a_knot(&uniform_knots(3), &nan),
-        Err(PathError::NonFinite { what: "waypoints", index: 1, component: 1, .. })
+        Err(PathError::NonFinite {
+            what: "waypoints",
+            index: 1,
+            component: 1,
+            ..
+        })
     ));
     assert!(matches!(
         CubicSpline::not_a_knot(&[0.0, f64::NAN, 1.0], &w),
-        Err(PathError::NonFinite { what: "knots", index: 1, .. })
+        Err(PathError::NonFinite {
+            what: "knots",
+            index: 1,
+            ..
+        })
     ));
     assert!(matches!(
         CubicSpline::clamped(&uniform_knots(3), &w, &[0.0], &[0.0, 0.0]),
-        Err(PathError::LengthMismatch { what: "start condition", expected: 2, got: 1, .. })
+        Err(PathError::LengthMismatch {
+            what: "start condition",
+            expected: 2,
+            got: 1,
+            ..
+        })
     ));
     assert!(matches!(
         CubicSpline::clamped(&uniform_knots(3), &w, &[0.0, f64::INFINITY], &[0.0, 0.0]),
-        Err(PathError::NonFinite { what: "start condition", component: 1, .. })
+        Err(PathError::NonFinite {
+            what: "start condition",
+            component: 1,
+            ..
+        })
     ));
     let c: Vec<Vec<Vec<f64>>> = vec![vec![vec![1.0]], vec![vec![0.0], vec![1.0]]];
     assert!(matches!(
         PiecewisePolynomial::from_scipy(&[0.0, 1.0], &c),
-        Err(PathError::LengthMismatch { what: "coefficients", index: 1, expected: 1, got: 2 })
+        Err(PathError::LengthMismatch {
+            what: "coefficients",
+            index: 1,
+            expected: 1,
+            got: 2
+        })
     ));
     assert!(PiecewisePolynomial::from_scipy(&[0.0], &c[..1]).is_err());
     assert!(PiecewisePolynomial::from_scipy(&[1.0, 0.0], &c[..1]).is_err());
-    let msg = CubicSpline::not_a_knot(&[0.0, 0.5, 0.5], &w).unwrap_err().to_string();
+    let msg = CubicSpline::not_a_knot(&[0.0, 0.5, 0.5], &w)
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("knots[2]") && msg.contains("0.5"), "{msg}");
 }

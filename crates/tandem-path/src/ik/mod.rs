@@ -10,14 +10,16 @@ mod numeric;
 mod planar;
 mod ypp;
 
-pub use numeric::{IkTask, NumericIk, NumericIkOptions, NumericIkWorkspace, frame_jacobian_derivative};
+pub use numeric::{
+    IkTask, NumericIk, NumericIkOptions, NumericIkWorkspace, frame_jacobian_derivative,
+};
 pub use planar::{Planar3R, Planar3RIk};
 pub use ypp::{YawPitchPitch, YppIk};
 
+use crate::Real;
 use crate::error::{PathError, Result, check_finite};
 use crate::path::{Path, PathSamples};
 use crate::piecewise::PiecewisePolynomial;
-use crate::Real;
 
 /// Which way an analytic arm's elbow bends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,6 +93,9 @@ pub trait IkSolver: Send + Sync {
         Ok(())
     }
 }
+
+/// Knots (targets of the continuation) closer than this in s are merged.
+pub const MIN_KNOT_SPACING: Real = 1e-12;
 
 /// Settings of [`lift`]. Tolerances are named here with their defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -231,7 +236,10 @@ struct Knot {
 }
 
 fn inf_dist(a: &[Real], b: &[Real]) -> Real {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, Real::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, Real::max)
 }
 
 /// Lifts the solver's task path to a joint path, following it continuously from `start`
@@ -275,7 +283,19 @@ pub fn lift<S: IkSolver>(solver: &S, start: &[Real], options: &LiftOptions) -> R
     targets.extend_from_slice(&options.extra_knots);
     targets.extend_from_slice(&breakpoints);
     targets.sort_by(|a, b| a.total_cmp(b));
-    targets.dedup();
+    // Merge targets closer than MIN_KNOT_SPACING (keeping breakpoints and the ends).
+    let mut merged: Vec<Real> = Vec::with_capacity(targets.len());
+    for t in targets {
+        match merged.last_mut() {
+            Some(last) if t - *last < MIN_KNOT_SPACING => {
+                if t == 1.0 || (breakpoints.contains(&t) && *last != 0.0) {
+                    *last = t;
+                }
+            }
+            _ => merged.push(t),
+        }
+    }
+    let targets = merged;
 
     let mut ws = solver.workspace();
     let mut q0 = vec![0.0; n];
@@ -310,7 +330,8 @@ pub fn lift<S: IkSolver>(solver: &S, start: &[Real], options: &LiftOptions) -> R
     // Scratch.
     let (mut guess, mut qn) = (vec![0.0; n], vec![0.0; n]);
     let (mut dql, mut ddql) = (vec![0.0; n], vec![0.0; n]);
-    let (mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut k2, mut k3, mut k4, mut tmp) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut seg = vec![[0.0; 6]; n];
     let mut qmid = vec![0.0; n];
 
@@ -330,8 +351,13 @@ pub fn lift<S: IkSolver>(solver: &S, start: &[Real], options: &LiftOptions) -> R
                     reason: format!("more than max_knots = {} knots needed", options.max_knots),
                 });
             }
-            let h = h_try.min(target - s0);
-            let s1 = if h >= target - s0 { target } else { s0 + h };
+            // Steps within 10 % of the rest of the way go all the way (no sliver segments).
+            let rest = target - s0;
+            let s1 = if h_try >= rest * (1.0 - 0.1) {
+                target
+            } else {
+                s0 + h_try
+            };
             let h = s1 - s0;
             let can_halve = h > options.min_step;
             // Attempt the step; Err(e) = reject (halve, or fail at the minimum step).

@@ -2,11 +2,11 @@
 //! frame Jacobian, minimum-norm joint velocity for redundant arms.
 
 use super::IkSolver;
+use crate::Real;
 use crate::cartesian::CartesianPath;
 use crate::error::{PathError, Result};
-use crate::orientation::PosePath;
-use crate::Real;
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Rotation3, Vector3};
+use crate::orientation::{PosePath, rotation_log};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector3};
 use std::sync::Arc;
 use tandem_model::{
     Data, FrameId, JointKind, Model, Transform, frame_jacobian, frame_jacobian_dot_times_v,
@@ -246,7 +246,7 @@ impl NumericIk {
         let dp = p_t - x.pos;
         e.fixed_rows_mut::<3>(0).copy_from(&dp);
         if let Some(r_t) = r_t {
-            let w = Rotation3::from_matrix_unchecked(r_t * x.rot.transpose()).scaled_axis();
+            let w = rotation_log(&(r_t * x.rot.transpose()));
             e.fixed_rows_mut::<3>(3).copy_from(&w);
         }
         Ok(e)
@@ -443,7 +443,10 @@ impl IkSolver for NumericIk {
         dq.copy_from_slice(v.as_slice());
         // J' q' of the tool point: a_o + alpha x r + omega x (omega x r).
         let a = frame_jacobian_dot_times_v(&self.model, &mut ws.data, q, dq, self.frame)?;
-        let (j6, _) = (frame_jacobian(&self.model, &mut ws.data, q, self.frame)?, ());
+        let (j6, _) = (
+            frame_jacobian(&self.model, &mut ws.data, q, self.frame)?,
+            (),
+        );
         let omega = Vector3::new(
             (0..n).map(|c| j6[(3, c)] * dq[c]).sum(),
             (0..n).map(|c| j6[(4, c)] * dq[c]).sum(),
@@ -467,8 +470,16 @@ impl IkSolver for NumericIk {
             let mut jd = DMatrix::zeros(rows, n);
             let rd = omega.cross(&r);
             for c in 0..n {
-                let ang = Vector3::new(j6_col(&ws.jd, c, 3), j6_col(&ws.jd, c, 4), j6_col(&ws.jd, c, 5));
-                let lin = Vector3::new(j6_col(&ws.jd, c, 0), j6_col(&ws.jd, c, 1), j6_col(&ws.jd, c, 2));
+                let ang = Vector3::new(
+                    j6_col(&ws.jd, c, 3),
+                    j6_col(&ws.jd, c, 4),
+                    j6_col(&ws.jd, c, 5),
+                );
+                let lin = Vector3::new(
+                    j6_col(&ws.jd, c, 0),
+                    j6_col(&ws.jd, c, 1),
+                    j6_col(&ws.jd, c, 2),
+                );
                 let angj = {
                     let j6 = ws.data.jacobian();
                     Vector3::new(j6[(3, c)], j6[(4, c)], j6[(5, c)])

@@ -2,13 +2,15 @@
 //! (seed 000's arms: the tip of link 3 at a grasp point, link 3 at a fixed angle).
 
 use super::{Elbow, IkSolver, nearest_angle, sigma_min3};
+use crate::Real;
 use crate::cartesian::CartesianPath;
 use crate::error::{PathError, Result, check_finite};
 use crate::orientation::AnglePath;
-use crate::Real;
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
-use tandem_model::chain::{ActuatorSpec, ChainSpec, JointSpec, JointType, LimitsSpec, LinkSpec, OriginSpec};
+use tandem_model::chain::{
+    ActuatorSpec, ChainSpec, JointSpec, JointType, LimitsSpec, LinkSpec, OriginSpec,
+};
 
 /// A planar arm of three revolute joints about the world z axis, links along their x axes, in
 /// the world x-y plane.
@@ -265,7 +267,14 @@ impl IkSolver for Planar3RIk {
         Ok(())
     }
 
-    fn velocity(&self, ws: &mut (), s: Real, left: bool, q: &[Real], dq: &mut [Real]) -> Result<Real> {
+    fn velocity(
+        &self,
+        ws: &mut (),
+        s: Real,
+        left: bool,
+        q: &[Real],
+        dq: &mut [Real],
+    ) -> Result<Real> {
         let mut ddq = [0.0; 3];
         self.rates(ws, s, left, q, dq, &mut ddq)
     }
@@ -304,7 +313,8 @@ impl IkSolver for Planar3RIk {
         let [x, _, _] = self.task(s, false);
         let f = self.arm.forward(&arr3(q));
         let dphi = f[2] - x.z;
-        let dphi = dphi - 2.0 * std::f64::consts::PI * (dphi / (2.0 * std::f64::consts::PI)).round();
+        let dphi =
+            dphi - 2.0 * std::f64::consts::PI * (dphi / (2.0 * std::f64::consts::PI)).round();
         Ok((f[0] - x.x).hypot(f[1] - x.y).max(dphi.abs()))
     }
 }

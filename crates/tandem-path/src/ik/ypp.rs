@@ -2,9 +2,9 @@
 //! REFERENCE.md section 3 reads it).
 
 use super::{Elbow, IkSolver, nearest_angle, sigma_min3};
+use crate::Real;
 use crate::cartesian::CartesianPath;
 use crate::error::{PathError, Result, check_finite};
-use crate::Real;
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
 use tandem_model::chain::{
@@ -166,31 +166,52 @@ impl YawPitchPitch {
     /// `forearm_tip` is the tool point. Gravity (0, 0, -9.81). Its forward kinematics equals
     /// [`YawPitchPitch::forward`] (rotation about -y by `q` raises an x-pointing link).
     pub fn chain_spec(&self, name: &str) -> ChainSpec {
-        let joint = |jname: &str, axis: [Real; 3], origin: OriginSpec, link: &str, length: Option<Real>| JointSpec {
-            name: jname.to_string(),
-            kind: JointType::Revolute,
-            axis,
-            origin: Some(origin),
-            parent: None,
-            limits: LimitsSpec::default(),
-            actuator: ActuatorSpec::default(),
-            link: LinkSpec {
-                name: link.to_string(),
-                length,
-                mass: 0.0,
-                com: None,
-                inertia: None,
-            },
-        };
+        let joint =
+            |jname: &str, axis: [Real; 3], origin: OriginSpec, link: &str, length: Option<Real>| {
+                JointSpec {
+                    name: jname.to_string(),
+                    kind: JointType::Revolute,
+                    axis,
+                    origin: Some(origin),
+                    parent: None,
+                    limits: LimitsSpec::default(),
+                    actuator: ActuatorSpec::default(),
+                    link: LinkSpec {
+                        name: link.to_string(),
+                        length,
+                        mass: 0.0,
+                        com: None,
+                        inertia: None,
+                    },
+                }
+            };
         let at = |xyz: [Real; 3]| OriginSpec { xyz, rpy: [0.0; 3] };
         ChainSpec {
             name: name.to_string(),
             gravity: tandem_model::DEFAULT_GRAVITY,
             base: "base".into(),
             joints: vec![
-                joint("yaw", [0.0, 0.0, 1.0], at([self.base.x, self.base.y, self.base.z]), "column", None),
-                joint("shoulder", [0.0, -1.0, 0.0], at([0.0, 0.0, self.column]), "upper_arm", Some(self.upper_arm)),
-                joint("elbow", [0.0, -1.0, 0.0], at([self.upper_arm, 0.0, 0.0]), "forearm", Some(self.forearm)),
+                joint(
+                    "yaw",
+                    [0.0, 0.0, 1.0],
+                    at([self.base.x, self.base.y, self.base.z]),
+                    "column",
+                    None,
+                ),
+                joint(
+                    "shoulder",
+                    [0.0, -1.0, 0.0],
+                    at([0.0, 0.0, self.column]),
+                    "upper_arm",
+                    Some(self.upper_arm),
+                ),
+                joint(
+                    "elbow",
+                    [0.0, -1.0, 0.0],
+                    at([self.upper_arm, 0.0, 0.0]),
+                    "forearm",
+                    Some(self.forearm),
+                ),
             ],
             frames: Vec::new(),
         }
@@ -211,7 +232,9 @@ pub struct YppIk {
 
 impl std::fmt::Debug for YppIk {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("YppIk").field("arm", &self.arm).finish_non_exhaustive()
+        f.debug_struct("YppIk")
+            .field("arm", &self.arm)
+            .finish_non_exhaustive()
     }
 }
 
@@ -251,7 +274,14 @@ impl IkSolver for YppIk {
         Ok(())
     }
 
-    fn velocity(&self, ws: &mut (), s: Real, left: bool, q: &[Real], dq: &mut [Real]) -> Result<Real> {
+    fn velocity(
+        &self,
+        ws: &mut (),
+        s: Real,
+        left: bool,
+        q: &[Real],
+        dq: &mut [Real],
+    ) -> Result<Real> {
         let mut ddq = [0.0; 3];
         self.rates(ws, s, left, q, dq, &mut ddq)
     }
