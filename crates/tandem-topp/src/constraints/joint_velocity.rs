@@ -1,0 +1,141 @@
+//! Joint velocity limits `lower_j <= qdot_j <= upper_j`, constant or varying along the path.
+
+use crate::Real;
+use crate::constraint::{Constraint, PathPoint, Scratch, check_bounds};
+use crate::error::Result;
+use crate::rows::{Order, Row, SpeedDependence};
+use std::sync::Arc;
+
+/// Bounds of joint velocity as functions of `s`: writes `(lower, upper)` (each length dof, rad/s).
+pub type VelocityProfile = Arc<dyn Fn(Real, &mut [Real], &mut [Real]) + Send + Sync>;
+
+/// `lower_j <= q'_j(s) sdot <= upper_j` for every joint (rad/s or m/s). With `sdot >= 0` each
+/// joint bounds `x` from above by `(upper / q')^2` (or `(lower / q')^2` when `q' < 0`).
+#[derive(Clone)]
+pub struct JointVelocity {
+    names: Vec<String>,
+    lower: Vec<Real>,
+    upper: Vec<Real>,
+    varying: Option<VelocityProfile>,
+}
+
+impl JointVelocity {
+    /// Constant limits (length dof each; infinite entries mean no limit).
+    pub fn new(names: Vec<String>, lower: Vec<Real>, upper: Vec<Real>) -> Self {
+        Self {
+            names,
+            lower,
+            upper,
+            varying: None,
+        }
+    }
+
+    /// Symmetric constant limits `|qdot_j| <= vmax_j`.
+    pub fn symmetric(names: Vec<String>, vmax: &[Real]) -> Self {
+        Self::new(names, vmax.iter().map(|v| -v).collect(), vmax.to_vec())
+    }
+
+    /// Limits that vary along the path: `profile(s, lower, upper)` fills both (length dof).
+    pub fn path_varying(names: Vec<String>, profile: VelocityProfile) -> Self {
+        let n = names.len();
+        Self {
+            names,
+            lower: vec![Real::NEG_INFINITY; n],
+            upper: vec![Real::INFINITY; n],
+            varying: Some(profile),
+        }
+    }
+
+    /// The constant bounds (rad/s), lower and upper.
+    pub fn bounds(&self) -> (&[Real], &[Real]) {
+        (&self.lower, &self.upper)
+    }
+}
+
+/// The first-order row of `lower <= dq * sdot <= upper` in terms of `x = sdot^2`.
+pub(crate) fn speed_row(dq: Real, lower: Real, upper: Real) -> Row {
+    if dq == 0.0 {
+        // The joint does not move here: the limit holds iff it admits zero speed.
+        return Row {
+            a: 0.0,
+            b: 0.0,
+            c: 0.0,
+            lo: lower,
+            hi: upper,
+        };
+    }
+    // sdot in [lo_s, hi_s] with lo_s = min-side bound / dq, hi_s = max-side bound / dq.
+    let (lo_s, hi_s) = if dq > 0.0 {
+        (lower / dq, upper / dq)
+    } else {
+        (upper / dq, lower / dq)
+    };
+    let b = dq * dq;
+    if hi_s < 0.0 {
+        // No non-negative path speed satisfies the limit: an infeasible row.
+        return Row {
+            a: 0.0,
+            b,
+            c: 0.0,
+            lo: Real::INFINITY,
+            hi: Real::NEG_INFINITY,
+        };
+    }
+    let lo_x = if lo_s > 0.0 { lo_s * lo_s } else { 0.0 };
+    Row {
+        a: 0.0,
+        b,
+        c: 0.0,
+        lo: lo_x * b,
+        hi: hi_s * hi_s * b,
+    }
+}
+
+impl Constraint for JointVelocity {
+    fn name(&self) -> &str {
+        "joint_velocity"
+    }
+
+    fn num_rows(&self) -> usize {
+        self.names.len()
+    }
+
+    fn row_label(&self, k: usize) -> String {
+        self.names.get(k).cloned().unwrap_or_default()
+    }
+
+    fn order(&self) -> Order {
+        Order::First
+    }
+
+    fn check(&self, dof: usize) -> Result<()> {
+        check_bounds("joint_velocity", &self.lower, &self.upper, dof)
+    }
+
+    fn new_scratch(&self) -> Scratch {
+        Box::new((vec![0.0; self.names.len()], vec![0.0; self.names.len()]))
+    }
+
+    fn eval(
+        &self,
+        point: &PathPoint,
+        scratch: &mut Scratch,
+        rows: &mut [Row],
+        _speed: &mut [Option<SpeedDependence>],
+    ) -> Result<()> {
+        let (lower, upper): (&[Real], &[Real]) = match (
+            &self.varying,
+            scratch.downcast_mut::<(Vec<Real>, Vec<Real>)>(),
+        ) {
+            (Some(f), Some((lo, hi))) => {
+                f(point.s, lo, hi);
+                (lo, hi)
+            }
+            _ => (&self.lower, &self.upper),
+        };
+        for (j, row) in rows.iter_mut().enumerate() {
+            *row = speed_row(point.dq[j], lower[j], upper[j]);
+        }
+        Ok(())
+    }
+}

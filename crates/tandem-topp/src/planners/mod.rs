@@ -1,0 +1,5 @@
+//! The planners: one problem type, three routes to the same answer.
+
+pub mod ra;
+
+pub use ra::{RaResult, RaSettings, solve_ra, solve_ra_rows};

@@ -1,0 +1,427 @@
+//! Reachability analysis (TOPP-RA, Pham & Pham 2018): a backward pass of controllable sets and
+//! a greedy forward pass, each stage a 2-variable LP over `(u, x)`.
+//!
+//! Stage `i` couples `x_(i+1) = x_i + 2 Delta_i u_i` with the rows of gridpoint `i`
+//! (collocation) and, for interpolated constraints, the rows of gridpoint `i + 1` evaluated at
+//! `(u_i, x_(i+1))`. The controllable set `K_i = [min x_i, max x_i]` over the stage LP with
+//! `x_(i+1) in K_(i+1)` and `K_N = {sd_end^2}`; the forward pass takes the largest `u_i` that keeps
+//! `x_(i+1)` in `K_(i+1)`. Unlike toppra, no back-off below the boundary is applied: the profile
+//! is the exact greedy one, and slight numerical infeasibility (a gap of at most
+//! [`RaSettings::recovery_tolerance`]) is resolved by taking the midpoint of the crossed bounds.
+
+use crate::Real;
+use crate::error::{Result, ToppError};
+use crate::evaluator::GridRows;
+use crate::grid::Grid;
+use crate::problem::Problem;
+use crate::profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
+use crate::rows::{Row, RowId};
+use tandem_lp::{Active, Lp2Settings, Lp2Status, Row2, solve_lp2_warm};
+
+/// Settings of the reachability planner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RaSettings {
+    /// Tolerances of the stage LPs.
+    pub lp: Lp2Settings,
+    /// Largest gap between crossed `u` bounds in the forward pass that is treated as numerical
+    /// noise (relative to the bounds' magnitude). Default 1e-7.
+    pub recovery_tolerance: Real,
+}
+
+impl Default for RaSettings {
+    fn default() -> Self {
+        Self {
+            lp: Lp2Settings::default(),
+            recovery_tolerance: 1e-7,
+        }
+    }
+}
+
+/// The result of RA: the outcome and the controllable sets `K_i = [lo, hi]` of `x` (as far as the
+/// backward pass got; `None` below a failed stage).
+#[derive(Clone, Debug)]
+pub struct RaResult {
+    /// Profile or infeasibility.
+    pub outcome: Outcome,
+    /// Controllable sets (length N + 1).
+    pub controllable_sets: Vec<Option<[Real; 2]>>,
+}
+
+/// Solves `problem` on `grid` by reachability analysis.
+pub fn solve_ra(problem: &Problem, grid: &Grid, settings: &RaSettings) -> Result<RaResult> {
+    let rows = GridRows::build(problem, grid)?;
+    solve_ra_rows(problem, &rows, settings)
+}
+
+/// RA on rows already evaluated (lets callers time row building and solving apart).
+pub fn solve_ra_rows(
+    problem: &Problem,
+    rows: &GridRows,
+    settings: &RaSettings,
+) -> Result<RaResult> {
+    if rows
+        .speed
+        .as_ref()
+        .is_some_and(|s| s.iter().any(Option::is_some))
+    {
+        return Err(ToppError::Unsupported(
+            "RA needs constraints linear in (sddot, sdot^2); this problem has speed-dependent torque limits or viscous friction: use the NI or DP planner".into(),
+        ));
+    }
+    let mut ra = Stage::new(rows, settings);
+    let n = rows.grid.stages();
+    let mut k: Vec<Option<[Real; 2]>> = vec![None; n + 1];
+    let x_end = problem.sd_end * problem.sd_end;
+    let tol_n = 1e-9 * rows.x_hi[n].abs().max(1.0);
+    if x_end > rows.x_hi[n] + tol_n || x_end < rows.x_lo[n] - tol_n {
+        let message = format!(
+            "the end speed sd_end = {} exceeds what the limits allow at the end of the path (sdot <= {:.6})",
+            problem.sd_end,
+            rows.x_hi[n].max(0.0).sqrt()
+        );
+        return Ok(RaResult {
+            outcome: Outcome::Infeasible(Infeasibility {
+                s: rows.grid.points()[n],
+                gridpoint: Some(n),
+                constraint: rows.x_hi_row[n].map(|id| problem.row_name(id)),
+                message,
+            }),
+            controllable_sets: k,
+        });
+    }
+    k[n] = Some([x_end, x_end]);
+    for i in (0..n).rev() {
+        let next = k[i + 1].unwrap_or([x_end, x_end]);
+        match ra.controllable(i, next)? {
+            Ok(set) => k[i] = Some(set),
+            Err(culprit) => {
+                let constraint = culprit.map(|id| problem.row_name(id));
+                let message = format!(
+                    "no path speed at s = {:.6} (gridpoint {i}) can be brought to the end within the limits{}",
+                    rows.grid.points()[i],
+                    constraint
+                        .as_ref()
+                        .map(|c| format!("; binding: {c}"))
+                        .unwrap_or_default()
+                );
+                return Ok(RaResult {
+                    outcome: Outcome::Infeasible(Infeasibility {
+                        s: rows.grid.points()[i],
+                        gridpoint: Some(i),
+                        constraint,
+                        message,
+                    }),
+                    controllable_sets: k,
+                });
+            }
+        }
+    }
+    let k0 = k[0].unwrap_or([0.0, 0.0]);
+    let x0 = problem.sd_start * problem.sd_start;
+    let tol0 = 1e-9 * k0[1].abs().max(1.0);
+    if x0 > k0[1] + tol0 || x0 < k0[0] - tol0 {
+        let message = format!(
+            "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}] of path speeds at s = {}",
+            problem.sd_start,
+            k0[0].max(0.0).sqrt(),
+            k0[1].max(0.0).sqrt(),
+            rows.grid.points()[0]
+        );
+        return Ok(RaResult {
+            outcome: Outcome::Infeasible(Infeasibility {
+                s: rows.grid.points()[0],
+                gridpoint: Some(0),
+                constraint: None,
+                message,
+            }),
+            controllable_sets: k,
+        });
+    }
+    let mut x = vec![0.0; n + 1];
+    let mut u = vec![0.0; n];
+    let mut binding = Vec::with_capacity(n);
+    x[0] = x0.clamp(k0[0], k0[1]);
+    for i in 0..n {
+        let next = k[i + 1].unwrap_or([x_end, x_end]);
+        let (ui, bind) = match ra.greedy(i, x[i], next) {
+            Ok(v) => v,
+            Err(culprit) => {
+                let constraint = culprit.map(|id| problem.row_name(id));
+                return Ok(RaResult {
+                    outcome: Outcome::Infeasible(Infeasibility {
+                        s: rows.grid.points()[i],
+                        gridpoint: Some(i),
+                        constraint,
+                        message: format!(
+                            "numerical failure in the forward pass at gridpoint {i} (s = {:.6}): the controllable set was not reachable",
+                            rows.grid.points()[i]
+                        ),
+                    }),
+                    controllable_sets: k,
+                });
+            }
+        };
+        u[i] = ui;
+        let delta = rows.grid.delta(i);
+        x[i + 1] = (x[i] + 2.0 * delta * ui).clamp(next[0].max(0.0), next[1]);
+        binding.push(match bind {
+            Bound::Row(id) => Binding::Row { id },
+            Bound::Next => {
+                let at_velocity = rows.x_hi_row[i + 1].filter(|_| {
+                    (next[1] - rows.x_hi[i + 1]).abs() <= 1e-9 * rows.x_hi[i + 1].abs().max(1e-12)
+                });
+                match at_velocity {
+                    Some(id) => Binding::Velocity { id },
+                    None => Binding::Controllability,
+                }
+            }
+            Bound::Free => Binding::None,
+        });
+    }
+    // Recompute u from the final x so that x_(i+1) = x_i + 2 Delta u_i holds exactly.
+    for i in 0..n {
+        u[i] = (x[i + 1] - x[i]) / (2.0 * rows.grid.delta(i));
+    }
+    let switch_points = switch_points(rows, &binding);
+    let profile = Profile {
+        method: Method::Ra,
+        grid: rows.grid.points().to_vec(),
+        x,
+        u,
+        switch_points,
+        binding,
+        controllable_sets: k
+            .iter()
+            .map(|s| s.unwrap_or([Real::NAN, Real::NAN]))
+            .collect(),
+    };
+    Ok(RaResult {
+        outcome: Outcome::Solved(profile),
+        controllable_sets: k,
+    })
+}
+
+/// What gives the largest admissible `u` of a stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Bound {
+    Row(RowId),
+    Next,
+    Free,
+}
+
+/// Per-stage LP assembly, with buffers reused across stages.
+struct Stage<'r> {
+    rows: &'r GridRows,
+    settings: &'r RaSettings,
+    lp_rows: Vec<Row2>,
+    /// For each LP row: the constraint row it came from (None: the K row).
+    origin: Vec<Option<RowId>>,
+    hint_min: [Active; 2],
+    hint_max: [Active; 2],
+}
+
+impl<'r> Stage<'r> {
+    fn new(rows: &'r GridRows, settings: &'r RaSettings) -> Self {
+        Self {
+            rows,
+            settings,
+            lp_rows: Vec::with_capacity(2 * rows.m + 1),
+            origin: Vec::with_capacity(2 * rows.m + 1),
+            hint_min: [Active::None; 2],
+            hint_max: [Active::None; 2],
+        }
+    }
+
+    /// The rows of stage `i` as coefficients of `(u, x)`: `lo <= a u + b x <= hi`, and the K row.
+    fn assemble(&mut self, i: usize, next: [Real; 2]) {
+        let g = self.rows;
+        let delta = g.grid.delta(i);
+        self.lp_rows.clear();
+        self.origin.clear();
+        for k in 0..g.m {
+            let r = g.row(i, k);
+            push_row(
+                &mut self.lp_rows,
+                &mut self.origin,
+                [r.a, r.b],
+                &r,
+                g.ids[k],
+            );
+            if g.interpolated[k] {
+                let r = g.row_from_left(i + 1, k);
+                push_row(
+                    &mut self.lp_rows,
+                    &mut self.origin,
+                    [r.a + 2.0 * delta * r.b, r.b],
+                    &r,
+                    g.ids[k],
+                );
+            }
+        }
+        self.lp_rows
+            .push(Row2::new([2.0 * delta, 1.0], next[0], next[1]));
+        self.origin.push(None);
+    }
+
+    /// `K_i` from `K_(i+1) = next`, or the culprit row when the stage is infeasible.
+    fn controllable(
+        &mut self,
+        i: usize,
+        next: [Real; 2],
+    ) -> Result<std::result::Result<[Real; 2], Option<RowId>>> {
+        self.assemble(i, next);
+        let g = self.rows;
+        let bounds = [[Real::NEG_INFINITY, Real::INFINITY], [g.x_lo[i], g.x_hi[i]]];
+        let lo = solve_lp2_warm(
+            [0.0, 1.0],
+            &self.lp_rows,
+            bounds,
+            self.hint_min,
+            &self.settings.lp,
+        )
+        .map_err(|e| ToppError::Unsupported(format!("stage LP at gridpoint {i}: {e}")))?;
+        match lo.status {
+            Lp2Status::Optimal => self.hint_min = lo.active,
+            Lp2Status::Infeasible => {
+                let culprit = match lo.culprit {
+                    Some(Active::Row { index, .. }) => self.origin.get(index).copied().flatten(),
+                    Some(Active::Bound { var: 1, .. }) => g.x_hi_row[i],
+                    _ => None,
+                };
+                return Ok(Err(culprit));
+            }
+            Lp2Status::Unbounded => {
+                return Err(ToppError::Unsupported(format!(
+                    "the path speed is unbounded below at gridpoint {i}: this cannot happen with x >= 0 (internal error)"
+                )));
+            }
+        }
+        let hi = solve_lp2_warm(
+            [0.0, -1.0],
+            &self.lp_rows,
+            bounds,
+            self.hint_max,
+            &self.settings.lp,
+        )
+        .map_err(|e| ToppError::Unsupported(format!("stage LP at gridpoint {i}: {e}")))?;
+        match hi.status {
+            Lp2Status::Optimal => self.hint_max = hi.active,
+            Lp2Status::Unbounded => {
+                return Err(ToppError::Unsupported(format!(
+                    "no constraint bounds the path speed at s = {} (gridpoint {i}): add a velocity, acceleration or torque limit",
+                    g.grid.points()[i]
+                )));
+            }
+            Lp2Status::Infeasible => return Ok(Err(None)),
+        }
+        Ok(Ok([lo.y[1].max(0.0), hi.y[1].max(lo.y[1].max(0.0))]))
+    }
+
+    /// Largest `u_i` at `x_i = x` keeping `x_(i+1)` in `next`, and what bounds it.
+    fn greedy(
+        &mut self,
+        i: usize,
+        x: Real,
+        next: [Real; 2],
+    ) -> std::result::Result<(Real, Bound), Option<RowId>> {
+        self.assemble(i, next);
+        let (mut lo, mut hi) = (Real::NEG_INFINITY, Real::INFINITY);
+        let (mut lo_row, mut hi_row): (Option<usize>, Option<usize>) = (None, None);
+        for (k, r) in self.lp_rows.iter().enumerate() {
+            let a = r.coef[0];
+            let rest = r.coef[1] * x;
+            if a == 0.0 {
+                continue; // rows without u were enforced on x by the backward pass
+            }
+            let (l, h) = if a > 0.0 {
+                ((r.lo - rest) / a, (r.hi - rest) / a)
+            } else {
+                ((r.hi - rest) / a, (r.lo - rest) / a)
+            };
+            if l > lo {
+                lo = l;
+                lo_row = Some(k);
+            }
+            if h < hi {
+                hi = h;
+                hi_row = Some(k);
+            }
+        }
+        if lo > hi {
+            let scale = lo.abs().max(hi.abs()).max(1.0);
+            if lo - hi > self.settings.recovery_tolerance * scale {
+                return Err(lo_row
+                    .and_then(|k| self.origin[k])
+                    .or(hi_row.and_then(|k| self.origin[k])));
+            }
+            let mid = 0.5 * (lo + hi);
+            return Ok((mid, self.bound_of(hi_row)));
+        }
+        if !hi.is_finite() {
+            return Ok((0.0, Bound::Free));
+        }
+        Ok((hi, self.bound_of(hi_row)))
+    }
+
+    fn bound_of(&self, k: Option<usize>) -> Bound {
+        match k {
+            Some(k) => match self.origin[k] {
+                Some(id) => Bound::Row(id),
+                None => Bound::Next,
+            },
+            None => Bound::Free,
+        }
+    }
+}
+
+fn push_row(
+    out: &mut Vec<Row2>,
+    origin: &mut Vec<Option<RowId>>,
+    coef: [Real; 2],
+    r: &Row,
+    id: RowId,
+) {
+    out.push(Row2::new(coef, r.lo - r.c, r.hi - r.c));
+    origin.push(Some(id));
+}
+
+/// Switching points from the binding pattern: where the profile leaves a maximum-acceleration
+/// arc for the controllable boundary (acceleration to deceleration) and back.
+fn switch_points(rows: &GridRows, binding: &[Binding]) -> Vec<SwitchPoint> {
+    let accel = |b: &Binding| matches!(b, Binding::Row { .. } | Binding::None);
+    let mut out = Vec::new();
+    for i in 1..binding.len() {
+        let (prev, cur) = (&binding[i - 1], &binding[i]);
+        let s = rows.grid.points()[i];
+        if accel(prev) && !accel(cur) {
+            let kind = if matches!(cur, Binding::Velocity { .. }) {
+                SwitchKind::VelocityLimit
+            } else {
+                SwitchKind::AccelToDecel
+            };
+            out.push(SwitchPoint { s, kind });
+        } else if !accel(prev) && accel(cur) {
+            let kind = match cur {
+                Binding::Row { id } => {
+                    let k = rows.ids.iter().position(|r| r == id).unwrap_or(0);
+                    let a = rows.a.get(i * rows.m + k).copied().unwrap_or(1.0);
+                    let scale = rows.a[i * rows.m..(i + 1) * rows.m]
+                        .iter()
+                        .fold(0.0, |m: Real, v| m.max(v.abs()));
+                    if a.abs() <= 1e-3 * scale.max(1e-12) {
+                        SwitchKind::Singular
+                    } else if (rows.x_hi[i] - rows.x_hi[i - 1]).abs()
+                        > 0.1 * rows.x_hi[i].abs().max(1e-12)
+                    {
+                        SwitchKind::Discontinuous
+                    } else {
+                        SwitchKind::Tangent
+                    }
+                }
+                _ => SwitchKind::Tangent,
+            };
+            out.push(SwitchPoint { s, kind });
+        }
+    }
+    out
+}
