@@ -21,6 +21,7 @@
 /// The floating-point type (= `tandem_model::Real`).
 pub use tandem_model::Real;
 
+pub mod checker;
 mod constraint;
 pub mod constraints;
 mod error;
@@ -31,6 +32,8 @@ mod problem;
 pub mod problem_file;
 mod profile;
 pub mod rows;
+pub mod sample;
+pub mod trajectory;
 
 pub use constraint::{Constraint, PathPoint, Scratch};
 pub use error::{Result, ToppError};

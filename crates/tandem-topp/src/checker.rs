@@ -1,0 +1,1 @@
+//! The independent checker: being written; see issue 4.

@@ -1,0 +1,1 @@
+//! Dynamic programming (DP): being written; see issue 4.

@@ -1,0 +1,1 @@
+//! Phase-plane numerical integration (NI): being written; see issue 4.

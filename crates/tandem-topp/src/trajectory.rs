@@ -1,0 +1,1 @@
+//! Profile -> trajectory: being written; see issue 4.

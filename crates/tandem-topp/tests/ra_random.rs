@@ -1,0 +1,112 @@
+//! RA on seeded random problems: solutions respect every row at the gridpoints, durations
+//! converge as the grid is refined, and boundary speeds are honoured.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use tandem_topp::planners::{RaSettings, solve_ra};
+use tandem_topp::sample::{RandomProblemOptions, random_problem};
+use tandem_topp::{Grid, GridRows, Outcome, PointRows};
+
+fn cases() -> u64 {
+    std::env::var("TANDEM_RANDOM_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20)
+}
+
+#[test]
+fn random_problems_are_solved_and_feasible_at_the_gridpoints() {
+    let mut solved = 0;
+    for seed in 0..cases() {
+        let opts = RandomProblemOptions {
+            dof: 2 + (seed as usize % 5),
+            acceleration: seed % 2 == 0,
+            ..RandomProblemOptions::default()
+        };
+        let problem = random_problem(seed, &opts).unwrap();
+        let grid = Grid::uniform((0.0, 1.0), 200).unwrap();
+        let result = solve_ra(&problem, &grid, &RaSettings::default()).unwrap();
+        let Outcome::Solved(p) = result.outcome else {
+            panic!("seed {seed}: {:?}", result.outcome);
+        };
+        solved += 1;
+        let rows = GridRows::build(&problem, &grid).unwrap();
+        let mut point = PointRows::default();
+        for i in 0..grid.stages() {
+            rows.point(i, &mut point);
+            let b = point
+                .u_bounds(p.x[i])
+                .unwrap_or_else(|e| panic!("seed {seed} gridpoint {i}: {e:?}"));
+            let tol = 1e-7 * b.hi.abs().max(b.lo.abs()).max(1.0);
+            assert!(
+                p.u[i] <= b.hi + tol && p.u[i] >= b.lo - tol,
+                "seed {seed} stage {i}: u {} not in [{}, {}]",
+                p.u[i],
+                b.lo,
+                b.hi
+            );
+        }
+        assert!(p.x[0].abs() < 1e-12 && p.x[grid.stages()].abs() < 1e-12);
+        assert!(p.duration().is_finite() && p.duration() > 0.0);
+    }
+    assert_eq!(solved, cases());
+}
+
+#[test]
+fn durations_converge_with_the_grid() {
+    for seed in 0..cases().min(8) {
+        let problem = random_problem(seed, &RandomProblemOptions::default()).unwrap();
+        let t: Vec<f64> = [100, 400, 1600]
+            .iter()
+            .map(|&n| {
+                let grid = Grid::uniform((0.0, 1.0), n).unwrap();
+                solve_ra(&problem, &grid, &RaSettings::default())
+                    .unwrap()
+                    .outcome
+                    .profile()
+                    .unwrap()
+                    .duration()
+            })
+            .collect();
+        let (d1, d2) = ((t[0] - t[1]).abs(), (t[1] - t[2]).abs());
+        eprintln!(
+            "seed {seed}: T(100, 400, 1600) = {t:?}, successive differences {d1:.2e}, {d2:.2e}"
+        );
+        assert!(d2 <= d1 + 1e-9 * t[2], "seed {seed}: no convergence {t:?}");
+        assert!(d2 < 2e-2 * t[2], "seed {seed}: {t:?}");
+    }
+}
+
+#[test]
+fn nonzero_boundary_speeds_are_honoured() {
+    let opts = RandomProblemOptions {
+        sd_start: 0.05,
+        sd_end: 0.04,
+        ..RandomProblemOptions::default()
+    };
+    let problem = random_problem(3, &opts).unwrap();
+    let grid = Grid::uniform((0.0, 1.0), 300).unwrap();
+    let result = solve_ra(&problem, &grid, &RaSettings::default()).unwrap();
+    let p = result
+        .outcome
+        .profile()
+        .unwrap_or_else(|| panic!("{:?}", result.outcome));
+    assert!((p.x[0] - 0.0025).abs() < 1e-12);
+    assert!((p.x[300] - 0.0016).abs() < 1e-9);
+    // A start speed far above what the limits allow is an infeasibility at gridpoint 0.
+    let opts = RandomProblemOptions {
+        sd_start: 1e3,
+        ..RandomProblemOptions::default()
+    };
+    let problem = random_problem(3, &opts).unwrap();
+    match solve_ra(&problem, &grid, &RaSettings::default())
+        .unwrap()
+        .outcome
+    {
+        Outcome::Infeasible(inf) => {
+            assert_eq!(inf.gridpoint, Some(0));
+            assert!(inf.message.contains("start speed"), "{}", inf.message);
+        }
+        Outcome::Solved(_) => panic!("a start speed of 1000 must be infeasible"),
+    }
+}
