@@ -78,7 +78,7 @@ pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem>
         }
     }
     let model = Arc::new(chain.build()?);
-    let mut rng = SplitMix64::new(seed ^ 0x5EED_0F_7099);
+    let mut rng = SplitMix64::new(seed ^ 0x005E_ED0F_7099);
     let n = model.dof();
     let waypoints: Vec<Vec<Real>> = (0..opts.waypoints.max(2))
         .map(|_| rng.vector(n, -1.2, 1.2))
