@@ -194,11 +194,12 @@ impl PiecewisePolynomial {
             let (c0, rest) = c.split_at(n);
             let (c1, rest) = rest.split_at(n);
             let (c2, c3) = rest.split_at(n);
-            for j in 0..n {
-                let (a, b, cc, e) = (c0[j], c1[j], c2[j], c3[j]);
-                q[j] = ((a * t + b) * t + cc) * t + e;
-                dq[j] = (3.0 * a * t + 2.0 * b) * t + cc;
-                ddq[j] = 6.0 * a * t + 2.0 * b;
+            let outs = q.iter_mut().zip(dq.iter_mut()).zip(ddq.iter_mut());
+            let coefs = c0.iter().zip(c1).zip(c2.iter().zip(c3));
+            for (((qj, dqj), ddqj), ((&a, &b), (&cc, &e))) in outs.zip(coefs) {
+                *qj = ((a * t + b) * t + cc) * t + e;
+                *dqj = (3.0 * a * t + 2.0 * b) * t + cc;
+                *ddqj = 6.0 * a * t + 2.0 * b;
             }
             return;
         }
@@ -251,7 +252,12 @@ impl Path for PiecewisePolynomial {
         let (a, b) = self.domain();
         let last = self.segments() - 1;
         let mut seg = 0;
-        for (i, &s) in grid.iter().enumerate() {
+        let rows = out
+            .q
+            .chunks_exact_mut(n)
+            .zip(out.dq.chunks_exact_mut(n))
+            .zip(out.ddq.chunks_exact_mut(n));
+        for (((q, dq), ddq), &s) in rows.zip(grid) {
             let s = clamp(s, a, b);
             if s < self.breakpoints[seg] {
                 seg = self.segment_right(s);
@@ -259,14 +265,7 @@ impl Path for PiecewisePolynomial {
             while seg < last && s >= self.breakpoints[seg + 1] {
                 seg += 1;
             }
-            let r = i * n..(i + 1) * n;
-            self.eval_segment(
-                seg,
-                s,
-                &mut out.q[r.clone()],
-                &mut out.dq[r.clone()],
-                &mut out.ddq[r],
-            );
+            self.eval_segment(seg, s, q, dq, ddq);
         }
     }
 }
