@@ -190,12 +190,20 @@ fn polylines_match_finite_differences_and_report_breakpoints() {
         for s in smooth_parameters(&bp, 10, h, case as u64) {
             assert!(cartesian_fd_error(&sharp, s, h) < 1e-6);
         }
-        // Blends small enough to fit: radius / sharpness scaled to the shortest segment.
+        // Blends small enough to fit: tangent distances at most 0.2 x the shortest segment.
         let shortest = v
             .windows(2)
             .map(|w| (w[1] - w[0]).norm())
             .fold(f64::INFINITY, f64::min);
-        let radius = 0.1 * shortest;
+        let max_delta = v
+            .windows(3)
+            .map(|w| (w[1] - w[0]).angle(&(w[2] - w[1])))
+            .fold(0.0, f64::max);
+        if max_delta > 2.8 {
+            continue; // a near-reversal: no small blend fits (see bad_cartesian_input_is_an_error)
+        }
+        let max_tan = (0.5 * max_delta).tan();
+        let radius = 0.2 * shortest / max_tan;
         let circular = Polyline::new(&v, CornerBlend::Circular { radius }).unwrap();
         let cb = circular.breakpoints();
         assert_eq!(
@@ -215,7 +223,8 @@ fn polylines_match_finite_differences_and_report_breakpoints() {
         for &b in &cb {
             assert!((circular.eval_left(b).dp - circular.eval(b).dp).norm() < 1e-9);
         }
-        let sharpness = 400.0 / (shortest * shortest);
+        let l_max = 0.2 * shortest / (1.0 + max_tan);
+        let sharpness = max_delta / (l_max * l_max);
         let clothoid = Polyline::new(&v, CornerBlend::Clothoid { sharpness }).unwrap();
         assert!(clothoid.breakpoints().is_empty(), "clothoid blends are C2");
         for s in smooth_parameters(&[], 20, h, 80 + case as u64) {
