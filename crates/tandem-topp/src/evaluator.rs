@@ -96,8 +96,13 @@ impl<'p> Evaluator<'p> {
     }
 
     fn fill(&mut self, s: Real, out: &mut PointRows) -> Result<()> {
+        self.fill_into(s, out)
+    }
+
+    /// Evaluates every constraint at the stored path values and hands the rows to `sink`.
+    fn fill_into<S: RowSink>(&mut self, s: Real, sink: &mut S) -> Result<()> {
         check_path_values(s, &self.q, &self.dq, &self.ddq)?;
-        out.clear(s);
+        sink.begin(s);
         let point = PathPoint {
             s,
             q: &self.q,
@@ -109,22 +114,83 @@ impl<'p> Evaluator<'p> {
             let (rows, speed) = (&mut self.rows[..m], &mut self.speed[..m]);
             speed.fill(None);
             c.eval(&point, &mut self.scratch[ci], rows, speed)?;
-            for k in 0..m {
-                let id = RowId {
-                    constraint: ci,
-                    row: k,
-                };
-                match c.order() {
-                    Order::First => out.add_first_order(&rows[k], id),
-                    Order::Second => {
-                        out.rows.push(rows[k]);
-                        out.ids.push(id);
-                        out.speed.push(speed[k]);
+            let id = |row| RowId {
+                constraint: ci,
+                row,
+            };
+            match c.order() {
+                Order::First => {
+                    for (k, r) in rows.iter().enumerate() {
+                        sink.first_order(r, id(k));
+                    }
+                }
+                Order::Second => {
+                    for (k, r) in rows.iter().enumerate() {
+                        sink.second_order(r, id(k), speed[k]);
                     }
                 }
             }
         }
         Ok(())
+    }
+}
+
+/// Receives the rows of one path point, in constraint order.
+trait RowSink {
+    /// A new point at `s` begins.
+    fn begin(&mut self, s: Real);
+    /// A first-order row (folded into bounds on `x`).
+    fn first_order(&mut self, row: &Row, id: RowId);
+    /// A second-order row.
+    fn second_order(&mut self, row: &Row, id: RowId, speed: Option<SpeedDependence>);
+}
+
+impl RowSink for PointRows {
+    fn begin(&mut self, s: Real) {
+        self.clear(s);
+    }
+
+    fn first_order(&mut self, row: &Row, id: RowId) {
+        self.add_first_order(row, id);
+    }
+
+    fn second_order(&mut self, row: &Row, id: RowId, speed: Option<SpeedDependence>) {
+        self.rows.push(*row);
+        self.ids.push(id);
+        self.speed.push(speed);
+    }
+}
+
+impl RowSink for GridRows {
+    fn begin(&mut self, _s: Real) {
+        self.x_lo.push(0.0);
+        self.x_hi.push(Real::INFINITY);
+        self.x_hi_row.push(None);
+        self.x_lo_row.push(None);
+    }
+
+    fn first_order(&mut self, row: &Row, id: RowId) {
+        let (lo, hi) = first_order_interval(row);
+        let i = self.x_hi.len() - 1;
+        if hi < self.x_hi[i] {
+            self.x_hi[i] = hi;
+            self.x_hi_row[i] = Some(id);
+        }
+        if lo > self.x_lo[i] {
+            self.x_lo[i] = lo;
+            self.x_lo_row[i] = Some(id);
+        }
+    }
+
+    fn second_order(&mut self, row: &Row, _id: RowId, speed: Option<SpeedDependence>) {
+        self.a.push(row.a);
+        self.b.push(row.b);
+        self.c.push(row.c);
+        self.lo.push(row.lo);
+        self.hi.push(row.hi);
+        if let Some(sp) = &mut self.speed {
+            sp.push(speed);
+        }
     }
 }
 
@@ -225,29 +291,14 @@ impl GridRows {
         for chunk in grid.points().chunks(CHUNK) {
             problem.path.eval_grid(chunk, &mut samples);
             for (k, &s) in chunk.iter().enumerate() {
-                ev.eval_sample(s, samples.q(k), samples.dq(k), samples.ddq(k), &mut point)?;
-                out.push(&point);
+                ev.q.copy_from_slice(samples.q(k));
+                ev.dq.copy_from_slice(samples.dq(k));
+                ev.ddq.copy_from_slice(samples.ddq(k));
+                ev.fill_into(s, &mut out)?;
             }
         }
         out.mark_corners(problem, &mut ev)?;
         Ok(out)
-    }
-
-    fn push(&mut self, p: &PointRows) {
-        for r in &p.rows {
-            self.a.push(r.a);
-            self.b.push(r.b);
-            self.c.push(r.c);
-            self.lo.push(r.lo);
-            self.hi.push(r.hi);
-        }
-        if let Some(sp) = &mut self.speed {
-            sp.extend_from_slice(&p.speed);
-        }
-        self.x_lo.push(p.x_lo.max(0.0));
-        self.x_hi.push(p.x_hi);
-        self.x_hi_row.push(p.x_hi_row);
-        self.x_lo_row.push(p.x_lo_row);
     }
 
     fn mark_corners(&mut self, problem: &Problem, ev: &mut Evaluator) -> Result<()> {

@@ -240,27 +240,20 @@ impl<'r> Stage<'r> {
         self.origin.clear();
         for k in 0..g.m {
             let r = g.row(i, k);
-            push_row(
-                &mut self.lp_rows,
-                &mut self.origin,
-                [r.a, r.b],
-                &r,
-                g.ids[k],
-            );
+            self.push([r.a, r.b], &r, g.ids[k]);
             if g.interpolated[k] {
                 let r = g.row_from_left(i + 1, k);
-                push_row(
-                    &mut self.lp_rows,
-                    &mut self.origin,
-                    [r.a + 2.0 * delta * r.b, r.b],
-                    &r,
-                    g.ids[k],
-                );
+                self.push([r.a + 2.0 * delta * r.b, r.b], &r, g.ids[k]);
             }
         }
         self.lp_rows
             .push(Row2::new([2.0 * delta, 1.0], next[0], next[1]));
         self.origin.push(None);
+    }
+
+    fn push(&mut self, coef: [Real; 2], r: &Row, id: RowId) {
+        self.lp_rows.push(Row2::new(coef, r.lo - r.c, r.hi - r.c));
+        self.origin.push(Some(id));
     }
 
     /// `K_i` from `K_(i+1) = next`, or the culprit row when the stage is infeasible.
@@ -272,6 +265,14 @@ impl<'r> Stage<'r> {
         self.assemble(i, next);
         let g = self.rows;
         let bounds = [[Real::NEG_INFINITY, Real::INFINITY], [g.x_lo[i], g.x_hi[i]]];
+        // Fast path for min x: if (u, x) = (0, x_lo) is feasible, the minimum is x_lo (the
+        // common case: the robot can stand still at the slowest admissible speed).
+        let x_min = g.x_lo[i];
+        if x_min <= g.x_hi[i] && self.lp_rows.iter().all(|r| contains(r, [0.0, x_min])) {
+            return self
+                .max_x(i, bounds, x_min)
+                .map(|r| r.map(|hi| [x_min, hi]));
+        }
         let lo = solve_lp2_warm(
             [0.0, 1.0],
             &self.lp_rows,
@@ -296,6 +297,27 @@ impl<'r> Stage<'r> {
                 )));
             }
         }
+        let x_min = lo.y[1].max(0.0);
+        self.max_x(i, bounds, x_min)
+            .map(|r| r.map(|hi| [x_min, hi]))
+    }
+
+    /// The largest x of the assembled stage LP (at least `x_min`, its smallest).
+    fn max_x(
+        &mut self,
+        i: usize,
+        bounds: [[Real; 2]; 2],
+        x_min: Real,
+    ) -> Result<std::result::Result<Real, Option<RowId>>> {
+        // Fast paths, both exact: the velocity bound itself is reachable, or the previous
+        // stage's optimal vertex (same rows) is optimal again. Otherwise the full LP.
+        let x_hi = bounds[1][1];
+        if x_hi.is_finite() && self.admits_some_u(x_hi) {
+            return Ok(Ok(x_hi.max(x_min)));
+        }
+        if let Some(x) = self.hint_vertex_max(bounds) {
+            return Ok(Ok(x.max(x_min)));
+        }
         let hi = solve_lp2_warm(
             [0.0, -1.0],
             &self.lp_rows,
@@ -309,80 +331,156 @@ impl<'r> Stage<'r> {
             Lp2Status::Unbounded => {
                 return Err(ToppError::Unsupported(format!(
                     "no constraint bounds the path speed at s = {} (gridpoint {i}): add a velocity, acceleration or torque limit",
-                    g.grid.points()[i]
+                    self.rows.grid.points()[i]
                 )));
             }
             Lp2Status::Infeasible => return Ok(Err(None)),
         }
-        Ok(Ok([lo.y[1].max(0.0), hi.y[1].max(lo.y[1].max(0.0))]))
+        Ok(Ok(hi.y[1].max(x_min)))
     }
 
-    /// Largest `u_i` at `x_i = x` keeping `x_(i+1)` in `next`, and what bounds it.
+    /// Whether some `u` satisfies every assembled row at `x` (exact comparisons).
+    fn admits_some_u(&self, x: Real) -> bool {
+        let (mut lo, mut hi) = (Real::NEG_INFINITY, Real::INFINITY);
+        for r in &self.lp_rows {
+            let (a, rest) = (r.coef[0], r.coef[1] * x);
+            if a == 0.0 {
+                if rest < r.lo || rest > r.hi {
+                    return false;
+                }
+            } else if a > 0.0 {
+                lo = lo.max((r.lo - rest) / a);
+                hi = hi.min((r.hi - rest) / a);
+            } else {
+                lo = lo.max((r.hi - rest) / a);
+                hi = hi.min((r.lo - rest) / a);
+            }
+        }
+        lo <= hi
+    }
+
+    /// The maximum of x if the vertex of the previous stage's two active rows is optimal for
+    /// this stage too: primal feasible (to 1e-12 relative) and dual feasible.
+    fn hint_vertex_max(&self, bounds: [[Real; 2]; 2]) -> Option<Real> {
+        let side_row = |act: Active| -> Option<([Real; 2], Real)> {
+            match act {
+                Active::Row { index, side } => {
+                    let r = self.lp_rows.get(index)?;
+                    match side {
+                        tandem_lp::Side::Upper => Some((r.coef, r.hi)),
+                        tandem_lp::Side::Lower => Some(([-r.coef[0], -r.coef[1]], -r.lo)),
+                    }
+                }
+                _ => None,
+            }
+        };
+        let (g1, h1) = side_row(self.hint_max[0])?;
+        let (g2, h2) = side_row(self.hint_max[1])?;
+        if !(h1.is_finite() && h2.is_finite()) {
+            return None;
+        }
+        let det = g1[0] * g2[1] - g1[1] * g2[0];
+        let scale = (g1[0].abs() + g1[1].abs()) * (g2[0].abs() + g2[1].abs());
+        if det.abs() <= 1e-12 * scale {
+            return None;
+        }
+        // Vertex: g1 . y = h1, g2 . y = h2.
+        let y = [
+            (h1 * g2[1] - h2 * g1[1]) / det,
+            (g1[0] * h2 - g2[0] * h1) / det,
+        ];
+        // Dual feasibility for max x: (0, 1) = l1 g1 + l2 g2 with l1, l2 >= 0.
+        let l1 = -g2[0] / det;
+        let l2 = g1[0] / det;
+        if l1 < 0.0 || l2 < 0.0 {
+            return None;
+        }
+        if y[1] < bounds[1][0] || y[1] > bounds[1][1] {
+            return None;
+        }
+        let feasible = self.lp_rows.iter().all(|r| {
+            let v = r.coef[0] * y[0] + r.coef[1] * y[1];
+            let tol =
+                1e-12 * (r.coef[0].abs() * y[0].abs() + r.coef[1].abs() * y[1].abs()).max(1.0);
+            v >= r.lo - tol && v <= r.hi + tol
+        });
+        feasible.then_some(y[1])
+    }
+
+    /// Largest `u_i` at `x_i = x` keeping `x_(i+1)` in `next`, and what bounds it. Reads the
+    /// grid rows directly (no LP assembly).
     fn greedy(
         &mut self,
         i: usize,
         x: Real,
         next: [Real; 2],
     ) -> std::result::Result<(Real, Bound), Option<RowId>> {
-        self.assemble(i, next);
-        let (mut lo, mut hi) = (Real::NEG_INFINITY, Real::INFINITY);
-        let (mut lo_row, mut hi_row): (Option<usize>, Option<usize>) = (None, None);
-        for (k, r) in self.lp_rows.iter().enumerate() {
-            let a = r.coef[0];
-            let rest = r.coef[1] * x;
+        let g = self.rows;
+        let delta = g.grid.delta(i);
+        let mut lo = UEnd {
+            value: Real::NEG_INFINITY,
+            from: Bound::Free,
+        };
+        let mut hi = UEnd {
+            value: Real::INFINITY,
+            from: Bound::Free,
+        };
+        let mut add = |a: Real, rest: Real, r_lo: Real, r_hi: Real, from: Bound| {
             if a == 0.0 {
-                continue; // rows without u were enforced on x by the backward pass
+                return; // rows without u were enforced on x by the backward pass
             }
             let (l, h) = if a > 0.0 {
-                ((r.lo - rest) / a, (r.hi - rest) / a)
+                ((r_lo - rest) / a, (r_hi - rest) / a)
             } else {
-                ((r.hi - rest) / a, (r.lo - rest) / a)
+                ((r_hi - rest) / a, (r_lo - rest) / a)
             };
-            if l > lo {
-                lo = l;
-                lo_row = Some(k);
+            if l > lo.value {
+                lo = UEnd { value: l, from };
             }
-            if h < hi {
-                hi = h;
-                hi_row = Some(k);
+            if h < hi.value {
+                hi = UEnd { value: h, from };
+            }
+        };
+        let base = i * g.m;
+        for k in 0..g.m {
+            let j = base + k;
+            let from = Bound::Row(g.ids[k]);
+            add(g.a[j], g.b[j] * x + g.c[j], g.lo[j], g.hi[j], from);
+            if g.interpolated[k] {
+                let r = g.row_from_left(i + 1, k);
+                add(r.a + 2.0 * delta * r.b, r.b * x + r.c, r.lo, r.hi, from);
             }
         }
-        if lo > hi {
-            let scale = lo.abs().max(hi.abs()).max(1.0);
-            if lo - hi > self.settings.recovery_tolerance * scale {
-                return Err(lo_row
-                    .and_then(|k| self.origin[k])
-                    .or(hi_row.and_then(|k| self.origin[k])));
+        add(2.0 * delta, x, next[0], next[1], Bound::Next);
+        if lo.value > hi.value {
+            let scale = lo.value.abs().max(hi.value.abs()).max(1.0);
+            if lo.value - hi.value > self.settings.recovery_tolerance * scale {
+                return Err(match (lo.from, hi.from) {
+                    (Bound::Row(id), _) | (_, Bound::Row(id)) => Some(id),
+                    _ => None,
+                });
             }
-            let mid = 0.5 * (lo + hi);
-            return Ok((mid, self.bound_of(hi_row)));
+            return Ok((0.5 * (lo.value + hi.value), hi.from));
         }
-        if !hi.is_finite() {
+        if !hi.value.is_finite() {
             return Ok((0.0, Bound::Free));
         }
-        Ok((hi, self.bound_of(hi_row)))
-    }
-
-    fn bound_of(&self, k: Option<usize>) -> Bound {
-        match k {
-            Some(k) => match self.origin[k] {
-                Some(id) => Bound::Row(id),
-                None => Bound::Next,
-            },
-            None => Bound::Free,
-        }
+        Ok((hi.value, hi.from))
     }
 }
 
-fn push_row(
-    out: &mut Vec<Row2>,
-    origin: &mut Vec<Option<RowId>>,
-    coef: [Real; 2],
-    r: &Row,
-    id: RowId,
-) {
-    out.push(Row2::new(coef, r.lo - r.c, r.hi - r.c));
-    origin.push(Some(id));
+/// One end of the forward pass's `u` interval and what sets it.
+#[derive(Clone, Copy)]
+struct UEnd {
+    value: Real,
+    from: Bound,
+}
+
+/// Whether `y` satisfies the LP row exactly.
+#[inline]
+fn contains(r: &Row2, y: [Real; 2]) -> bool {
+    let v = r.coef[0] * y[0] + r.coef[1] * y[1];
+    v >= r.lo && v <= r.hi
 }
 
 /// Switching points from the binding pattern: where the profile leaves a maximum-acceleration
