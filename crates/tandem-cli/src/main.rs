@@ -5,6 +5,7 @@
 
 mod dynamics_cmd;
 mod exit;
+mod solve_cmd;
 
 use clap::{Parser, Subcommand};
 use exit::CliError;
@@ -19,6 +20,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Plan a problem: the time-optimal path parameterization, its timing and report.
+    Solve(solve_cmd::SolveArgs),
     /// Kinematics and dynamics of a model at given states (RNEA, CRBA, gravity, Jacobian).
     Dynamics(dynamics_cmd::DynamicsArgs),
 }
@@ -27,6 +30,7 @@ impl Command {
     fn json(&self) -> bool {
         match self {
             Command::Dynamics(a) => a.json,
+            Command::Solve(a) => a.json,
         }
     }
 }
@@ -40,6 +44,7 @@ fn main() {
     let json = cli.command.json();
     let outcome = std::panic::catch_unwind(|| match &cli.command {
         Command::Dynamics(args) => dynamics_cmd::run(args),
+        Command::Solve(args) => solve_cmd::run(args),
     })
     .unwrap_or_else(|_| {
         Err(CliError::internal(
@@ -59,10 +64,14 @@ fn main() {
             if json {
                 println!(
                     "{}",
-                    serde_json::json!({"status": "error", "message": e.message})
+                    serde_json::to_string_pretty(&e.to_json()).unwrap_or_default()
                 );
             }
-            eprintln!("tandem: error: {}", e.message);
+            let label = match e.kind {
+                exit::ExitKind::Infeasible => "infeasible",
+                _ => "error",
+            };
+            eprintln!("tandem: {label}: {}", e.message);
             std::process::exit(e.kind.code());
         }
     }

@@ -7,7 +7,10 @@ use std::process::Command;
 use tandem_fixtures::{close, dynamics_fixture, fixture};
 
 fn tandem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tandem")).args(args).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args(args)
+        .output()
+        .unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -40,7 +43,10 @@ fn json_output_matches_pinocchio_fixtures() {
             .iter()
             .map(|s| serde_json::json!({"q": s.q, "v": s.v, "a": s.a}))
             .collect();
-        let states_file = temp_file(&format!("{robot}_states.json"), &serde_json::to_string(&states).unwrap());
+        let states_file = temp_file(
+            &format!("{robot}_states.json"),
+            &serde_json::to_string(&states).unwrap(),
+        );
         let urdf = fixture(&format!("robots/{robot}.urdf"));
         let (code, stdout, stderr) = tandem(&[
             "dynamics",
@@ -81,13 +87,18 @@ fn bad_inputs_exit_with_code_1_and_name_the_problem() {
     let urdf = fixture("robots/panda.urdf");
     let urdf = urdf.to_str().unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["dynamics".into(), "/no/such/robot.urdf".into()], "/no/such/robot.urdf"),
+        (
+            vec!["dynamics".into(), "/no/such/robot.urdf".into()],
+            "/no/such/robot.urdf",
+        ),
         (
             vec![
                 "dynamics".into(),
                 urdf.into(),
                 "--states".into(),
-                temp_file("short.json", r#"[{"q": [0, 0, 0]}]"#).display().to_string(),
+                temp_file("short.json", r#"[{"q": [0, 0, 0]}]"#)
+                    .display()
+                    .to_string(),
             ],
             "field 'q' has 3 values",
         ),
@@ -96,18 +107,27 @@ fn bad_inputs_exit_with_code_1_and_name_the_problem() {
                 "dynamics".into(),
                 urdf.into(),
                 "--states".into(),
-                temp_file("bad.json", r#"[{"q": [0, 0, 0, 0, 0, 0, NaN]}]"#).display().to_string(),
+                temp_file("bad.json", r#"[{"q": [0, 0, 0, 0, 0, 0, NaN]}]"#)
+                    .display()
+                    .to_string(),
             ],
             "bad.json:1:",
         ),
         (
-            vec!["dynamics".into(), urdf.into(), "--frame".into(), "hand".into()],
+            vec![
+                "dynamics".into(),
+                urdf.into(),
+                "--frame".into(),
+                "hand".into(),
+            ],
             "no frame 'hand'",
         ),
         (
             vec![
                 "dynamics".into(),
-                temp_file("broken.urdf", "<robot name=\"x\"><link name=\"a\">").display().to_string(),
+                temp_file("broken.urdf", "<robot name=\"x\"><link name=\"a\">")
+                    .display()
+                    .to_string(),
             ],
             "malformed URDF",
         ),
@@ -116,7 +136,10 @@ fn bad_inputs_exit_with_code_1_and_name_the_problem() {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let (code, _, stderr) = tandem(&args);
         assert_eq!(code, 1, "{args:?}: {stderr}");
-        assert!(stderr.contains(needle), "{args:?}: expected '{needle}' in: {stderr}");
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: expected '{needle}' in: {stderr}"
+        );
         assert!(!stderr.contains("panicked"), "{stderr}");
         // The same with --json prints a JSON error object on stdout.
         let mut with_json = args.clone();

@@ -518,8 +518,44 @@ fn switch_points(rows: &GridRows, binding: &[Binding]) -> Vec<SwitchPoint> {
                 }
                 _ => SwitchKind::Tangent,
             };
+            // A deceleration arc of a single stage is the profile touching the limit curve:
+            // one switching point, not two.
+            if let Some(last) = out.last()
+                && last.kind == SwitchKind::AccelToDecel
+                && (s - last.s) <= rows.grid.delta(i - 1) * (1.0 + 1e-9)
+            {
+                out.pop();
+                out.push(SwitchPoint {
+                    s: rows.grid.points()[i - 1],
+                    kind,
+                });
+                continue;
+            }
             out.push(SwitchPoint { s, kind });
         }
+    }
+    merge_touches(out, rows)
+}
+
+/// Where the profile grazes the limit curve, the discrete binding pattern alternates for a few
+/// stages; report such a cluster (points within three stages of each other, none of them a
+/// velocity-limit arc) as one tangent switching point.
+fn merge_touches(points: Vec<SwitchPoint>, rows: &GridRows) -> Vec<SwitchPoint> {
+    let mut out: Vec<SwitchPoint> = Vec::with_capacity(points.len());
+    let (a, b) = rows.grid.domain();
+    let window = 3.0 * (b - a) / rows.grid.stages() as Real * (1.0 + 1e-9);
+    for p in points {
+        if let Some(last) = out.last_mut()
+            && p.kind != SwitchKind::VelocityLimit
+            && last.kind != SwitchKind::VelocityLimit
+            && p.s - last.s <= window
+        {
+            if last.kind == SwitchKind::AccelToDecel {
+                last.kind = p.kind;
+            }
+            continue;
+        }
+        out.push(p);
     }
     out
 }
