@@ -27,6 +27,7 @@ pub mod constraints;
 mod error;
 mod evaluator;
 mod grid;
+pub mod oracle;
 pub mod planners;
 mod problem;
 pub mod problem_file;
@@ -39,6 +40,9 @@ pub use constraint::{Constraint, PathPoint, Scratch};
 pub use error::{Result, ToppError};
 pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows};
 pub use grid::{AutoGridSettings, Grid};
+pub use oracle::{PhaseOracle, RowOracle, Side};
 pub use problem::Problem;
 pub use profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
-pub use rows::{Discretization, Order, PointRows, Row, RowId, SpeedDependence, UBounds};
+pub use rows::{
+    Discretization, Inadmissible, Order, PointRows, Row, RowId, SpeedDependence, UBounds,
+};
