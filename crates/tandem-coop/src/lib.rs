@@ -1,0 +1,1 @@
+//! Cooperating arms carrying one object (work in progress).
