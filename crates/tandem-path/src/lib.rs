@@ -115,6 +115,7 @@ mod piecewise;
 mod polyline;
 mod spline;
 mod split;
+mod stacked;
 
 pub use cartesian::{CartesianPath, CartesianPoint, CircularArc, GEOMETRY_TOLERANCE, Line};
 pub use error::{PathError, Result};
@@ -132,3 +133,4 @@ pub use piecewise::{CONTINUITY_TOLERANCE, PiecewisePolynomial};
 pub use polyline::{CornerBlend, Polyline, clothoid_sharpness, symmetric_corner};
 pub use spline::{CubicSpline, EndCondition, uniform_knots};
 pub use split::{SplitFraction, SplitMotion, SplitRobotPath, SplitTablePath};
+pub use stacked::StackedPath;
