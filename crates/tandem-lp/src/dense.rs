@@ -159,6 +159,8 @@ pub struct DenseSolution<'a> {
     pub culprit: Option<Active>,
     /// Simplex iterations (pivots and bound flips) taken.
     pub iterations: usize,
+    /// How many of them were spent in phase 1 (reaching feasibility).
+    pub phase1_iterations: usize,
     /// Whether the solve started from a previous working set.
     pub warm_started: bool,
 }
@@ -205,6 +207,8 @@ const NONE: usize = usize::MAX;
 
 /// Reusable workspace of the dense LP solver: create once with the largest sizes, then solve any
 /// number of problems up to those sizes without allocating.
+///
+/// Constraints are numbered uniformly: `0..m` are the rows, `m..m+n` the variable bounds.
 #[derive(Clone, Debug)]
 pub struct DenseLp {
     n_cap: usize,
@@ -216,17 +220,28 @@ pub struct DenseLp {
     /// Gauss-Jordan scratch, `n x 2n`.
     scratch: Vec<Real>,
     basis: Basis,
-    /// Position in the working set of each constraint (`m + n`), or NONE.
+    /// Per constraint (`m + n`): position in the working set or NONE.
     pos_of: Vec<usize>,
-    y: Vec<Real>,
-    d: Vec<Real>,
+    /// Per constraint: bounds, tolerance-widened bounds, infinity norm of the normal (0 marks a
+    /// zero row, which is ignored).
+    lo: Vec<Real>,
+    hi: Vec<Real>,
+    lo_t: Vec<Real>,
+    hi_t: Vec<Real>,
+    norm: Vec<Real>,
+    /// Per constraint: value `g . y` (so `act[m..]` is `y`) and rate `g . d` along the step
+    /// (`ad[m..]` is `d`).
+    act: Vec<Real>,
+    ad: Vec<Real>,
+    /// Per working-set position: multipliers, pivot row `u = g^T B^-1`, objective in use.
     lam: Vec<Real>,
     u: Vec<Real>,
     cost: Vec<Real>,
-    /// Row activities `A y` (m) followed by nothing; variable values live in `y`.
-    act: Vec<Real>,
-    ad: Vec<Real>,
-    norm: Vec<Real>,
+    /// Ratio-test scratch per constraint: exact step (INFINITY if not blocking) and pivot size.
+    theta: Vec<Real>,
+    piv: Vec<Real>,
+    /// Phase-1 breakpoints `(step, constraint, side, slope increase)`.
+    breaks: Vec<(Real, usize, MSide, Real)>,
     row_dual: Vec<Real>,
     var_dual: Vec<Real>,
     row_state: Vec<ConstraintState>,
@@ -251,6 +266,7 @@ impl DenseLp {
     /// A workspace for problems with up to `max_vars` variables and `max_rows` rows.
     pub fn new(max_vars: usize, max_rows: usize) -> Self {
         let (n, m) = (max_vars, max_rows);
+        let t = m + n;
         Self {
             n_cap: n,
             m_cap: m,
@@ -263,15 +279,20 @@ impl DenseLp {
                 n: 0,
                 m: 0,
             },
-            pos_of: vec![NONE; m + n],
-            y: vec![0.0; n],
-            d: vec![0.0; n],
+            pos_of: vec![NONE; t],
+            lo: vec![0.0; t],
+            hi: vec![0.0; t],
+            lo_t: vec![0.0; t],
+            hi_t: vec![0.0; t],
+            norm: vec![0.0; t],
+            act: vec![0.0; t],
+            ad: vec![0.0; t],
             lam: vec![0.0; n],
             u: vec![0.0; n],
             cost: vec![0.0; n],
-            act: vec![0.0; m],
-            ad: vec![0.0; m],
-            norm: vec![0.0; m],
+            theta: vec![0.0; t],
+            piv: vec![0.0; t],
+            breaks: Vec::with_capacity(2 * t),
             row_dual: vec![0.0; m],
             var_dual: vec![0.0; n],
             row_state: vec![ConstraintState::Inactive; m],
@@ -309,7 +330,7 @@ impl DenseLp {
     /// # Errors
     /// [`LpError::Dimension`] for inconsistent lengths, [`LpError::Capacity`] if the problem is
     /// larger than the workspace, [`LpError::InvalidValue`] for NaN or infinite data (other than
-    /// infinite bounds on their open side).
+    /// infinite bounds).
     pub fn solve(&mut self, p: &DenseProblem, st: &DenseSettings) -> Result<DenseSolution<'_>> {
         self.solve_impl(p, st, false)
     }
@@ -367,9 +388,9 @@ impl DenseLp {
         for (j, &v) in p.c.iter().enumerate() {
             check_finite("c", j, 0, v)?;
         }
-        for (i, &v) in p.a.iter().enumerate() {
-            if !v.is_finite() {
-                check_finite("a", i / n.max(1), i % n.max(1), v)?;
+        if !p.a.iter().all(|v| v.is_finite()) {
+            for (i, &v) in p.a.iter().enumerate() {
+                check_finite("a", i / n, i % n, v)?;
             }
         }
         for k in 0..m {
@@ -381,40 +402,6 @@ impl DenseLp {
             check_not_nan("var_hi", j, 0, p.var_hi[j])?;
         }
         Ok(())
-    }
-
-    // ---- constraint accessors (con < m: row; else variable con - m) ----
-
-    #[inline(always)]
-    fn bounds_of(&self, p: &DenseProblem, con: usize) -> (Real, Real) {
-        if con < self.m {
-            (p.row_lo[con], p.row_hi[con])
-        } else {
-            (p.var_lo[con - self.m], p.var_hi[con - self.m])
-        }
-    }
-
-    #[inline(always)]
-    fn norm_of(&self, con: usize) -> Real {
-        if con < self.m { self.norm[con] } else { 1.0 }
-    }
-
-    #[inline(always)]
-    fn value_of(&self, con: usize) -> Real {
-        if con < self.m {
-            self.act[con]
-        } else {
-            self.y[con - self.m]
-        }
-    }
-
-    #[inline(always)]
-    fn rate_of(&self, con: usize) -> Real {
-        if con < self.m {
-            self.ad[con]
-        } else {
-            self.d[con - self.m]
-        }
     }
 
     /// `g_con . v` for a vector `v` of length n.
@@ -448,7 +435,7 @@ impl DenseLp {
         self.var_dual[..n].fill(0.0);
         if let Some(c) = self.setup(p, st) {
             self.cold_start(p);
-            return Ok(self.finish(p, DenseStatus::Infeasible, Some(c), 0, false));
+            return Ok(self.finish(p, DenseStatus::Infeasible, Some(c), [0, 0], false));
         }
         let warm_ok = warm && self.try_warm_start(p);
         if !warm_ok {
@@ -458,20 +445,20 @@ impl DenseLp {
         if status == DenseStatus::NumericalFailure {
             // One retry from scratch.
             self.cold_start(p);
-            let (s2, i2) = self.iterate(p, st, max_iter.saturating_sub(iters).max(1));
+            let (s2, i2) = self.iterate(p, st, max_iter.saturating_sub(iters[0]).max(1));
             status = s2;
-            iters += i2;
+            iters = [iters[0] + i2[0], iters[1] + i2[1]];
         }
         let culprit = if status == DenseStatus::Infeasible {
-            self.most_violated(p, st)
+            self.most_violated()
         } else {
             None
         };
         Ok(self.finish(p, status, culprit, iters, warm_ok))
     }
 
-    /// Row norms; detects data that is infeasible by itself (crossed bounds, violated zero
-    /// rows).
+    /// Fills the per-constraint arrays; detects data that is infeasible by itself (crossed
+    /// bounds, violated zero rows).
     fn setup(&mut self, p: &DenseProblem, st: &DenseSettings) -> Option<Active> {
         let (n, m) = (self.n, self.m);
         let ft = st.feas_tol;
@@ -479,60 +466,86 @@ impl DenseLp {
             let row = &p.a[k * n..k * n + n];
             let norm = row.iter().fold(0.0, |acc: Real, x| acc.max(x.abs()));
             let (lo, hi) = (p.row_lo[k], p.row_hi[k]);
-            let dl = ft * norm.max(lo.abs());
-            let dh = ft * norm.max(hi.abs());
-            if lo == Real::INFINITY || hi == Real::NEG_INFINITY || lo - dl > hi + dh {
+            let zero = norm <= st.zero_row_tol;
+            // A zero row is judged with an absolute floor of `feas_tol` (row units).
+            let scale = if zero { 1.0 } else { norm };
+            let lo_t = lo - ft * scale.max(lo.abs());
+            let hi_t = hi + ft * scale.max(hi.abs());
+            if lo == Real::INFINITY || hi == Real::NEG_INFINITY || lo_t > hi_t {
                 return Some(Active::Row {
                     index: k,
                     side: Side::Lower,
                 });
             }
-            if norm <= st.zero_row_tol {
-                // A zero row: `lo <= 0 <= hi` with an absolute floor of `feas_tol`.
-                if lo > ft * lo.abs().max(1.0) {
+            if zero {
+                if lo_t > 0.0 {
                     return Some(Active::Row {
                         index: k,
                         side: Side::Lower,
                     });
                 }
-                if hi < -ft * hi.abs().max(1.0) {
+                if hi_t < 0.0 {
                     return Some(Active::Row {
                         index: k,
                         side: Side::Upper,
                     });
                 }
-                self.norm[k] = 0.0;
-            } else {
-                self.norm[k] = norm;
             }
+            self.lo[k] = lo;
+            self.hi[k] = hi;
+            self.lo_t[k] = lo_t;
+            self.hi_t[k] = hi_t;
+            self.norm[k] = if zero { 0.0 } else { norm };
         }
         for j in 0..n {
             let (lo, hi) = (p.var_lo[j], p.var_hi[j]);
-            if lo == Real::INFINITY
-                || hi == Real::NEG_INFINITY
-                || lo - ft * lo.abs().max(1.0) > hi + ft * hi.abs().max(1.0)
-            {
+            let lo_t = lo - ft * lo.abs().max(1.0);
+            let hi_t = hi + ft * hi.abs().max(1.0);
+            if lo == Real::INFINITY || hi == Real::NEG_INFINITY || lo_t > hi_t {
                 return Some(Active::Bound {
                     var: j,
                     side: Side::Lower,
                 });
             }
+            self.lo[m + j] = lo;
+            self.hi[m + j] = hi;
+            self.lo_t[m + j] = lo_t;
+            self.hi_t[m + j] = hi_t;
+            self.norm[m + j] = 1.0;
         }
         None
     }
 
-    /// Working set = one bound or pin per variable, at the optimum of the box.
+    /// Working set = one bound or pin per variable. Two candidates are compared by their sum
+    /// of relative row violations and the smaller one is taken (ties: the first): the point of
+    /// the box nearest to the origin (free coordinates pinned), and the optimum of the box
+    /// (a vertex where the box is closed in the improving directions).
     fn cold_start(&mut self, p: &DenseProblem) {
+        if !self.start_candidate(p, true) {
+            return; // the box optimum is the origin-nearest point
+        }
+        let v_box = self.violation_sum();
+        self.start_candidate(p, false);
+        if self.violation_sum() > v_box {
+            self.start_candidate(p, true);
+        }
+    }
+
+    /// Sets up one cold-start candidate; returns whether it differs from the origin-nearest one.
+    fn start_candidate(&mut self, p: &DenseProblem, box_optimum: bool) -> bool {
         let (n, m) = (self.n, self.m);
         self.basis.members.clear();
         self.pos_of[..m + n].fill(NONE);
+        let mut differs = false;
         for j in 0..n {
             let (lo, hi, cj) = (p.var_lo[j], p.var_hi[j], p.c[j]);
             let (side, target) = if lo == hi {
                 (MSide::Equal, lo)
-            } else if cj > 0.0 && lo > Real::NEG_INFINITY {
+            } else if box_optimum && cj > 0.0 && lo > Real::NEG_INFINITY && lo < 0.0 {
+                differs = true;
                 (MSide::Lower, lo)
-            } else if cj < 0.0 && hi < Real::INFINITY {
+            } else if box_optimum && cj < 0.0 && hi < Real::INFINITY && hi > 0.0 {
+                differs = true;
                 (MSide::Upper, hi)
             } else if lo > 0.0 {
                 (MSide::Lower, lo)
@@ -555,6 +568,24 @@ impl DenseLp {
         self.basis.n = n;
         self.basis.m = m;
         self.compute_point(p);
+        differs
+    }
+
+    /// Sum of row violations, each relative to its row's scale.
+    fn violation_sum(&self) -> Real {
+        let mut sum = 0.0;
+        for k in 0..self.m {
+            let v = self.act[k];
+            if self.norm[k] == 0.0 {
+                continue;
+            }
+            if v < self.lo_t[k] {
+                sum += (self.lo[k] - v) / self.norm[k];
+            } else if v > self.hi_t[k] {
+                sum += (v - self.hi[k]) / self.norm[k];
+            }
+        }
+        sum
     }
 
     /// Re-targets the stored working set to the new data and factorizes it.
@@ -569,12 +600,14 @@ impl DenseLp {
             if mem.con >= m + n || self.pos_of[mem.con] != NONE {
                 return false;
             }
-            let (lo, hi) = self.bounds_of(p, mem.con);
+            let (lo, hi) = (self.lo[mem.con], self.hi[mem.con]);
             let new = if mem.side == MSide::Pin {
                 if mem.con < m || !mem.target.is_finite() {
                     return false;
                 }
                 mem
+            } else if self.norm[mem.con] == 0.0 {
+                return false;
             } else if lo == hi {
                 Member {
                     side: MSide::Equal,
@@ -612,20 +645,19 @@ impl DenseLp {
     /// Recomputes the basis inverse from the working set by Gauss-Jordan elimination with
     /// partial pivoting on the row-scaled matrix. `false` if it is singular.
     fn refactor(&mut self, p: &DenseProblem) -> bool {
-        let n = self.n;
+        let (n, m) = (self.n, self.m);
         let w = 2 * n;
         for i in 0..n {
             let con = self.basis.members[i].con;
-            let s = self.norm_of(con);
-            let inv = 1.0 / s;
             let row = &mut self.scratch[i * w..i * w + w];
             row.fill(0.0);
-            if con < self.m {
+            if con < m {
+                let inv = 1.0 / self.norm[con];
                 for (dst, src) in row[..n].iter_mut().zip(&p.a[con * n..con * n + n]) {
                     *dst = src * inv;
                 }
             } else {
-                row[con - self.m] = 1.0;
+                row[con - m] = 1.0;
             }
             row[n + i] = 1.0;
         }
@@ -665,8 +697,7 @@ impl DenseLp {
             }
         }
         for i in 0..n {
-            let s = self.norm_of(self.basis.members[i].con);
-            let inv = 1.0 / s;
+            let inv = 1.0 / self.norm[self.basis.members[i].con];
             for r in 0..n {
                 self.binv[i * n + r] = self.scratch[r * w + n + i] * inv;
             }
@@ -674,21 +705,23 @@ impl DenseLp {
         true
     }
 
-    /// `y = B^-1 beta`, `act = A y`.
+    /// `y = B^-1 beta`, `act = (A y, y)`.
     fn compute_point(&mut self, p: &DenseProblem) {
-        let n = self.n;
-        self.y[..n].fill(0.0);
+        let (n, m) = (self.n, self.m);
+        let (rows, y) = self.act.split_at_mut(m);
+        let y = &mut y[..n];
+        y.fill(0.0);
         for i in 0..n {
             let t = self.basis.members[i].target;
             if t != 0.0 {
                 let col = &self.binv[i * n..i * n + n];
-                for (yr, cr) in self.y[..n].iter_mut().zip(col) {
+                for (yr, cr) in y.iter_mut().zip(col) {
                     *yr += cr * t;
                 }
             }
         }
-        for k in 0..self.m {
-            self.act[k] = dot(&p.a[k * n..k * n + n], &self.y[..n]);
+        for (k, v) in rows.iter_mut().enumerate() {
+            *v = dot(&p.a[k * n..k * n + n], y);
         }
     }
 
@@ -696,13 +729,14 @@ impl DenseLp {
     /// longer met to near machine precision. `false` if the basis is singular.
     fn refresh(&mut self, p: &DenseProblem) -> bool {
         self.compute_point(p);
-        let n = self.n;
-        let yinf = self.y[..n].iter().fold(0.0, |a: Real, x| a.max(x.abs()));
+        let (n, m) = (self.n, self.m);
+        let y = &self.act[m..m + n];
+        let yinf = y.iter().fold(0.0, |a: Real, x| a.max(x.abs()));
         let mut worst: Real = 0.0;
         for i in 0..n {
             let mem = self.basis.members[i];
-            let v = self.dot_con(p, mem.con, &self.y);
-            let scale = self.norm_of(mem.con) * (1.0 + yinf) + mem.target.abs();
+            let v = self.dot_con(p, mem.con, y);
+            let scale = self.norm[mem.con] * (1.0 + yinf) + mem.target.abs();
             worst = worst.max((v - mem.target).abs() / scale);
         }
         if worst > 1e-11 {
@@ -714,46 +748,33 @@ impl DenseLp {
         true
     }
 
-    /// Phase-1 cost (sum of violations) if anything is violated, else `c`. Returns the number
-    /// of violated constraints.
-    fn build_cost(&mut self, p: &DenseProblem, st: &DenseSettings) -> usize {
+    /// Phase-1 cost (gradient of the sum of violations) if anything is violated, else `c`.
+    /// Returns the number of violated constraints.
+    fn build_cost(&mut self, p: &DenseProblem) -> usize {
         let (n, m) = (self.n, self.m);
-        let ft = st.feas_tol;
         self.cost[..n].fill(0.0);
         let mut count = 0;
-        for k in 0..m {
-            let norm = self.norm[k];
-            if norm == 0.0 || self.pos_of[k] != NONE {
+        for k in 0..m + n {
+            if self.norm[k] == 0.0
+                || (self.pos_of[k] != NONE && self.basis.members[self.pos_of[k]].side != MSide::Pin)
+            {
                 continue;
             }
             let v = self.act[k];
-            let (lo, hi) = (p.row_lo[k], p.row_hi[k]);
-            let sgn = if v < lo - ft * norm.max(lo.abs()) {
+            let sgn = if v < self.lo_t[k] {
                 -1.0
-            } else if v > hi + ft * norm.max(hi.abs()) {
+            } else if v > self.hi_t[k] {
                 1.0
             } else {
                 continue;
             };
             count += 1;
-            for (cj, aj) in self.cost[..n].iter_mut().zip(&p.a[k * n..k * n + n]) {
-                *cj += sgn * aj;
-            }
-        }
-        for j in 0..n {
-            if self.pos_of[m + j] != NONE
-                && self.basis.members[self.pos_of[m + j]].side != MSide::Pin
-            {
-                continue;
-            }
-            let v = self.y[j];
-            let (lo, hi) = (p.var_lo[j], p.var_hi[j]);
-            if v < lo - ft * lo.abs().max(1.0) {
-                self.cost[j] -= 1.0;
-                count += 1;
-            } else if v > hi + ft * hi.abs().max(1.0) {
-                self.cost[j] += 1.0;
-                count += 1;
+            if k < m {
+                for (cj, aj) in self.cost[..n].iter_mut().zip(&p.a[k * n..k * n + n]) {
+                    *cj += sgn * aj;
+                }
+            } else {
+                self.cost[k - m] += sgn;
             }
         }
         if count == 0 {
@@ -802,84 +823,121 @@ impl DenseLp {
         best
     }
 
-    /// Step length, blocking constraint and its side for the candidate constraint `con`, or
-    /// `None` if it does not block. Returns `(theta, theta_widened, side, |rate| / norm)`.
-    #[inline(always)]
-    fn block(
-        &self,
-        p: &DenseProblem,
+    /// Ratio test along `d` (rates in `ad`) for the leaving member `leave`; `slope` is the
+    /// directional derivative of the phase-1 objective (`None` in phase 2).
+    fn ratio_test(
+        &mut self,
         st: &DenseSettings,
-        con: usize,
-        dinf: Real,
-    ) -> Option<(Real, Real, MSide, Real)> {
-        let nrm = self.norm_of(con);
-        if nrm == 0.0 {
-            return None;
-        }
-        let r = self.rate_of(con);
-        let ptol = st.pivot_tol * nrm * dinf;
-        if r.abs() <= ptol {
-            return None;
-        }
-        let v = self.value_of(con);
-        let (lo, hi) = self.bounds_of(p, con);
-        let (dl, dh) = if con < self.m {
-            (
-                st.feas_tol * nrm.max(lo.abs()),
-                st.feas_tol * nrm.max(hi.abs()),
-            )
-        } else {
-            (
-                st.feas_tol * lo.abs().max(1.0),
-                st.feas_tol * hi.abs().max(1.0),
-            )
-        };
-        let eq = lo == hi;
-        let piv = r.abs() / nrm;
-        if r > 0.0 {
-            if v < lo - dl {
-                let t = (lo - v) / r;
-                Some((t, t, if eq { MSide::Equal } else { MSide::Lower }, piv))
-            } else if v > hi + dh || hi == Real::INFINITY {
-                None
-            } else {
-                Some((
-                    ((hi - v) / r).max(0.0),
-                    (hi + dh - v) / r,
-                    if eq { MSide::Equal } else { MSide::Upper },
-                    piv,
-                ))
-            }
-        } else if v > hi + dh {
-            let t = (hi - v) / r;
-            Some((t, t, if eq { MSide::Equal } else { MSide::Upper }, piv))
-        } else if v < lo - dl || lo == Real::NEG_INFINITY {
-            None
-        } else {
-            Some((
-                ((lo - v) / r).max(0.0),
-                (lo - dl - v) / r,
-                if eq { MSide::Equal } else { MSide::Lower },
-                piv,
-            ))
-        }
-    }
-
-    /// Ratio test along `d` for the leaving member `leave`.
-    fn ratio_test(&self, p: &DenseProblem, st: &DenseSettings, leave: usize, bland: bool) -> Ratio {
+        leave: usize,
+        bland: bool,
+        slope: Option<Real>,
+    ) -> Ratio {
         let (n, m) = (self.n, self.m);
-        let dinf = self.d[..n].iter().fold(0.0, |a: Real, x| a.max(x.abs()));
+        let t = m + n;
+        let dinf = self.ad[m..t].iter().fold(0.0, |a: Real, x| a.max(x.abs()));
         let leave_con = self.basis.members[leave].con;
-        let is_candidate = |con: usize| self.pos_of[con] == NONE || con == leave_con;
-        // Pass 1: the longest step allowed by the widened bounds (Harris), or the shortest
-        // exact step (Bland).
+        let phase1 = slope.is_some();
+        self.breaks.clear();
+        // Pass 1: every candidate's exact step and pivot size; the longest step allowed by the
+        // widened bounds of the satisfied constraints (Harris), or the shortest exact one
+        // (Bland). In phase 1 violated constraints give breakpoints instead of blocks.
         let mut amax = Real::INFINITY;
-        for con in 0..m + n {
-            if !is_candidate(con) {
+        for con in 0..t {
+            self.theta[con] = Real::INFINITY;
+            let nrm = self.norm[con];
+            if nrm == 0.0 || (self.pos_of[con] != NONE && con != leave_con) {
                 continue;
             }
-            if let Some((t, tr, _, _)) = self.block(p, st, con, dinf) {
-                amax = amax.min(if bland { t } else { tr });
+            let r = self.ad[con];
+            if r.abs() <= st.pivot_tol * nrm * dinf {
+                continue;
+            }
+            let v = self.act[con];
+            let (lo, hi) = (self.lo[con], self.hi[con]);
+            let eq = lo == hi;
+            let side_lo = if eq { MSide::Equal } else { MSide::Lower };
+            let side_hi = if eq { MSide::Equal } else { MSide::Upper };
+            self.piv[con] = r.abs() / nrm;
+            let below = v < self.lo_t[con];
+            let above = v > self.hi_t[con];
+            let (th, thr, side) = if r > 0.0 {
+                if below {
+                    let t1 = (lo - v) / r;
+                    if phase1 {
+                        self.breaks.push((t1, con, side_lo, r));
+                        if hi < Real::INFINITY {
+                            self.breaks.push(((hi - v) / r, con, side_hi, r));
+                        }
+                        continue;
+                    }
+                    (t1, t1, side_lo)
+                } else if above || hi == Real::INFINITY {
+                    continue;
+                } else {
+                    (((hi - v) / r).max(0.0), (self.hi_t[con] - v) / r, side_hi)
+                }
+            } else if above {
+                let t1 = (hi - v) / r;
+                if phase1 {
+                    self.breaks.push((t1, con, side_hi, -r));
+                    if lo > Real::NEG_INFINITY {
+                        self.breaks.push(((lo - v) / r, con, side_lo, -r));
+                    }
+                    continue;
+                }
+                (t1, t1, side_hi)
+            } else if below || lo == Real::NEG_INFINITY {
+                continue;
+            } else {
+                (((lo - v) / r).max(0.0), (self.lo_t[con] - v) / r, side_lo)
+            };
+            self.theta[con] = th;
+            // Remember the side in the sign of piv: positive = upper/equal-from-below.
+            if side == MSide::Lower || (side == MSide::Equal && r < 0.0) {
+                self.piv[con] = -self.piv[con];
+            }
+            amax = amax.min(if bland { th } else { thr });
+        }
+        // Phase 1 long step: pass breakpoints (violated constraints becoming satisfied, or
+        // satisfied ones becoming violated on their other side), nearest first, while the sum
+        // of violations still decreases.
+        if let Some(mut s) = slope {
+            let stop = -st.opt_tol * s.abs();
+            let mut last = None;
+            loop {
+                // The nearest remaining breakpoint (ties: smallest constraint index).
+                let mut best = NONE;
+                for (i, b) in self.breaks.iter().enumerate() {
+                    if b.0 <= amax
+                        && (best == NONE
+                            || b.0 < self.breaks[best].0
+                            || (b.0 == self.breaks[best].0 && b.1 < self.breaks[best].1))
+                    {
+                        best = i;
+                    }
+                }
+                if best == NONE {
+                    break;
+                }
+                let (tb, con, side, inc) = self.breaks.swap_remove(best);
+                s += inc;
+                if s >= stop {
+                    return Ratio::Enter {
+                        con,
+                        side,
+                        alpha: tb.max(0.0),
+                    };
+                }
+                last = Some((tb, con, side));
+            }
+            // Only rounding (or rates below the pivot tolerance) can leave the slope negative
+            // past the last breakpoint: stop there if nothing else blocks.
+            if let (true, Some((tb, con, side))) = (amax == Real::INFINITY, last) {
+                return Ratio::Enter {
+                    con,
+                    side,
+                    alpha: tb.max(0.0),
+                };
             }
         }
         if amax == Real::INFINITY {
@@ -892,35 +950,42 @@ impl DenseLp {
         } else {
             amax
         };
-        let mut chosen = None;
+        let mut chosen = NONE;
         let mut best_piv = -1.0;
-        for con in 0..m + n {
-            if !is_candidate(con) {
+        for con in 0..t {
+            let th = self.theta[con];
+            if th > limit {
                 continue;
             }
-            let Some((t, _, side, piv)) = self.block(p, st, con, dinf) else {
-                continue;
-            };
-            if t > limit {
-                continue;
-            }
+            let pv = self.piv[con].abs();
             if bland {
-                chosen = Some((con, side, t));
+                chosen = con;
                 break;
             }
-            if piv > best_piv {
-                best_piv = piv;
-                chosen = Some((con, side, t));
+            if pv > best_piv {
+                best_piv = pv;
+                chosen = con;
             }
         }
-        match chosen {
-            None => Ratio::Unblocked,
-            Some((con, side, alpha)) => {
-                if con == leave_con && self.basis.members[leave].side != MSide::Pin {
-                    Ratio::Flip { alpha }
-                } else {
-                    Ratio::Enter { con, side, alpha }
-                }
+        if chosen == NONE {
+            return Ratio::Unblocked;
+        }
+        let alpha = self.theta[chosen];
+        let (lo, hi) = (self.lo[chosen], self.hi[chosen]);
+        let side = if lo == hi {
+            MSide::Equal
+        } else if self.piv[chosen] < 0.0 {
+            MSide::Lower
+        } else {
+            MSide::Upper
+        };
+        if chosen == leave_con && self.basis.members[leave].side != MSide::Pin {
+            Ratio::Flip { alpha }
+        } else {
+            Ratio::Enter {
+                con: chosen,
+                side,
+                alpha,
             }
         }
     }
@@ -950,40 +1015,50 @@ impl DenseLp {
                 self.binv[k * n + r] -= f * x;
             }
         }
-        let (lo, hi) = self.bounds_of(p, con);
-        let target = if side == MSide::Upper { hi } else { lo };
+        let target = if side == MSide::Upper {
+            self.hi[con]
+        } else {
+            self.lo[con]
+        };
         let old = self.basis.members[leave].con;
         self.pos_of[old] = NONE;
         self.basis.members[leave] = Member { con, side, target };
         self.pos_of[con] = leave;
-        if con < m {
-            self.act[con] = target;
-        } else {
-            self.y[con - m] = target;
-        }
+        self.act[con] = target;
     }
 
-    /// The simplex loop. Returns the status and the number of iterations.
+    /// The simplex loop. Returns the status and the number of iterations `[all, phase 1]`.
     fn iterate(
         &mut self,
         p: &DenseProblem,
         st: &DenseSettings,
         max_iter: usize,
-    ) -> (DenseStatus, usize) {
+    ) -> (DenseStatus, [usize; 2]) {
         let (n, m) = (self.n, self.m);
         let mut iters = 0;
+        let mut iters1 = 0;
         let mut since_refactor = 0;
         let mut degenerate = 0;
         let mut fresh = true;
+        // Once feasible, the ratio test keeps the iterates feasible: phase 2 until the next
+        // recomputation of the point.
+        let mut phase2 = false;
         loop {
             let bland = degenerate >= st.bland_after;
-            let phase1 = self.build_cost(p, st) > 0;
+            let phase1 = if phase2 {
+                false
+            } else {
+                let v = self.build_cost(p) > 0;
+                phase2 = !v;
+                v
+            };
             let Some((leave, sign)) = self.price(st, bland) else {
                 if !fresh {
                     if !self.refresh(p) {
-                        return (DenseStatus::NumericalFailure, iters);
+                        return (DenseStatus::NumericalFailure, [iters, iters1]);
                     }
                     fresh = true;
+                    phase2 = false;
                     continue;
                 }
                 let status = if phase1 {
@@ -991,40 +1066,46 @@ impl DenseLp {
                 } else {
                     DenseStatus::Optimal
                 };
-                return (status, iters);
+                return (status, [iters, iters1]);
             };
             if iters >= max_iter {
-                return (DenseStatus::IterationLimit, iters);
+                return (DenseStatus::IterationLimit, [iters, iters1]);
             }
-            for r in 0..n {
-                self.d[r] = sign * self.binv[leave * n + r];
+            {
+                let (rows, d) = self.ad.split_at_mut(m);
+                let d = &mut d[..n];
+                for (r, dr) in d.iter_mut().enumerate() {
+                    *dr = sign * self.binv[leave * n + r];
+                }
+                for (k, v) in rows.iter_mut().enumerate() {
+                    *v = if self.norm[k] == 0.0 {
+                        0.0
+                    } else {
+                        dot(&p.a[k * n..k * n + n], d)
+                    };
+                }
             }
-            for k in 0..m {
-                self.ad[k] = if self.norm[k] == 0.0 {
-                    0.0
-                } else {
-                    dot(&p.a[k * n..k * n + n], &self.d[..n])
-                };
-            }
-            let alpha = match self.ratio_test(p, st, leave, bland) {
+            let slope = phase1.then(|| sign * self.lam[leave]);
+            let alpha = match self.ratio_test(st, leave, bland, slope) {
                 Ratio::Unblocked => {
                     if !fresh {
                         if !self.refresh(p) {
-                            return (DenseStatus::NumericalFailure, iters);
+                            return (DenseStatus::NumericalFailure, [iters, iters1]);
                         }
                         fresh = true;
+                        phase2 = false;
                         continue;
                     }
                     if phase1 {
-                        return (DenseStatus::NumericalFailure, iters);
+                        return (DenseStatus::NumericalFailure, [iters, iters1]);
                     }
-                    self.ray[..n].copy_from_slice(&self.d[..n]);
-                    return (DenseStatus::Unbounded, iters);
+                    self.ray[..n].copy_from_slice(&self.ad[m..m + n]);
+                    return (DenseStatus::Unbounded, [iters, iters1]);
                 }
                 Ratio::Flip { alpha } => {
                     self.step(alpha);
                     let mem = self.basis.members[leave];
-                    let (lo, hi) = self.bounds_of(p, mem.con);
+                    let (lo, hi) = (self.lo[mem.con], self.hi[mem.con]);
                     self.basis.members[leave] = if mem.side == MSide::Lower {
                         Member {
                             side: MSide::Upper,
@@ -1038,6 +1119,7 @@ impl DenseLp {
                             ..mem
                         }
                     };
+                    self.act[mem.con] = self.basis.members[leave].target;
                     alpha
                 }
                 Ratio::Enter { con, side, alpha } => {
@@ -1047,10 +1129,17 @@ impl DenseLp {
                 }
             };
             iters += 1;
+            if phase1 {
+                iters1 += 1;
+            }
             since_refactor += 1;
             fresh = false;
-            let dinf = self.d[..n].iter().fold(0.0, |a: Real, x| a.max(x.abs()));
-            let yinf = self.y[..n].iter().fold(0.0, |a: Real, x| a.max(x.abs()));
+            let dinf = self.ad[m..m + n]
+                .iter()
+                .fold(0.0, |a: Real, x| a.max(x.abs()));
+            let yinf = self.act[m..m + n]
+                .iter()
+                .fold(0.0, |a: Real, x| a.max(x.abs()));
             if alpha * dinf <= 1e-12 * (1.0 + yinf) {
                 degenerate += 1;
             } else {
@@ -1058,11 +1147,12 @@ impl DenseLp {
             }
             if since_refactor >= st.refactor_interval.max(1) {
                 if !self.refactor(p) {
-                    return (DenseStatus::NumericalFailure, iters);
+                    return (DenseStatus::NumericalFailure, [iters, iters1]);
                 }
                 self.compute_point(p);
                 since_refactor = 0;
                 fresh = true;
+                phase2 = false;
             }
         }
     }
@@ -1072,76 +1162,42 @@ impl DenseLp {
         if alpha == 0.0 {
             return;
         }
-        let (n, m) = (self.n, self.m);
-        for r in 0..n {
-            self.y[r] += alpha * self.d[r];
-        }
-        for k in 0..m {
-            self.act[k] += alpha * self.ad[k];
+        let t = self.m + self.n;
+        for (v, r) in self.act[..t].iter_mut().zip(&self.ad[..t]) {
+            *v += alpha * r;
         }
     }
 
     /// The constraint with the largest violation relative to its tolerance scale.
-    fn most_violated(&self, p: &DenseProblem, st: &DenseSettings) -> Option<Active> {
+    fn most_violated(&self) -> Option<Active> {
         let (n, m) = (self.n, self.m);
         let mut best = None;
         let mut worst = 0.0;
-        let mut consider = |viol: Real, scale: Real, who: Active| {
+        for con in 0..m + n {
+            if self.norm[con] == 0.0 {
+                continue;
+            }
+            let v = self.act[con];
+            let (viol, side, b) = if v < self.lo_t[con] {
+                (self.lo[con] - v, Side::Lower, self.lo[con])
+            } else if v > self.hi_t[con] {
+                (v - self.hi[con], Side::Upper, self.hi[con])
+            } else {
+                continue;
+            };
+            let scale = if con < m {
+                self.norm[con].max(b.abs())
+            } else {
+                b.abs().max(1.0)
+            };
             let r = viol / scale;
             if r > worst {
                 worst = r;
-                best = Some(who);
-            }
-        };
-        for k in 0..m {
-            let norm = self.norm[k];
-            if norm == 0.0 {
-                continue;
-            }
-            let v = self.act[k];
-            let (lo, hi) = (p.row_lo[k], p.row_hi[k]);
-            let scale = |b: Real| st.feas_tol * norm.max(b.abs());
-            if v < lo - scale(lo) {
-                consider(
-                    lo - v,
-                    norm.max(lo.abs()),
-                    Active::Row {
-                        index: k,
-                        side: Side::Lower,
-                    },
-                );
-            } else if v > hi + scale(hi) {
-                consider(
-                    v - hi,
-                    norm.max(hi.abs()),
-                    Active::Row {
-                        index: k,
-                        side: Side::Upper,
-                    },
-                );
-            }
-        }
-        for j in 0..n {
-            let v = self.y[j];
-            let (lo, hi) = (p.var_lo[j], p.var_hi[j]);
-            if v < lo - st.feas_tol * lo.abs().max(1.0) {
-                consider(
-                    lo - v,
-                    lo.abs().max(1.0),
-                    Active::Bound {
-                        var: j,
-                        side: Side::Lower,
-                    },
-                );
-            } else if v > hi + st.feas_tol * hi.abs().max(1.0) {
-                consider(
-                    v - hi,
-                    hi.abs().max(1.0),
-                    Active::Bound {
-                        var: j,
-                        side: Side::Upper,
-                    },
-                );
+                best = Some(if con < m {
+                    Active::Row { index: con, side }
+                } else {
+                    Active::Bound { var: con - m, side }
+                });
             }
         }
         best
@@ -1152,7 +1208,7 @@ impl DenseLp {
         p: &DenseProblem,
         status: DenseStatus,
         culprit: Option<Active>,
-        iterations: usize,
+        iterations: [usize; 2],
         warm_started: bool,
     ) -> DenseSolution<'_> {
         let (n, m) = (self.n, self.m);
@@ -1189,12 +1245,12 @@ impl DenseLp {
         let objective = match status {
             DenseStatus::Unbounded => Real::NEG_INFINITY,
             DenseStatus::Infeasible => Real::INFINITY,
-            _ => dot(&p.c[..n], &self.y[..n]),
+            _ => dot(&p.c[..n], &self.act[m..m + n]),
         };
         DenseSolution {
             status,
             objective,
-            y: &self.y[..n],
+            y: &self.act[m..m + n],
             row_activity: &self.act[..m],
             row_dual: &self.row_dual[..m],
             var_dual: &self.var_dual[..n],
@@ -1202,7 +1258,8 @@ impl DenseLp {
             var_state: &self.var_state[..n],
             ray: &self.ray[..n],
             culprit,
-            iterations,
+            iterations: iterations[0],
+            phase1_iterations: iterations[1],
             warm_started,
         }
     }

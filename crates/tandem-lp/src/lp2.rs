@@ -460,8 +460,17 @@ fn seidel<O: Order>(
     for pos in 0..m {
         let k = order.get(pos);
         let row = &rows[k];
-        validate_row(k, row)?;
         let a = row.coef;
+        if !is_ray {
+            // Fast path: the current optimum satisfies the row exactly. (A finite `w` inside
+            // `[lo, hi]` also proves the row's numbers valid: NaN or infinite data make `w`
+            // NaN, infinite, or fail a comparison.)
+            let w = a[0] * v[0] + a[1] * v[1];
+            if w.is_finite() && row.lo <= w && w <= row.hi {
+                continue;
+            }
+        }
+        validate_row(k, row)?;
         let norm = a[0].abs().max(a[1].abs());
         let dl = row_tol(ft, norm, row.lo);
         let dh = row_tol(ft, norm, row.hi);
@@ -781,37 +790,37 @@ fn scan<const RELAX: bool, O: Order>(
         } else {
             (row.lo, row.hi)
         };
+        // Division-free tests: for s > 0, (hi - w) / s < th  <=>  hi - w < th * s, etc.
+        // (infinite bounds and ends compare correctly: th * s keeps th's infinity).
         if s > ptol {
-            let inv = 1.0 / s;
-            let t1 = (hi - w) * inv;
-            let t0 = (lo - w) * inv;
-            if t1 < th {
-                th = t1;
+            let nh = hi - w;
+            if nh < th * s {
+                th = nh / s;
                 ah = Active::Row {
                     index: k,
                     side: Side::Upper,
                 };
             }
-            if t0 > tl {
-                tl = t0;
+            let nl = lo - w;
+            if nl > tl * s {
+                tl = nl / s;
                 al = Active::Row {
                     index: k,
                     side: Side::Lower,
                 };
             }
         } else if s < -ptol {
-            let inv = 1.0 / s;
-            let t1 = (lo - w) * inv;
-            let t0 = (hi - w) * inv;
-            if t1 < th {
-                th = t1;
+            let nl = lo - w;
+            if nl > th * s {
+                th = nl / s;
                 ah = Active::Row {
                     index: k,
                     side: Side::Lower,
                 };
             }
-            if t0 > tl {
-                tl = t0;
+            let nh = hi - w;
+            if nh < tl * s {
+                tl = nh / s;
                 al = Active::Row {
                     index: k,
                     side: Side::Upper,
