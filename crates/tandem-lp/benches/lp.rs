@@ -250,5 +250,45 @@ fn bench_dense(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_lp2, bench_dense);
+/// The same dense LPs solved by `microlp` (a general sparse LP solver, the tests' independent
+/// reference), to show what a general crate costs at this size.
+fn bench_microlp(c: &mut Criterion) {
+    use microlp::{ComparisonOp, OptimizationDirection, Problem};
+    let mut group = c.benchmark_group("microlp");
+    for (n, m) in [(2, 30), (6, 30), (13, 60)] {
+        let cases = dense_path(n, m, 100 + (n * m) as u64, 50);
+        group.throughput(Throughput::Elements(cases.len() as u64));
+        let id = format!("n{n}_m{m}");
+        group.bench_with_input(BenchmarkId::new("solve", &id), &cases, |b, cases| {
+            b.iter(|| {
+                let mut acc = 0.0;
+                for k in cases {
+                    let mut p = Problem::new(OptimizationDirection::Minimize);
+                    let vars: Vec<_> = (0..n)
+                        .map(|j| p.add_var(k.c[j], (k.vlo[j], k.vhi[j])))
+                        .collect();
+                    for r in 0..m {
+                        let expr: Vec<_> = (0..n).map(|j| (vars[j], k.a[r * n + j])).collect();
+                        if k.lo[r] == k.hi[r] {
+                            p.add_constraint(expr.as_slice(), ComparisonOp::Eq, k.lo[r]);
+                            continue;
+                        }
+                        if k.lo[r] > -INF {
+                            p.add_constraint(expr.as_slice(), ComparisonOp::Ge, k.lo[r]);
+                        }
+                        if k.hi[r] < INF {
+                            p.add_constraint(expr.as_slice(), ComparisonOp::Le, k.hi[r]);
+                        }
+                    }
+                    let sol = p.solve().unwrap().into_solution().unwrap();
+                    acc += sol.objective();
+                }
+                acc
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_lp2, bench_dense, bench_microlp);
 criterion_main!(benches);

@@ -1,30 +1,5 @@
-//! [`DenseLp`]: a small dense LP solver (bounded-variable active-set primal simplex).
-//!
-//! Problem: minimize `c . y`, `y in R^n`, subject to `row_lo <= A y <= row_hi` (m rows) and
-//! `var_lo <= y <= var_hi`, every bound possibly infinite, `lo == hi` an equality.
-//!
-//! Method: the primal simplex method in "inequality form", which suits `m >> n`. A vertex is
-//! described by a working set of `n` linearly independent active constraints (rows or variable
-//! bounds, each at one side); the `n x n` matrix `B` of their normals is kept as an explicit
-//! inverse, updated by a rank-one pivot per iteration and refactorized from scratch (Gauss-Jordan
-//! with partial pivoting on row-scaled `B`) every `refactor_interval` iterations and whenever the
-//! residual of `B y = beta` grows. Variables without an active bound enter the working set as
-//! *pins* (`y_j` held at its current value), which leave as soon as the objective allows.
-//!
-//! * Multipliers `lambda = B^-T c` price the working set: a member whose multiplier has the
-//!   wrong sign leaves (largest decrease of the objective per unit step length, i.e. Dantzig's
-//!   rule on normalized directions); the step goes along the column of `B^-1`.
-//! * Ratio test: Harris's two passes (largest step allowed with tolerance-widened bounds, then
-//!   the largest pivot among the constraints that block within it), so that tiny pivots are
-//!   avoided and degenerate vertices (many rows through one point) are passed robustly. After
-//!   `bland_after` consecutive degenerate steps, Bland's smallest-index rule is used for both
-//!   choices until a step makes progress: no cycling.
-//! * Phase 1 minimizes the sum of infeasibilities (a composite, big-M-free objective rebuilt
-//!   every iteration from the currently violated constraints); a violated constraint enters the
-//!   working set when it becomes satisfied. Phase 2 then keeps every constraint satisfied.
-//! * Cold start: the optimum of the variable box (pins for free variables). Warm start: the
-//!   working set of a previous solve, re-solved against the new data (fall back to cold if it is
-//!   singular).
+//! [`DenseLp`]: a small dense LP solver (bounded-variable active-set primal simplex); the
+//! method is described on the type.
 
 use crate::error::{LpError, Result, check_finite, check_not_nan};
 use crate::{Active, Real, Side};
@@ -206,9 +181,47 @@ impl Basis {
 const NONE: usize = usize::MAX;
 
 /// Reusable workspace of the dense LP solver: create once with the largest sizes, then solve any
-/// number of problems up to those sizes without allocating.
+/// number of problems ([`DenseProblem`]) up to those sizes without allocating.
 ///
-/// Constraints are numbered uniformly: `0..m` are the rows, `m..m+n` the variable bounds.
+/// Problem: minimize `c . y`, `y in R^n`, subject to `row_lo <= A y <= row_hi` (m rows) and
+/// `var_lo <= y <= var_hi`, every bound possibly infinite, `lo == hi` an equality.
+///
+/// Method: the primal simplex method in "inequality form", which suits `m >> n`. A vertex is
+/// described by a working set of `n` linearly independent active constraints (rows or variable
+/// bounds, each at one side); the `n x n` matrix `B` of their normals is kept as an explicit
+/// inverse, updated by a rank-one pivot per iteration (`O(n^2)`; the ratio test costs
+/// `O(m n)`) and refactorized from scratch (Gauss-Jordan with partial pivoting on the row-scaled
+/// `B`) every `refactor_interval` pivots and whenever the residual of `B y = beta` grows.
+/// Variables without an active bound enter the working set as *pins* (`y_j` held at its current
+/// value), which leave as soon as the objective allows; an optimum on a face without a vertex
+/// may keep a pin (its multiplier is then zero).
+///
+/// * Pricing: multipliers `lambda = B^-T cost`; a member whose multiplier has the wrong sign
+///   leaves, the one with the largest objective decrease per unit of step (`|lambda_i|` over
+///   the infinity norm of its edge direction, a normalized Dantzig rule). Equalities never
+///   leave.
+/// * Ratio test: Harris's two passes (the longest step allowed by the tolerance-widened bounds,
+///   then the largest normalized pivot among the constraints that block within it), so that
+///   tiny pivots are avoided and degenerate vertices (many rows through one point, duplicated
+///   rows) are passed robustly. A two-sided constraint leaving one bound may flip to its other
+///   bound. After `bland_after` consecutive degenerate steps, Bland's smallest-index rule is
+///   used for both choices until a step makes progress, so the method cannot cycle.
+/// * Phase 1 minimizes the sum of violations (a composite, big-M-free objective rebuilt from
+///   the currently violated constraints) with a long step: along the chosen edge it passes
+///   the breakpoints where violated constraints become satisfied (or satisfied ones become
+///   violated on their other side) while the sum still decreases, and the constraint at the
+///   last breakpoint enters. Phase 2 keeps every constraint satisfied (within tolerance).
+///   Phase 1 ending with violations left is [`DenseStatus::Infeasible`].
+/// * Cold start ([`DenseLp::solve`]): of the box point nearest the origin (free variables
+///   pinned at 0) and the box optimum, the one with the smaller sum of row violations.
+///   Warm start ([`DenseLp::solve_warm`]): the working set of the previous solve (or one set
+///   with [`DenseLp::set_basis`]), re-targeted to the new bounds and refactorized; if it is
+///   singular for the new data, the cold start. Consecutive, slightly different problems then
+///   need about 0-1 pivots instead of 7-17 (see `benches/README.md`).
+/// * Before declaring the answer, the point is recomputed from the inverse and re-checked.
+///
+/// Internally, constraints are numbered uniformly: `0..m` are the rows, `m..m+n` the variable
+/// bounds.
 #[derive(Clone, Debug)]
 pub struct DenseLp {
     n_cap: usize,

@@ -82,7 +82,8 @@ pub struct Lp2Settings {
     /// treated as touching.
     pub feas_tol: Real,
     /// Rows with `max(|a_0|, |a_1|) <= zero_row_tol` are zero rows (default `1e-14`, absolute,
-    /// in row units per unit of `y`).
+    /// in row units per unit of `y`): feasible iff `lo <= feas_tol * max(1, |lo|)` and
+    /// `hi >= -feas_tol * max(1, |hi|)`, otherwise ignored.
     pub zero_row_tol: Real,
     /// Two rows count as parallel when `|a x b| <= parallel_tol * |a|_inf * |b|_inf`
     /// (the sine of the angle between them, roughly; default `1e-12`). A parallel row is then
