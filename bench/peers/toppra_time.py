@@ -25,7 +25,7 @@ for the same problem and N):
   its ``timing`` is the in-process time of building the constraint rows (path evaluation
   included) plus the solve, file loading excluded (wall clock). CPU time per RA solve: the
   CPU time (wait4(2)) of a ``--repeat K'`` process minus that of a ``--repeat 1`` process, over
-  K' - 1 (see run_tandem_cpu); the peak RSS of the ``--repeat 1`` process.
+  K' - 1 (see run_tandem_cpu); the peak RSS of a ``--repeat 1`` process, by GNU time.
 
 Durations use the fixtures' formula T = sum 2 ds / (sd_i + sd_(i+1)) for both tools.
 """
@@ -39,6 +39,7 @@ import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 import warnings
 
@@ -220,30 +221,49 @@ def run_tandem(binary, problem_file, method, n, repeats, timeout):
 
 
 def _cpu_of_child(cmd):
-    """Runs cmd; returns (exit code, user + system CPU seconds, peak RSS MiB) via wait4(2)."""
+    """Runs cmd; returns (exit code, user + system CPU seconds) of that child via wait4(2)."""
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     _, status, ru = os.wait4(p.pid, 0)
     p.returncode = os.waitstatus_to_exitcode(status)
-    return p.returncode, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024.0
+    return p.returncode, ru.ru_utime + ru.ru_stime
+
+
+def peak_rss_mib(cmd):
+    """Peak resident memory (MiB) of cmd, measured by GNU time (`/usr/bin/time -f %M`).
+
+    Not wait4's ru_maxrss of a child of this process: Linux carries the forking process's
+    high-water mark (this Python process, hundreds of MiB after toppra at large N) into the exec'd
+    child's ru_maxrss. GNU time's own child is forked from a small process, so %M is the
+    command's own peak."""
+    gnu_time = "/usr/bin/time"
+    if not os.path.exists(gnu_time):
+        return None
+    with tempfile.NamedTemporaryFile(mode="r", suffix=".rss") as f:
+        rc = subprocess.run([gnu_time, "-f", "%M", "-o", f.name] + cmd,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+        text = f.read().strip().splitlines()
+    try:
+        return int(text[-1]) / 1024.0 if rc == 0 else None
+    except (IndexError, ValueError):
+        return None
 
 
 def run_tandem_cpu(binary, problem_file, n, wall_min_ms, pairs=3, target_ms=400.0):
     """CPU time per RA solve, robust to other processes' load: the CPU time of a process that
     solves K times minus that of one that solves once, divided by K - 1 (both load the files and
     print one result). K makes the K-solve process run about target_ms. Median over `pairs`
-    estimates. Also the peak RSS of the one-solve process (loading, rows, solve, JSON output)."""
+    estimates. Also the peak RSS of a one-solve process (loading, rows, solve, JSON output)."""
     k = int(min(20000, max(20, math.ceil(target_ms / max(wall_min_ms, 1e-3)))))
     base = [binary, "solve", problem_file, "--method", RA, "--gridpoints", str(n), "--json", "--repeat"]
-    est, rss = [], []
+    est = []
     for _ in range(pairs):
-        rc1, cpu1, rss1 = _cpu_of_child(base + ["1"])
-        rck, cpuk, _ = _cpu_of_child(base + [str(k)])
+        rc1, cpu1 = _cpu_of_child(base + ["1"])
+        rck, cpuk = _cpu_of_child(base + [str(k)])
         if rc1 != 0 or rck != 0:
             return {"status": "error", "message": "exit codes %d / %d" % (rc1, rck)}
         est.append((cpuk - cpu1) / (k - 1) * 1e3)
-        rss.append(rss1)
     return {"status": "ok", "cpu_ms_per_solve": statistics.median(est), "estimates_ms": est,
-            "solves_per_process": k, "peak_rss_mib": max(rss)}
+            "solves_per_process": k, "peak_rss_mib": peak_rss_mib(base + ["1"])}
 
 
 def sh(cmd):
@@ -454,7 +474,14 @@ def markdown(meta, rows, results, copp):
             L.append("| %s | %d | %.12f | %.12f | %.1e |" % (r["problem"], r["N"], tp["duration"], fx, (tp["duration"] - fx) / fx))
     L.append("")
     other = [(r["problem"], r["N"], m, r["tandem"][m]) for r in results for m in r["tandem"] if m != RA]
-    if other:
+    unavailable = {(m, o.get("message")) for _, _, m, o in other if o.get("status") == "not available"}
+    if other and all(o.get("status") == "not available" for _, _, _, o in other):
+        L.append("## Tandem NI and DP")
+        L.append("")
+        L.append("Not available in this build, at every problem and N (up to %d): %s." % (
+            max(n for _, n, _, _ in other), "; ".join("`%s`: \"%s\"" % mu for mu in sorted(unavailable))))
+        L.append("")
+    elif other:
         L.append("## Tandem NI and DP")
         L.append("")
         L.append("| problem | N | method | status | wall ms median / min | T s | rel diff to RA |")
