@@ -161,3 +161,55 @@ fn warm_start_matches_cold_on_perturbed_sequences() {
     );
     assert!(used > 0);
 }
+
+#[test]
+fn largest_sizes_match_microlp() {
+    // The upper end of the intended sizes: n up to 40, m up to 200.
+    let mut ws = DenseLp::new(40, 200);
+    let st = DenseSettings::default();
+    let cases = cases(1500) / 25;
+    let mut counts = [0usize; 4];
+    for i in 0..cases {
+        let seed = 900_000 + i as u64;
+        let mut r = rng(seed);
+        let n = 20 + r.random_range(0..21);
+        let m = 100 + r.random_range(0..101);
+        let kind = [Kind::Boxed, Kind::Open, Kind::Degenerate][i % 3];
+        let lp = random_lp(&mut r, n, m, kind);
+        let reference = microlp(&lp);
+        let sol = ws.solve(&lp.problem(), &st).unwrap();
+        let ctx = || {
+            format!(
+                "seed {seed}: n {n} m {m}\nours {:?} after {} iterations\nmicrolp {reference:?}",
+                sol.status, sol.iterations
+            )
+        };
+        match reference {
+            Reference::Optimal(f) => {
+                assert_eq!(sol.status, DenseStatus::Optimal, "{}", ctx());
+                let s = obj_scale(&lp, sol.y);
+                assert!((sol.objective - f).abs() <= 1e-6 * s, "{}", ctx());
+                check_certificate(&lp, &sol, &ctx);
+                counts[0] += 1;
+            }
+            Reference::Infeasible => {
+                assert_eq!(sol.status, DenseStatus::Infeasible, "{}", ctx());
+                counts[1] += 1;
+            }
+            Reference::Unbounded => {
+                assert_eq!(sol.status, DenseStatus::Unbounded, "{}", ctx());
+                counts[2] += 1;
+            }
+            Reference::Failed => counts[3] += 1,
+        }
+    }
+    eprintln!(
+        "large vs microlp: optimal {}, infeasible {}, unbounded {}, microlp failed {}",
+        counts[0], counts[1], counts[2], counts[3]
+    );
+    assert!(counts[0] > 0, "{counts:?}");
+    assert!(
+        counts[3] * 10 <= cases.max(10),
+        "microlp failed too often: {counts:?}"
+    );
+}
