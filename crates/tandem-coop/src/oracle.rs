@@ -1,0 +1,399 @@
+//! The admissible path acceleration at a phase-plane point `(s, x)` for every cooperative
+//! method, and the `tandem_topp::PhaseOracle` implementation that phase-plane integration (NI)
+//! consumes.
+
+use crate::Real;
+use crate::arm::Contact;
+use crate::error::{CoopError, Result};
+use crate::lpp::LpEngine;
+use crate::rows::{LimitId, PointRows, build_rows};
+use crate::shares::{
+    OldAlgorithm, ShareBound, ShareRow, ShareSettings, line_search_max, share_rows_at, simplex_max,
+};
+use crate::system::{CoopSystem, SystemPoint, Workspace};
+use tandem_topp::{Inadmissible, PhaseOracle, RowId, Side, UBounds};
+
+/// How the admissible accelerations are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Engine {
+    /// Free internal forces: two LPs over `(u, z)` (dense simplex).
+    Lp,
+    /// Load shares, any number of arms: exact search on the simplex of shares.
+    Simplex,
+    /// Load shares, two arms: the paper's line search on `alpha`.
+    LineSearch(OldAlgorithm),
+}
+
+/// The admissible `u` interval at a phase-plane point.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PointBounds {
+    /// `lo <= u <= hi` (either may be infinite), with the limiting rows (indices into the
+    /// point's rows) and the load shares at each end (share engines; empty for the LP).
+    Admissible {
+        /// Smallest `u`.
+        lo: Real,
+        /// Largest `u`.
+        hi: Real,
+        /// Row limiting `lo`.
+        lo_row: Option<usize>,
+        /// Row limiting `hi`.
+        hi_row: Option<usize>,
+    },
+    /// No admissible `u`: the row found violated (None: `x` out of range).
+    Inadmissible {
+        /// The row.
+        row: Option<usize>,
+        /// Whether `x` exceeded the speed bound `x_hi` (or was negative).
+        speed: bool,
+    },
+}
+
+impl PointBounds {
+    /// `(lo, hi)` if admissible.
+    pub fn interval(&self) -> Option<(Real, Real)> {
+        match self {
+            PointBounds::Admissible { lo, hi, .. } => Some((*lo, *hi)),
+            PointBounds::Inadmissible { .. } => None,
+        }
+    }
+}
+
+/// One end of the admissible interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OneBound {
+    /// The bound (may be infinite) and the limiting row.
+    Bounded {
+        /// The bound.
+        u: Real,
+        /// The limiting row (index into the point's rows).
+        row: Option<usize>,
+    },
+    /// No admissible `u` at this `x`.
+    Inadmissible {
+        /// The violated row (None: `x` out of its speed range).
+        row: Option<usize>,
+        /// Whether `x` was outside `[0, x_hi]`.
+        speed: bool,
+    },
+}
+
+/// Computes admissible intervals from a point's rows with one engine, keeping warm starts.
+#[derive(Clone, Debug)]
+pub struct Bounder {
+    /// The engine.
+    pub engine: Engine,
+    /// Number of arms.
+    pub n_arms: usize,
+    lp: LpEngine,
+    share_rows: Vec<ShareRow>,
+    warm_hi: Vec<Real>,
+    warm_lo: Vec<Real>,
+    /// Settings of the share searches.
+    pub share_settings: ShareSettings,
+    /// Number of evaluations so far.
+    pub evaluations: usize,
+    /// Shares at the last upper bound (share engines).
+    pub last_alpha_hi: Vec<Real>,
+    /// Shares at the last lower bound (share engines).
+    pub last_alpha_lo: Vec<Real>,
+}
+
+impl Bounder {
+    /// A bounder for `n_arms` arms.
+    pub fn new(engine: Engine, n_arms: usize) -> Self {
+        Self {
+            engine,
+            n_arms,
+            lp: LpEngine::new(16, 3),
+            share_rows: Vec::new(),
+            warm_hi: Vec::new(),
+            warm_lo: Vec::new(),
+            share_settings: ShareSettings::default(),
+            evaluations: 0,
+            last_alpha_hi: Vec::new(),
+            last_alpha_lo: Vec::new(),
+        }
+    }
+
+    /// One end of the admissible `u` interval at `x`: the largest `u` (`upper`) or the
+    /// smallest. Inadmissible when no `u` is admissible (each engine checks admissibility of the
+    /// bound it returns).
+    pub fn one(&mut self, rows: &PointRows, x: Real, upper: bool) -> Result<OneBound> {
+        self.evaluations += 1;
+        let xt = 1e-9 * rows.x_hi.abs().max(1.0);
+        if x < -xt || (rows.x_hi.is_finite() && x > rows.x_hi * (1.0 + 1e-9) + 1e-300) {
+            return Ok(OneBound::Inadmissible {
+                row: None,
+                speed: true,
+            });
+        }
+        let x = x.max(0.0);
+        let sign = if upper { 1.0 } else { -1.0 };
+        match self.engine {
+            Engine::Lp => {
+                if rows.shares {
+                    return Err(CoopError::Unsupported(
+                        "internal error: LP engine given share-form rows".into(),
+                    ));
+                }
+                Ok(match self.lp.u_end(rows, x, upper)? {
+                    Ok(e) => OneBound::Bounded { u: e.u, row: e.row },
+                    Err(row) => OneBound::Inadmissible { row, speed: false },
+                })
+            }
+            Engine::Simplex | Engine::LineSearch(_) => {
+                if !rows.shares {
+                    return Err(CoopError::Unsupported(
+                        "internal error: share engine given free-form rows".into(),
+                    ));
+                }
+                share_rows_at(rows, x, &mut self.share_rows);
+                let n = rows.n_arms;
+                let b = match self.engine {
+                    Engine::LineSearch(alg) if n == 2 => {
+                        line_search_max(&self.share_rows, sign, alg)
+                    }
+                    _ => {
+                        let warm = if upper {
+                            &mut self.warm_hi
+                        } else {
+                            &mut self.warm_lo
+                        };
+                        simplex_max(&self.share_rows, n, sign, warm, &self.share_settings)
+                    }
+                };
+                Ok(match b {
+                    ShareBound::Bounded { u, alpha, row } => {
+                        if upper {
+                            self.last_alpha_hi = alpha;
+                        } else {
+                            self.last_alpha_lo = alpha;
+                        }
+                        OneBound::Bounded {
+                            u: sign * u,
+                            row: row.map(|k| self.share_rows[k].index),
+                        }
+                    }
+                    ShareBound::Unbounded => OneBound::Bounded {
+                        u: sign * Real::INFINITY,
+                        row: None,
+                    },
+                    ShareBound::Inadmissible { row } => OneBound::Inadmissible {
+                        row: row.map(|k| self.share_rows[k].index),
+                        speed: false,
+                    },
+                })
+            }
+        }
+    }
+
+    /// The admissible `u` interval of `rows` at squared path speed `x`.
+    pub fn bounds(&mut self, rows: &PointRows, x: Real) -> Result<PointBounds> {
+        let hi = self.one(rows, x, true)?;
+        let (h, hr) = match hi {
+            OneBound::Bounded { u, row } => (u, row),
+            OneBound::Inadmissible { row, speed } => {
+                return Ok(PointBounds::Inadmissible { row, speed });
+            }
+        };
+        let lo = self.one(rows, x, false)?;
+        self.evaluations -= 1;
+        let (l, lr) = match lo {
+            OneBound::Bounded { u, row } => (u, row),
+            OneBound::Inadmissible { row, speed } => {
+                return Ok(PointBounds::Inadmissible { row, speed });
+            }
+        };
+        if l > h + 1e-9 * l.abs().max(h.abs()).max(1.0) {
+            return Ok(PointBounds::Inadmissible {
+                row: hr.or(lr),
+                speed: false,
+            });
+        }
+        let (l, h) = if l > h {
+            let m = 0.5 * (l + h);
+            (m, m)
+        } else {
+            (l, h)
+        };
+        Ok(PointBounds::Admissible {
+            lo: l,
+            hi: h,
+            lo_row: lr,
+            hi_row: hr,
+        })
+    }
+}
+
+/// Checks that `engine` fits the system and the rows' form.
+pub(crate) fn check_engine(sys: &CoopSystem, engine: Engine) -> Result<bool> {
+    let shares = !matches!(engine, Engine::Lp);
+    if shares && let Some(i) = sys.grasps.iter().position(|g| g.contact != Contact::Rigid) {
+        return Err(CoopError::InconsistentGrasp {
+            grasp: i.to_string(),
+            reason: format!(
+                "load shares (OLD) need rigid grasps; arm '{}' holds the object with a soft point contact",
+                sys.arms[i].name
+            ),
+        });
+    }
+    if let Engine::LineSearch(_) = engine
+        && sys.n_arms() != 2
+    {
+        return Err(CoopError::Unsupported(format!(
+            "the line search of Algorithms 4.1-4.4 is for two arms; this system has {}: use the simplex engine",
+            sys.n_arms()
+        )));
+    }
+    if !shares && sys.forces.is_shares() {
+        return Err(CoopError::Unsupported(
+            "the LP engine is for free internal forces; a share model is solved with the simplex or line-search engine".into(),
+        ));
+    }
+    Ok(shares)
+}
+
+/// The phase-plane oracle of a cooperative system: `tandem_topp::PhaseOracle` for NI.
+pub struct CoopOracle<'s> {
+    sys: &'s CoopSystem,
+    shares: bool,
+    ws: Workspace,
+    pt: SystemPoint,
+    rows: PointRows,
+    cached: Option<(Real, Side)>,
+    /// The engine and its warm starts.
+    pub bounder: Bounder,
+}
+
+impl<'s> CoopOracle<'s> {
+    /// The oracle of `sys` with `engine`.
+    pub fn new(sys: &'s CoopSystem, engine: Engine) -> Result<Self> {
+        let shares = check_engine(sys, engine)?;
+        Ok(Self {
+            sys,
+            shares,
+            ws: sys.workspace(),
+            pt: SystemPoint::new(sys),
+            rows: PointRows::default(),
+            cached: None,
+            bounder: Bounder::new(engine, sys.n_arms()),
+        })
+    }
+
+    /// The system.
+    pub fn system(&self) -> &CoopSystem {
+        self.sys
+    }
+
+    /// The rows at `s` (evaluated once per distinct `(s, side)`).
+    pub fn rows_at(&mut self, s: Real, side: Side) -> Result<&PointRows> {
+        if self.cached != Some((s, side)) {
+            self.sys
+                .eval_point(s, side == Side::Left, &mut self.ws, &mut self.pt)?;
+            build_rows(self.sys, &self.pt, self.shares, &mut self.rows)?;
+            self.cached = Some((s, side));
+        }
+        Ok(&self.rows)
+    }
+
+    /// The admissible interval at `(s, x)`.
+    pub fn bounds(&mut self, s: Real, x: Real, side: Side) -> Result<PointBounds> {
+        self.rows_at(s, side)?;
+        self.bounder.bounds(&self.rows, x)
+    }
+
+    fn row_id(&self, k: Option<usize>) -> Option<RowId> {
+        k.and_then(|k| self.rows.rows.get(k))
+            .map(|r| r.id.to_row_id())
+    }
+}
+
+fn to_topp(e: Result<()>) -> tandem_topp::Result<()> {
+    e.map_err(|e| tandem_topp::ToppError::Unsupported(e.to_string()))
+}
+
+impl PhaseOracle for CoopOracle<'_> {
+    fn domain(&self) -> (Real, Real) {
+        (0.0, 1.0)
+    }
+
+    fn breakpoints(&self) -> Vec<Real> {
+        self.sys.breakpoints()
+    }
+
+    fn is_corner(&mut self, s: Real) -> tandem_topp::Result<bool> {
+        for p in &self.sys.paths {
+            let n = tandem_path::Path::dof(p.as_ref());
+            let (mut q, mut dl, mut dr, mut dd) =
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            tandem_path::Path::eval_left(p.as_ref(), s, &mut q, &mut dl, &mut dd);
+            tandem_path::Path::eval(p.as_ref(), s, &mut q, &mut dr, &mut dd);
+            let scale = dl
+                .iter()
+                .chain(&dr)
+                .fold(0.0, |m: Real, v| m.max(v.abs()))
+                .max(1.0);
+            let jump = dl
+                .iter()
+                .zip(&dr)
+                .fold(0.0, |m: Real, (l, r)| m.max((l - r).abs()));
+            if jump > tandem_topp::CORNER_TOLERANCE * scale {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    fn x_upper(&mut self, s: Real, side: Side) -> tandem_topp::Result<(Real, Option<RowId>)> {
+        to_topp(self.rows_at(s, side).map(|_| ()))?;
+        Ok((self.rows.x_hi, self.rows.x_hi_id.map(LimitId::to_row_id)))
+    }
+
+    fn u_bounds(
+        &mut self,
+        s: Real,
+        x: Real,
+        side: Side,
+    ) -> tandem_topp::Result<std::result::Result<UBounds, Inadmissible>> {
+        let b = self
+            .bounds(s, x, side)
+            .map_err(|e| tandem_topp::ToppError::Unsupported(e.to_string()))?;
+        Ok(match b {
+            PointBounds::Admissible {
+                lo,
+                hi,
+                lo_row,
+                hi_row,
+            } => Ok(UBounds {
+                lo,
+                hi,
+                lo_row: self.row_id(lo_row),
+                hi_row: self.row_id(hi_row),
+            }),
+            PointBounds::Inadmissible { row, speed } => {
+                if speed {
+                    Err(Inadmissible::Speed {
+                        row: self.rows.x_hi_id.map(LimitId::to_row_id),
+                    })
+                } else {
+                    let id = self.row_id(row);
+                    Err(Inadmissible::Acceleration {
+                        lo_row: id,
+                        hi_row: id,
+                    })
+                }
+            }
+        })
+    }
+
+    fn boundary_speeds(&self) -> (Real, Real) {
+        (self.sys.sd_start, self.sys.sd_end)
+    }
+
+    fn row_name(&self, id: RowId) -> String {
+        LimitId::from_row_id(id)
+            .map(|l| l.name(self.sys))
+            .unwrap_or_else(|| format!("row {}/{}", id.constraint, id.row))
+    }
+}
