@@ -22,8 +22,9 @@
 //!
 //! General LP crates (for example `microlp`, used by the tests as an independent reference)
 //! build a model, presolve and factorize sparse matrices for every solve: for an LP of the
-//! cooperative planner's size (6 variables, 30 rows) that costs about 0.1-0.5 ms, and
-//! allocates (see `benches/README.md` for the measured figure). A planner solving one per
+//! cooperative planner's size (6 variables, 30 rows) that costs about 0.1-0.5 ms and allocates
+//! (measured: `microlp` 0.3 ms against 5 us cold and 1.4 us warm here, see
+//! `benches/README.md`). A planner solving one per
 //! gridpoint, thousands per plan, needs microseconds; the reachability planner's 2-variable LPs
 //! need well under a microsecond. Dedicated dense solvers for these sizes do that.
 //!
