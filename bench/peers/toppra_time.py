@@ -517,12 +517,19 @@ def markdown(meta, rows, results, copp):
                     fmt(c.get("tandem_solve%s_ms_median" % sfx), ".4f"), fmt(c.get("copp_solve%s_ms_median" % sfx), ".4f"),
                     fmt(c.get("ratio%s_copp_over_tandem_solve" % sfx), ".2f")))
         L.append("")
-        L.append("| N | T Tandem s | T copp s | rel diff | max abs x diff / max x | at gridpoint |")
-        L.append("|---:|---:|---:|---:|---:|---:|")
+        L.append("Agreement (same samples, same rows). *excess* = largest (value - limit) / |limit| over the velocity "
+                 "rows and the acceleration rows at both ends of every stage (> 0: exceeded).")
+        L.append("")
+        L.append("| N | T Tandem s | T copp s | rel diff | (x copp - x Tandem) / max x, min .. max | excess Tandem vel / acc | excess copp vel / acc |")
+        L.append("|---:|---:|---:|---:|---:|---:|---:|")
         for c in copp["results"]:
-            L.append("| %d | %.12f | %.12f | %.2e | %.2e | %d |" % (
+            et, ec = c.get("excess_tandem", {}), c.get("excess_copp", {})
+            L.append("| %d | %.12f | %.12f | %.2e | %s .. %s | %s / %s | %s / %s |" % (
                 c["N"], c["duration_tandem_s"], c["duration_copp_s"], c["duration_rel_diff_copp_minus_tandem"],
-                c["x_max_abs_diff_over_max_x"], c["x_max_diff_at_gridpoint"]))
+                fmt(c.get("x_copp_minus_tandem_over_max_x_min"), ".2e"),
+                fmt(c.get("x_copp_minus_tandem_over_max_x_max"), ".2e"),
+                fmt(et.get("velocity"), ".1e"), fmt(et.get("acceleration"), ".1e"),
+                fmt(ec.get("velocity"), ".1e"), fmt(ec.get("acceleration"), ".1e")))
     L.append("")
     return "\n".join(L)
 

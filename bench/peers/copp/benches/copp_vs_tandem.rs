@@ -36,7 +36,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 use tandem_path::PathSamples;
 use tandem_peers_copp::{
-    CoppSamples, VaProblem, default_problem_file, duration, max_profile_difference, sample_for_copp,
+    CoppSamples, Excess, VaProblem, default_problem_file, duration, max_excess,
+    max_profile_difference, sample_for_copp,
 };
 use tandem_topp::planners::{RaSettings, solve_ra, solve_ra_rows};
 use tandem_topp::{Grid, GridRows, Real};
@@ -169,6 +170,10 @@ struct Check {
     rel_diff: Real,
     x_diff: Real,
     x_diff_at: usize,
+    /// Extremes of (x_copp - x_tandem) / max x_tandem.
+    x_signed: (Real, Real),
+    excess_tandem: Excess,
+    excess_copp: Excess,
 }
 
 fn check(fx: &Fixture) -> Check {
@@ -183,6 +188,14 @@ fn check(fx: &Fixture) -> Check {
     let t_copp = duration(s, &x_copp);
     let t_tandem = duration(s, &x_tandem);
     let (x_diff, x_diff_at) = max_profile_difference(&x_copp, &x_tandem);
+    let scale = x_tandem.iter().copied().fold(0.0, Real::max);
+    let x_signed = x_copp
+        .iter()
+        .zip(&x_tandem)
+        .map(|(c, t)| (c - t) / scale)
+        .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        });
     Check {
         stages: fx.grid.stages(),
         t_tandem,
@@ -191,6 +204,9 @@ fn check(fx: &Fixture) -> Check {
         rel_diff: (t_copp - t_tandem) / t_tandem,
         x_diff,
         x_diff_at,
+        x_signed,
+        excess_tandem: max_excess(fx.p, s, &fx.samples, &x_tandem),
+        excess_copp: max_excess(fx.p, s, &fx.samples, &x_copp),
     }
 }
 
@@ -250,6 +266,18 @@ fn main() {
             "N = {}: durations differ by {:.3e} relative (> {DURATION_RTOL:e})",
             ch.stages,
             ch.rel_diff
+        );
+        println!(
+            "{:>7} (x_copp - x_tandem) / max x in [{:.2e}, {:.2e}]; largest excess over the limits \
+             (fraction; > 0 = exceeded): Tandem velocity {:.2e} acceleration {:.2e}, \
+             copp velocity {:.2e} acceleration {:.2e}",
+            "",
+            ch.x_signed.0,
+            ch.x_signed.1,
+            ch.excess_tandem.velocity,
+            ch.excess_tandem.acceleration,
+            ch.excess_copp.velocity,
+            ch.excess_copp.acceleration
         );
         checks.push(ch);
     }
@@ -327,6 +355,24 @@ fn main() {
         );
         o.insert("x_max_abs_diff_over_max_x".into(), ch.x_diff.into());
         o.insert("x_max_diff_at_gridpoint".into(), ch.x_diff_at.into());
+        o.insert(
+            "x_copp_minus_tandem_over_max_x_min".into(),
+            ch.x_signed.0.into(),
+        );
+        o.insert(
+            "x_copp_minus_tandem_over_max_x_max".into(),
+            ch.x_signed.1.into(),
+        );
+        o.insert(
+            "excess_tandem".into(),
+            serde_json::json!({"velocity": ch.excess_tandem.velocity,
+                               "acceleration": ch.excess_tandem.acceleration}),
+        );
+        o.insert(
+            "excess_copp".into(),
+            serde_json::json!({"velocity": ch.excess_copp.velocity,
+                               "acceleration": ch.excess_copp.acceleration}),
+        );
         for (clock, m, sfx) in [("wall", &wall, ""), ("cpu", &cpu, "_cpu")] {
             let total = ratio(m[2], m[0]);
             let solve = ratio(m[4], m[1]);

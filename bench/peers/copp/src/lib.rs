@@ -132,3 +132,49 @@ pub fn max_profile_difference(x_a: &[Real], x_b: &[Real]) -> (Real, usize) {
         .map(|(i, (a, b))| ((a - b).abs() / scale, i))
         .fold((0.0, 0), |best, d| if d.0 > best.0 { d } else { best })
 }
+
+/// Largest normalized excess of a profile over the discretized limits, per kind:
+/// `max (value - upper) / upper` and `(lower - value) / |lower|` over joints and rows, where the
+/// rows are those both planners impose (toppra's scheme): joint velocity `q'_i sqrt(x_i)` at every
+/// gridpoint, and joint acceleration `q'_i u_i + q''_i x_i` at `s_i` and
+/// `q'_(i+1) u_i + q''_(i+1) x_(i+1)` at `s_(i+1)` for each stage, with
+/// `u_i = (x_(i+1) - x_i) / (2 (s_(i+1) - s_i))`. Zero means a limit is reached exactly,
+/// positive means it is exceeded by that fraction, negative means every row has slack.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Excess {
+    /// Joint velocity rows (fraction of the limit).
+    pub velocity: Real,
+    /// Joint acceleration rows, both ends of every stage (fraction of the limit).
+    pub acceleration: Real,
+}
+
+/// Computes [`Excess`] of the profile `x` (length N + 1) on the gridpoints `s` with the samples `m`.
+pub fn max_excess(problem: &VaProblem, s: &[Real], m: &CoppSamples, x: &[Real]) -> Excess {
+    let excess = |v: Real, lo: Real, hi: Real| ((v - hi) / hi).max((lo - v) / lo.abs());
+    let dof = problem.dof();
+    let mut out = Excess {
+        velocity: Real::NEG_INFINITY,
+        acceleration: Real::NEG_INFINITY,
+    };
+    for (i, &xi) in x.iter().enumerate() {
+        let sd = xi.max(0.0).sqrt();
+        for j in 0..dof {
+            let v = m.dq[(j, i)] * sd;
+            out.velocity = out
+                .velocity
+                .max(excess(v, problem.vel_lower[j], problem.vel_upper[j]));
+        }
+    }
+    for i in 0..x.len().saturating_sub(1) {
+        let u = (x[i + 1] - x[i]) / (2.0 * (s[i + 1] - s[i]));
+        for k in [i, i + 1] {
+            for j in 0..dof {
+                let a = m.dq[(j, k)] * u + m.ddq[(j, k)] * x[k];
+                out.acceleration =
+                    out.acceleration
+                        .max(excess(a, problem.acc_lower[j], problem.acc_upper[j]));
+            }
+        }
+    }
+    out
+}
