@@ -1,1 +1,0 @@
-//! Dynamic programming (DP): being written; see issue 4.

@@ -1,0 +1,819 @@
+//! Dynamic programming over the path speed (Shin & McKay 1986; Jouaneh, Dornfeld & Tomizuka
+//! 1990, seed 002; the recursive refinement of Singh & Leu 1987).
+//!
+//! # The discretized problem
+//!
+//! The stages are the grid's intervals `[s_i, s_(i+1)]`. At each gridpoint the path speed takes
+//! one of a finite set of *levels*; a stage runs at constant path acceleration
+//! `u_i = (x_(i+1) - x_i) / (2 Delta_i)` (`x = sdot^2`). A transition from level `x_i` to level
+//! `x_(i+1)` is feasible when it satisfies every constraint with the constraint's own
+//! discretization, exactly as RA sees the problem:
+//!
+//! * first-order (velocity-type) limits: `x_lo_i <= x_i <= x_hi_i` at every gridpoint;
+//! * every second-order row at `s_i` with `(u_i, x_i)`;
+//! * interpolated rows also at `s_(i+1)` with `(u_i, x_(i+1))`, left limits at path corners;
+//! * rows that depend on the path speed (torque-speed laws, viscous friction) exactly, through
+//!   the oracle [`crate::PointRows::u_bounds`] with `sdot = sqrt(x)` at each end;
+//! * no motion reversal: `sdot >= 0`, and no stage with zero speed at both ends (it would take
+//!   forever; seed 002's condition (9)).
+//!
+//! Per node the admissible `u` interval as a stage start and as a stage end is computed once,
+//! so each transition test is O(1) (plus O(joints) for the energy term). The boundary speeds
+//! `sd_start`, `sd_end` are the only levels of the first and last gridpoint (exact nodes,
+//! non-zero allowed).
+//!
+//! Because every feasible DP profile is feasible for the discretized problem that RA solves
+//! exactly, `T_DP >= T_RA` up to the tolerance of the transition test (`1e-9` relative in
+//! `u`): the DP can never beat RA, and with the time cost it converges to RA's optimum as the
+//! levels get finer (`tests/dp.rs` shows the gap shrinking).
+//!
+//! # Cost
+//!
+//! `a1 * time + a2 * energy` ([`DpSettings::time_weight`] in 1/s, [`DpSettings::energy_weight`]
+//! in 1/J), summed over stages: stage time `2 Delta_i / (sdot_i + sdot_(i+1))` (s), stage energy
+//! the mechanical work of the drives (J, or N m per rad for revolute joints, N per m for
+//! prismatic ones):
+//!
+//! * [`EnergyMeasure::AbsoluteWork`] (default): `sum_j |tau_j_avg dq_j|`, where
+//!   `tau_j_avg = (tau_j(s_i) + tau_j(s_(i+1))) / 2` is the trapezoid average of the drive torque
+//!   at both stage ends (each end with its own `(u_i, x)`) and `dq_j = q_j(s_(i+1)) - q_j(s_i)`;
+//!   braking costs as much as driving (no regeneration, energy spent either way).
+//! * [`EnergyMeasure::PositiveWork`]: `sum_j max(0, tau_j_avg dq_j)`, the work the drives put
+//!   in; braking is free (a regenerative or dissipating drive).
+//!
+//! This is seed 002's `a2 tau^T dq` term made sign-definite (with the plain signed sum, the net
+//! work is nearly fixed by the path: potential energy plus friction).
+//!
+//! **The torques** are the drive torques `tau = a u + b x + c` (+ viscous friction
+//! `viscous * q' * sdot`) of the problem's rows ([`TorqueSource`]): by default the first
+//! `joint_torque` constraint with one row per joint (the torque it limits, so friction is in it
+//! exactly when that constraint includes friction); if the problem has none but has a model,
+//! the model's inverse dynamics with its friction (a `JointTorque` with unbounded limits,
+//! evaluated on the same grid, used only for the cost); or rows named by the caller
+//! ([`TorqueSource::Rows`], for systems like a robot plus a positioning table whose drives are
+//! rows of several constraints). With neither torque rows nor a model, `energy_weight > 0` is an
+//! error and [`DpResult::energy`] is `None`.
+//!
+//! # Levels and refinement
+//!
+//! 1. *Speed caps.* The largest admissible `x` at each gridpoint (the maximum velocity curve):
+//!    the first-order bound and a 2-variable LP (tandem-lp) over the rows as stage start and as
+//!    stage end; with speed-dependent rows, a scan of [`DpSettings::scan_points`] speeds and a
+//!    bisection on the oracle below the LP bound of the other rows (an island of
+//!    inadmissibility narrower than the scan spacing near the top can be missed).
+//! 2. *First pass.* [`DpSettings::levels`] levels per gridpoint, uniform in `sdot` from 0 to an
+//!    envelope: the speed cap, lowered near the path's ends and its zero-speed points by a
+//!    maximum-acceleration arc forward from the start and a maximum-deceleration arc backward
+//!    from the end (as seed 002 starts from a triangular profile: on a fine grid a lattice up to
+//!    the cap has no level the first stage can reach from rest). If no level sequence gets
+//!    through, the pass is repeated once with [`DpSettings::retry_factor`] times the levels.
+//! 3. *Refinement* (Singh & Leu; seed 002 section IV). Around the incumbent `sdot` profile, a
+//!    band of half-width `w_i` with the same number of levels (the incumbent's own level
+//!    included, so the cost never rises; 0 and the cap are added where the band reaches them).
+//!    The first band is [`DpSettings::band`] first-pass spacings wide on each side; after each
+//!    pass it shrinks by [`DpSettings::shrink`] at every gridpoint where the new optimum lies
+//!    inside the band, and grows by `1 / shrink` where it sits on the band's edge (so the band
+//!    can travel to an optimum the first pass could not see). It stops when the largest level
+//!    spacing is below [`DpSettings::tolerance`] times the profile's peak speed, or after
+//!    [`DpSettings::max_refinements`] passes.
+//!
+//! Work per pass: `O(N L^2)` transition tests at most (only targets inside the start node's
+//! `u` interval are visited), `O(N L m)` for the node tables (`m` rows per gridpoint).
+//!
+//! # Defaults
+//!
+//! 25 levels, band 2, shrink 0.5, tolerance 1e-4: on the fixture problems and random 2- to
+//! 6-joint robots this lands within about 1e-4 (relative) of RA's time optimum, in 6 to 10
+//! passes, and a 30-stage solve takes well under the 10 ms issue 7 needs (see `benches/dp.rs`
+//! and the report in the commit history). More levels make each pass slower (quadratically)
+//! without improving the final gap much: the refinement does the work.
+
+mod pass;
+mod tables;
+
+use crate::Real;
+use crate::error::{Result, ToppError};
+use crate::evaluator::GridRows;
+use crate::grid::Grid;
+use crate::problem::Problem;
+use crate::profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
+use crate::rows::RowId;
+use pass::{Pass, Weights};
+use tables::{Tables, TorqueOrigin};
+
+/// Which mechanical work the energy term counts (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EnergyMeasure {
+    /// `sum_j |tau_j_avg dq_j|` per stage (J): driving and braking both cost.
+    #[default]
+    AbsoluteWork,
+    /// `sum_j max(0, tau_j_avg dq_j)` per stage (J): only the work the drives put in.
+    PositiveWork,
+}
+
+/// Rows of one constraint that are drive torques: row `k` of constraint `constraint` is the
+/// torque (or force) of path joint `joints[k]` (length = the constraint's row count).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DriveRows {
+    /// Index in [`Problem::constraints`].
+    pub constraint: usize,
+    /// Path joint of each row (each `< dof`).
+    pub joints: Vec<usize>,
+}
+
+/// Where the energy term's torques come from.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub enum TorqueSource {
+    /// The first constraint named `joint_torque` with one row per joint; else, when the problem
+    /// has a model, the model's inverse dynamics with its friction; else no torques.
+    #[default]
+    Auto,
+    /// The model's inverse dynamics with its friction, even if a torque constraint exists.
+    Model,
+    /// The given rows.
+    Rows(Vec<DriveRows>),
+}
+
+/// Settings of the DP planner (defaults and their reasons: module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DpSettings {
+    /// `a1`, weight of the travel time (1/s), >= 0. Default 1.
+    pub time_weight: Real,
+    /// `a2`, weight of the energy (1/J), >= 0. Default 0 (time-optimal).
+    pub energy_weight: Real,
+    /// The energy measure. Default [`EnergyMeasure::AbsoluteWork`].
+    pub energy: EnergyMeasure,
+    /// The torques of the energy measure. Default [`TorqueSource::Auto`].
+    pub torques: TorqueSource,
+    /// Speed levels per gridpoint in every pass (>= 3; the refinement band uses
+    /// `2 * ((levels - 1) / 2) + 1` of them plus, where reached, 0 and the cap). Default 15.
+    pub levels: usize,
+    /// Half-width of the first refinement band, in first-pass level spacings (> 0). Default 2.
+    pub band: Real,
+    /// Factor by which the band shrinks after a pass, in (0, 1). Default 0.5.
+    pub shrink: Real,
+    /// Stop refining when the largest level spacing is below this fraction of the profile's
+    /// peak path speed (> 0). Default 1e-5.
+    pub tolerance: Real,
+    /// Most refinement passes after the first. Default 40.
+    pub max_refinements: usize,
+    /// When the first pass finds no way through, it is repeated once with this many times the
+    /// levels (>= 1; 1 = no retry). Default 4.
+    pub retry_factor: usize,
+    /// Speeds scanned for the speed cap of points with speed-dependent rows (>= 2). Default 64.
+    pub scan_points: usize,
+    /// A stage's binding limit is the one with the least slack if that slack is below this
+    /// fraction of the admissible `u` interval (or of `x_hi` for velocity limits), else
+    /// [`Binding::None`]. Default 1e-2.
+    pub binding_tolerance: Real,
+}
+
+impl Default for DpSettings {
+    fn default() -> Self {
+        Self {
+            time_weight: 1.0,
+            energy_weight: 0.0,
+            energy: EnergyMeasure::AbsoluteWork,
+            torques: TorqueSource::Auto,
+            levels: 15,
+            band: 2.0,
+            shrink: 0.5,
+            tolerance: 1e-5,
+            max_refinements: 40,
+            retry_factor: 4,
+            scan_points: 64,
+            binding_tolerance: 1e-2,
+        }
+    }
+}
+
+impl DpSettings {
+    /// Checks every field; the error names the field and its value.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |what: &str, value: Real, reason: &str| {
+            Err(ToppError::BadValue {
+                what: format!("DpSettings::{what}"),
+                value,
+                reason: reason.into(),
+            })
+        };
+        for (what, v) in [
+            ("time_weight", self.time_weight),
+            ("energy_weight", self.energy_weight),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(what, v, "must be finite and >= 0");
+            }
+        }
+        if self.time_weight == 0.0 && self.energy_weight == 0.0 {
+            return bad(
+                "time_weight",
+                0.0,
+                "time_weight and energy_weight are both zero",
+            );
+        }
+        if self.levels < 3 {
+            return bad("levels", self.levels as Real, "needs at least 3 levels");
+        }
+        if !(self.band.is_finite() && self.band > 0.0) {
+            return bad("band", self.band, "must be finite and > 0");
+        }
+        if !(self.shrink > 0.0 && self.shrink < 1.0) {
+            return bad("shrink", self.shrink, "must be in (0, 1)");
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return bad("tolerance", self.tolerance, "must be finite and > 0");
+        }
+        if self.retry_factor == 0 {
+            return bad("retry_factor", 0.0, "must be >= 1 (1 = no retry)");
+        }
+        if self.scan_points < 2 {
+            return bad("scan_points", self.scan_points as Real, "must be >= 2");
+        }
+        if !(self.binding_tolerance.is_finite() && self.binding_tolerance >= 0.0) {
+            return bad(
+                "binding_tolerance",
+                self.binding_tolerance,
+                "must be finite and >= 0",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// One DP pass: what it found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DpPass {
+    /// `a1 T + a2 E` of the pass's optimum.
+    pub cost: Real,
+    /// Its travel time (s).
+    pub time: Real,
+    /// Its energy (J), when torques are available.
+    pub energy: Option<Real>,
+    /// Largest number of levels at one gridpoint.
+    pub levels: usize,
+    /// Largest level spacing of the pass, relative to the profile's peak path speed.
+    pub spacing: Real,
+}
+
+/// The result of the DP planner.
+#[derive(Clone, Debug)]
+pub struct DpResult {
+    /// The profile (method [`Method::Dp`]) or where the problem is infeasible.
+    pub outcome: Outcome,
+    /// `a1 * time + a2 * energy` (infinite when infeasible).
+    pub cost: Real,
+    /// Travel time (s; infinite when infeasible).
+    pub time: Real,
+    /// Energy of the chosen measure (J); `None` without torques or when infeasible.
+    pub energy: Option<Real>,
+    /// Time of each stage (s, length N; empty when infeasible).
+    pub stage_time: Vec<Real>,
+    /// Energy of each stage (J, length N; empty without torques or when infeasible).
+    pub stage_energy: Vec<Real>,
+    /// The passes, first pass first (the cost never rises from one to the next).
+    pub passes: Vec<DpPass>,
+    /// True when the torques were the model's inverse dynamics rather than constraint rows.
+    pub torques_from_model: bool,
+}
+
+/// Solves `problem` on `grid` by dynamic programming.
+pub fn solve_dp(problem: &Problem, grid: &Grid, settings: &DpSettings) -> Result<DpResult> {
+    settings.validate()?;
+    let rows = GridRows::build(problem, grid)?;
+    solve_dp_rows(problem, &rows, settings)
+}
+
+/// DP on rows already evaluated (`rows` must be built from `problem`; lets callers reuse rows
+/// and time row building and solving apart).
+pub fn solve_dp_rows(
+    problem: &Problem,
+    rows: &GridRows,
+    settings: &DpSettings,
+) -> Result<DpResult> {
+    settings.validate()?;
+    problem.validate()?;
+    if rows.grid.points().len() < 2 {
+        return Err(ToppError::Grid("a grid needs at least one stage".into()));
+    }
+    let t = Tables::new(problem, rows, settings)?;
+    let torques_from_model = t.torque_origin == TorqueOrigin::Model;
+    let infeasible = |inf: Infeasibility| DpResult {
+        outcome: Outcome::Infeasible(inf),
+        cost: Real::INFINITY,
+        time: Real::INFINITY,
+        energy: None,
+        stage_time: Vec::new(),
+        stage_energy: Vec::new(),
+        passes: Vec::new(),
+        torques_from_model,
+    };
+    let n = t.n;
+    let pts = rows.grid.points();
+    let name = |id: Option<RowId>| id.map(|id| problem.row_name(id));
+    let x0 = problem.sd_start * problem.sd_start;
+    let xn = problem.sd_end * problem.sd_end;
+    if let Some(inf) = check_boundaries(&t, x0, xn) {
+        return Ok(infeasible(inf));
+    }
+    // Speed caps (maximum velocity curve).
+    let mut cap = vec![0.0; n + 1];
+    cap[0] = x0;
+    cap[n] = xn;
+    let (mut buf, mut origin) = (Vec::new(), Vec::new());
+    for i in 1..n {
+        match t.speed_cap(i, &mut buf, &mut origin, settings.scan_points)? {
+            Ok(x) => cap[i] = x,
+            Err(b) => {
+                let constraint = name(b.row);
+                return Ok(infeasible(Infeasibility {
+                    s: pts[i],
+                    gridpoint: Some(i),
+                    message: format!(
+                        "no path speed is admissible at s = {:.6} (gridpoint {i}){}",
+                        pts[i],
+                        binding_suffix(&constraint)
+                    ),
+                    constraint,
+                }));
+            }
+        }
+    }
+    let smax: Vec<Real> = cap.iter().map(|x| x.max(0.0).sqrt()).collect();
+    let env = envelope(&t, &cap, settings.levels);
+    let weights = Weights {
+        time: settings.time_weight,
+        energy: settings.energy_weight,
+        positive: settings.energy == EnergyMeasure::PositiveWork,
+    };
+    let with_energy = settings.energy_weight > 0.0;
+    // First pass, with one retry on a finer lattice.
+    let mut pass = Pass::default();
+    let mut levels = settings.levels;
+    let mut blocked = None;
+    for attempt in 0..2 {
+        if attempt == 1 {
+            if settings.retry_factor <= 1 {
+                break;
+            }
+            levels = settings.levels * settings.retry_factor;
+        }
+        pass.set_levels(n, |i, out| first_levels(i, n, &smax, &env, levels, out));
+        pass.evaluate(&t, with_energy);
+        blocked = pass.sweep(&t, weights);
+        if blocked.is_none() {
+            break;
+        }
+    }
+    if let Some(g) = blocked {
+        let constraint = if g == 0 {
+            None
+        } else {
+            name(pass.culprit(&t, g))
+        };
+        return Ok(infeasible(Infeasibility {
+            s: pts[g],
+            gridpoint: Some(g),
+            message: format!(
+                "no sequence of speed levels reaches s = {:.6} (gridpoint {g}) from the start within the limits ({levels} levels per gridpoint){}: the problem is infeasible, or the levels are too coarse (DpSettings::levels)",
+                pts[g],
+                binding_suffix(&constraint)
+            ),
+            constraint,
+        }));
+    }
+    let mut sd = pass.trace(n);
+    let mut cost = pass.end_cost(n);
+    let mut passes = Vec::new();
+    let peak = |sd: &[Real]| {
+        sd.iter()
+            .cloned()
+            .fold(0.0, Real::max)
+            .max(Real::MIN_POSITIVE)
+    };
+    let first_spacing = (0..=n)
+        .map(|i| env[i].max(0.0).sqrt() / (levels - 1) as Real)
+        .fold(0.0, Real::max);
+    passes.push(pass_record(
+        &t,
+        &sd,
+        settings,
+        &pass,
+        first_spacing / peak(&sd),
+    ));
+    // Refinement.
+    let k = ((settings.levels - 1) / 2).max(1);
+    let mut w: Vec<Real> = (0..=n)
+        .map(|i| {
+            if i == 0 || i == n {
+                return 0.0;
+            }
+            let top = if env[i] > 0.0 { env[i] } else { cap[i] };
+            settings.band * top.max(0.0).sqrt() / (levels - 1) as Real
+        })
+        .collect();
+    for _ in 0..settings.max_refinements {
+        let spacing = w.iter().cloned().fold(0.0, Real::max) / k as Real / peak(&sd);
+        if spacing <= settings.tolerance {
+            break;
+        }
+        pass.set_levels(n, |i, out| band_levels(sd[i], w[i], k, smax[i], out));
+        pass.evaluate(&t, with_energy);
+        if pass.sweep(&t, weights).is_some() {
+            break; // cannot happen: the incumbent is in the lattice
+        }
+        let next = pass.trace(n);
+        let next_cost = pass.end_cost(n);
+        if next_cost.is_nan() || next_cost > cost {
+            break;
+        }
+        for i in 1..n {
+            let (c, wi) = (sd[i], w[i]);
+            let edge = wi * (1.0 - 1e-9);
+            let at_top = next[i] >= c + edge && c + wi < smax[i];
+            let at_bottom = next[i] <= c - edge && c - wi > 0.0;
+            w[i] = if at_top || at_bottom {
+                (wi / settings.shrink).min(smax[i])
+            } else {
+                wi * settings.shrink
+            };
+        }
+        sd = next;
+        cost = next_cost;
+        passes.push(pass_record(&t, &sd, settings, &pass, spacing));
+    }
+    let _ = cost;
+    Ok(finish(&t, &sd, settings, passes, torques_from_model))
+}
+
+/// One point of a time-energy trade-off.
+#[derive(Clone, Debug)]
+pub struct ParetoPoint {
+    /// The energy weight `a2` (1/J) of this point.
+    pub energy_weight: Real,
+    /// The energy weight whose DP run produced the profile (see [`solve_dp_pareto`]).
+    pub solved_with: Real,
+    /// The result, with `cost` for this point's weights.
+    pub result: DpResult,
+}
+
+/// The time-energy trade-off: one DP per energy weight `a2` in `energy_weights` (with
+/// `settings.time_weight` as `a1`). The DP is exact only on its lattice, so a run may miss a
+/// profile another run found that is better for its own weights; each point therefore takes
+/// the profile of least `a1 T + a2 E` among all runs' profiles ([`ParetoPoint::solved_with`]
+/// says which run). Over one common set of profiles the exchange argument holds exactly: as
+/// `a2 / a1` grows, energy does not rise and time does not fall.
+pub fn solve_dp_pareto(
+    problem: &Problem,
+    grid: &Grid,
+    settings: &DpSettings,
+    energy_weights: &[Real],
+) -> Result<Vec<ParetoPoint>> {
+    settings.validate()?;
+    let rows = GridRows::build(problem, grid)?;
+    let mut runs = Vec::with_capacity(energy_weights.len());
+    for &a2 in energy_weights {
+        let s = DpSettings {
+            energy_weight: a2,
+            ..settings.clone()
+        };
+        s.validate()?;
+        let r = solve_dp_rows(problem, &rows, &s)?;
+        if r.energy.is_none() && r.outcome.profile().is_some() {
+            return Err(ToppError::Unsupported(
+                "a Pareto front needs drive torques: the problem has no joint_torque constraint and no model".into(),
+            ));
+        }
+        runs.push(r);
+    }
+    let a1 = settings.time_weight;
+    let mut out = Vec::with_capacity(runs.len());
+    for (k, &a2) in energy_weights.iter().enumerate() {
+        let mut best = k;
+        let value = |r: &DpResult| a1 * r.time + a2 * r.energy.unwrap_or(Real::INFINITY);
+        for (j, r) in runs.iter().enumerate() {
+            if r.outcome.profile().is_some() && value(r) < value(&runs[best]) {
+                best = j;
+            }
+        }
+        let mut result = runs[best].clone();
+        if result.outcome.profile().is_some() {
+            result.cost = value(&result);
+        }
+        out.push(ParetoPoint {
+            energy_weight: a2,
+            solved_with: energy_weights[best],
+            result,
+        });
+    }
+    Ok(out)
+}
+
+fn binding_suffix(constraint: &Option<String>) -> String {
+    constraint
+        .as_ref()
+        .map(|c| format!("; binding: {c}"))
+        .unwrap_or_default()
+}
+
+/// The boundary speeds must be admissible nodes.
+fn check_boundaries(t: &Tables, x0: Real, xn: Real) -> Option<Infeasibility> {
+    let n = t.n;
+    let pts = t.rows.grid.points();
+    let problem = t.problem;
+    let name = |id: Option<RowId>| id.map(|id| problem.row_name(id));
+    let rows_of = |e: crate::rows::Inadmissible| match e {
+        crate::rows::Inadmissible::Acceleration { lo_row, hi_row } => lo_row.or(hi_row),
+        crate::rows::Inadmissible::Speed { row } => row,
+    };
+    let start = if !t.in_speed_bounds(0, x0) {
+        Some(t.rows.x_hi_row[0])
+    } else {
+        t.start_rows(0).bounds(x0).err().map(rows_of)
+    };
+    if let Some(row) = start {
+        let constraint = name(row);
+        return Some(Infeasibility {
+            s: pts[0],
+            gridpoint: Some(0),
+            message: format!(
+                "the start speed sd_start = {} is not admissible at s = {} (gridpoint 0; the speed bound there is sdot <= {:.6}){}",
+                problem.sd_start,
+                pts[0],
+                t.rows.x_hi[0].max(0.0).sqrt(),
+                binding_suffix(&constraint)
+            ),
+            constraint,
+        });
+    }
+    let end = if !t.in_speed_bounds(n, xn) {
+        Some(t.rows.x_hi_row[n])
+    } else if t.me > 0 {
+        t.end_rows(n).bounds(xn).err().map(rows_of)
+    } else {
+        None
+    };
+    if let Some(row) = end {
+        let constraint = name(row);
+        return Some(Infeasibility {
+            s: pts[n],
+            gridpoint: Some(n),
+            message: format!(
+                "the end speed sd_end = {} is not admissible at s = {} (gridpoint {n}; the speed bound there is sdot <= {:.6}){}",
+                problem.sd_end,
+                pts[n],
+                t.rows.x_hi[n].max(0.0).sqrt(),
+                binding_suffix(&constraint)
+            ),
+            constraint,
+        });
+    }
+    None
+}
+
+/// The first pass's level envelope (in `x`): the cap, lowered by the maximum-acceleration arc
+/// from the start and the maximum-deceleration arc into the end (both restart at zero-speed
+/// points, where the cap is 0).
+fn envelope(t: &Tables, cap: &[Real], samples: usize) -> Vec<Real> {
+    let n = t.n;
+    let mut fwd = cap.to_vec();
+    for i in 0..n.saturating_sub(1) {
+        let top = if i == 0 { cap[0] } else { fwd[i] };
+        fwd[i + 1] = match t.accelerate(i, top, if i == 0 { 1 } else { samples }) {
+            Some(x) => x.min(cap[i + 1]),
+            None => cap[i + 1],
+        };
+    }
+    let mut bwd = cap.to_vec();
+    for i in (1..n).rev() {
+        bwd[i] = t
+            .decelerate(i, bwd[i + 1], cap[i], samples)
+            .unwrap_or(cap[i]);
+    }
+    (0..=n)
+        .map(|i| cap[i].min(fwd[i]).min(bwd[i]).max(0.0))
+        .collect()
+}
+
+/// First-pass levels of gridpoint `i`: uniform in `sdot` from 0 to the envelope.
+fn first_levels(
+    i: usize,
+    n: usize,
+    smax: &[Real],
+    env: &[Real],
+    levels: usize,
+    out: &mut Vec<Real>,
+) {
+    if i == 0 || i == n {
+        out.push(smax[i]);
+        return;
+    }
+    let top = env[i].max(0.0).sqrt();
+    if top <= 0.0 {
+        out.push(0.0);
+        return;
+    }
+    let l = (levels - 1) as Real;
+    out.extend((0..levels).map(|k| {
+        let f = (levels - 1 - k) as Real / l;
+        top * (1.0 - f * f)
+    }));
+}
+
+/// Band levels around `c` (half-width `w`, `2k + 1` lattice points), clipped to `[0, smax]`
+/// with 0 and `smax` added where the band reaches them.
+fn band_levels(c: Real, w: Real, k: usize, smax: Real, out: &mut Vec<Real>) {
+    if w <= 0.0 {
+        out.push(c);
+        return;
+    }
+    let h = w / k as Real;
+    let start = out.len();
+    let push = |out: &mut Vec<Real>, v: Real| {
+        if v >= 0.0 && v <= smax && (out.len() == start || v > out[out.len() - 1]) {
+            out.push(v);
+        }
+    };
+    if c - w < 0.0 {
+        push(out, 0.0);
+    }
+    let k = k as i64;
+    for j in -k..=k {
+        push(out, if j == 0 { c } else { c + j as Real * h });
+    }
+    if c + w > smax {
+        push(out, smax);
+    }
+}
+
+/// The stage times and energies of a profile (path speeds `sd`, length N + 1).
+fn evaluate(t: &Tables, sd: &[Real], measure: EnergyMeasure) -> (Vec<Real>, Option<Vec<Real>>) {
+    let n = t.n;
+    let times = (0..n)
+        .map(|i| {
+            let v = sd[i] + sd[i + 1];
+            if v > 0.0 {
+                2.0 * t.delta[i] / v
+            } else {
+                Real::INFINITY
+            }
+        })
+        .collect();
+    let energy = t.energy.as_ref().map(|e| {
+        let nt = e.nt;
+        (0..n)
+            .map(|i| {
+                let (xa, xb) = (sd[i] * sd[i], sd[i + 1] * sd[i + 1]);
+                let u = (xb - xa) / (2.0 * t.delta[i]);
+                (0..nt)
+                    .map(|k| {
+                        let (j, jn) = (i * nt + k, (i + 1) * nt + k);
+                        let ts = e.s_a[j] * u + e.s_b[j] * xa + e.s_c[j] + e.s_v[j] * sd[i];
+                        let te = e.e_a[jn] * u + e.e_b[jn] * xb + e.e_c[jn] + e.e_v[jn] * sd[i + 1];
+                        let work = 0.5 * (ts + te) * e.dq[j];
+                        match measure {
+                            EnergyMeasure::AbsoluteWork => work.abs(),
+                            EnergyMeasure::PositiveWork => work.max(0.0),
+                        }
+                    })
+                    .sum()
+            })
+            .collect()
+    });
+    (times, energy)
+}
+
+fn pass_record(
+    t: &Tables,
+    sd: &[Real],
+    settings: &DpSettings,
+    pass: &Pass,
+    spacing: Real,
+) -> DpPass {
+    let (times, energy) = evaluate(t, sd, settings.energy);
+    let time: Real = times.iter().sum();
+    let energy = energy.map(|e| e.iter().sum::<Real>());
+    DpPass {
+        cost: settings.time_weight * time + settings.energy_weight * energy.unwrap_or(0.0),
+        time,
+        energy,
+        levels: pass.max_levels(),
+        spacing,
+    }
+}
+
+/// Which side of the admissible interval a stage's binding limit is on.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Side {
+    Accelerating,
+    Braking,
+    Velocity,
+    Free,
+}
+
+/// The profile and the result from the final path speeds.
+fn finish(
+    t: &Tables,
+    sd: &[Real],
+    settings: &DpSettings,
+    passes: Vec<DpPass>,
+    torques_from_model: bool,
+) -> DpResult {
+    let n = t.n;
+    let rows = t.rows;
+    let x: Vec<Real> = sd.iter().map(|s| s * s).collect();
+    let u: Vec<Real> = (0..n)
+        .map(|i| (x[i + 1] - x[i]) / (2.0 * t.delta[i]))
+        .collect();
+    let mut binding = Vec::with_capacity(n);
+    let mut sides = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut best: Option<(Real, Binding, Side)> = None;
+        let mut consider = |slack: Real, b: Binding, side: Side| {
+            if slack.is_finite() && best.is_none_or(|(s, _, _)| slack < s) {
+                best = Some((slack, b, side));
+            }
+        };
+        let mut intervals = Vec::with_capacity(2);
+        if let Ok(b) = t.start_rows(i).bounds(x[i]) {
+            intervals.push(b);
+        }
+        if t.me > 0
+            && let Ok(b) = t.end_rows(i + 1).bounds(x[i + 1])
+        {
+            intervals.push(b);
+        }
+        for b in &intervals {
+            let width = (b.hi - b.lo)
+                .abs()
+                .max(1e-12 * b.hi.abs().max(b.lo.abs()).max(1.0));
+            if let Some(id) = b.hi_row {
+                consider(
+                    (b.hi - u[i]) / width,
+                    Binding::Row { id },
+                    Side::Accelerating,
+                );
+            }
+            if let Some(id) = b.lo_row {
+                consider((u[i] - b.lo) / width, Binding::Row { id }, Side::Braking);
+            }
+        }
+        for g in [i, i + 1] {
+            if let Some(id) = rows.x_hi_row[g]
+                && rows.x_hi[g] > 0.0
+            {
+                consider(
+                    (rows.x_hi[g] - x[g]) / rows.x_hi[g],
+                    Binding::Velocity { id },
+                    Side::Velocity,
+                );
+            }
+        }
+        match best {
+            Some((slack, b, side)) if slack <= settings.binding_tolerance => {
+                binding.push(b);
+                sides.push(side);
+            }
+            _ => {
+                binding.push(Binding::None);
+                sides.push(Side::Free);
+            }
+        }
+    }
+    let pts = rows.grid.points();
+    let mut switch_points = Vec::new();
+    for i in 1..n {
+        let kind = match (sides[i - 1], sides[i]) {
+            (Side::Accelerating, Side::Braking) => Some(SwitchKind::AccelToDecel),
+            (Side::Braking, Side::Accelerating) => Some(SwitchKind::Tangent),
+            (p, Side::Velocity) if p != Side::Velocity => Some(SwitchKind::VelocityLimit),
+            _ => None,
+        };
+        if let Some(kind) = kind {
+            switch_points.push(SwitchPoint { s: pts[i], kind });
+        }
+    }
+    let (stage_time, stage_energy) = evaluate(t, sd, settings.energy);
+    let time: Real = stage_time.iter().sum();
+    let energy = stage_energy.as_ref().map(|e| e.iter().sum::<Real>());
+    let cost = settings.time_weight * time + settings.energy_weight * energy.unwrap_or(0.0);
+    let profile = Profile {
+        method: Method::Dp,
+        grid: pts.to_vec(),
+        x,
+        u,
+        switch_points,
+        binding,
+        controllable_sets: Vec::new(),
+    };
+    DpResult {
+        outcome: Outcome::Solved(profile),
+        cost,
+        time,
+        energy,
+        stage_time,
+        stage_energy: stage_energy.unwrap_or_default(),
+        passes,
+        torques_from_model,
+    }
+}
