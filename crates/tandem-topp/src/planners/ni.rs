@@ -1,1 +1,0 @@
-//! Phase-plane numerical integration (NI): being written; see issue 4.

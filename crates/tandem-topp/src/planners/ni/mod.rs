@@ -1,0 +1,364 @@
+//! Phase-plane numerical integration (NI): Bobrow's and Shin & McKay's switching-point method
+//! (seed 001), with Pham's treatment of singular arcs, in continuous `s`.
+//!
+//! # The problem in the phase plane
+//!
+//! At each path point the admissible-acceleration oracle ([`PointRows::u_bounds`]) gives the
+//! interval `[alpha(s, x), beta(s, x)]` of path accelerations `u` allowed at `x = sdot^2`; the
+//! *admissible set* `A(s)` is the set of `x` where that interval is not empty and the
+//! first-order (velocity-type) limits hold. Its top is the maximum velocity curve (MVC). A
+//! profile `x(s)` is feasible when `x(s) in A(s)` everywhere and `x' = 2 u` with `u` in
+//! `[alpha, beta]`. The time-optimal profile is the pointwise largest feasible one: the pointwise
+//! maximum of two feasible profiles is feasible (where they cross, each keeps its own admissible
+//! slope), so the optimum is the largest `x` that is both reachable from the start and
+//! controllable to the end.
+//!
+//! # The method
+//!
+//! 1. **Backward pass (maximum deceleration).** From the end condition `x = sd_end^2`, the
+//!    controllable set `C(s)` (the `x` from which the end can still be reached) is integrated
+//!    backwards: its upper edges follow the maximum-deceleration field `dx/ds = 2 alpha`, its
+//!    lower edges the maximum-acceleration field `2 beta`, and at every integration point it is
+//!    intersected with `A(s)`. Where a deceleration arc runs into the MVC the set is cut there,
+//!    and it stays on the MVC (going backwards) exactly as long as the MVC can be followed
+//!    with admissible deceleration; it leaves the MVC along a deceleration arc at the point
+//!    where it no longer can. That point is the switching point of Bobrow's method: a
+//!    *tangent* point (the MVC's slope equals the slope of the fields there), a *discontinuous*
+//!    point (a jump of the MVC, at path breakpoints where `q''` jumps, and at corners where `q'`
+//!    jumps and `x = 0`), a *singular* point (a dynamic singularity: the binding row's `a(s) = 0`,
+//!    where the singular arc is followed on the MVC as in Pham's TOPP), or the end of a
+//!    *velocity-limit arc* (first-order limits, which the profile follows where they are the
+//!    MVC). The cut and the intersection find all of them without a search along the MVC, so
+//!    none is missed between scan points.
+//! 2. **Forward pass (maximum acceleration).** From `x = sd_start^2`, each step takes the largest
+//!    `x` of the next controllable set that the step can reach, i.e. the maximum-acceleration
+//!    arc `dx/ds = 2 beta` until it meets a controllable edge, then that edge. The profile is
+//!    the classical sequence of acceleration arcs, deceleration arcs, singular and
+//!    velocity-limit arcs, switching at the points above; [`NiCurve::arcs`] records which arc
+//!    each step is on and [`crate::Profile::switch_points`] the switching points with their
+//!    kinds.
+//!
+//! # Islands of inadmissibility
+//!
+//! With speed-dependent rows (torque-speed laws, viscous friction) `A(s)` can be a union of
+//! intervals (seed 001, section 3: each pair of friction-affected constraints can punch a hole
+//! into the admissible interval). NI computes `A(s)` exactly as a union of intervals (the
+//! quadratic roots of every pair of rows in `sdot`, see `sets.rs`), and the controllable sets are
+//! unions of intervals too: a profile can pass below or above an island, never through one at an
+//! integration point. An island thinner (in `s`) than one integration step can be stepped over;
+//! everything wider is respected. At most [`NiSettings::max_intervals`] disjoint intervals are
+//! kept per controllable set (the lowest are dropped first, which can only make the result
+//! slower, never infeasible).
+//!
+//! # Integration
+//!
+//! The integration grid contains every output gridpoint and every path breakpoint, with each
+//! output stage split into `max(min_substeps, ceil(Delta_i / (max_step * L)))` equal steps (`L`
+//! the domain length; a stage containing breakpoints is split at them as well). Each step is a
+//! classical RK4 step of the field, with the rows evaluated at both ends and the midpoint (left
+//! limits at the end of a step that ends on a breakpoint). Near dynamic singularities the
+//! fields become stiff (`2 h |d alpha / dx|` large): such steps, and steps whose stages are not
+//! finite, use the implicit collocation step instead (the `x` at the start of the step from
+//! which some admissible `u` reaches the next set: RA's stage set on the integration step,
+//! first-order and unconditionally stable), in both passes. The output profile samples the
+//! integrated curve at the gridpoints and sets `u_i = (x_(i+1) - x_i) / (2 Delta_i)`, so it has
+//! the same form as RA's and DP's.
+//!
+//! # What is not supported
+//!
+//! * An inadmissible region thinner than one integration step (in `s`) can be stepped over
+//!   (reduce [`NiSettings::max_step`]).
+//! * Admissible sets of measure zero (isolated admissible points) other than corners are
+//!   ignored.
+//! * Path corners that are not output gridpoints are respected by the integration (`x = 0`
+//!   there), but a profile sampled on a grid that misses them cannot show the stop: put the
+//!   path's breakpoints into the grid ([`Grid::with_points`]).
+//! * At the end point `s_N` the rows must admit `x = sd_end^2` (NI solves the continuous
+//!   problem; RA, like toppra, does not impose the last gridpoint's own rows).
+
+mod field;
+mod passes;
+mod sets;
+
+use crate::Real;
+use crate::error::{Result, ToppError};
+use crate::evaluator::Evaluator;
+use crate::grid::Grid;
+use crate::problem::Problem;
+use crate::profile::{Method, Outcome, Profile};
+use crate::rows::PointRows;
+use passes::{FineGrid, Solver};
+
+/// Settings of the NI planner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NiSettings {
+    /// Largest integration step as a fraction of the domain length. Default `2.5e-4`: at least
+    /// 4000 steps along the path, more when the output grid is finer (then one step per output
+    /// stage, see `min_substeps`).
+    pub max_step: Real,
+    /// Smallest number of integration steps per output stage. Default 1.
+    pub min_substeps: usize,
+    /// Stiffness limit: an RK4 step whose stages have `2 h |d alpha/dx|` (or `beta`) above this
+    /// is replaced by the implicit collocation step. Default 1 (RK4's stability interval on the
+    /// negative real axis ends at 2.79).
+    pub stiffness_limit: Real,
+    /// Largest relative gap (in `x`) between the reachable interval of a forward step and the
+    /// next controllable set that is treated as rounding (the nearest controllable point is
+    /// then taken). Larger gaps are reported as a numerical failure. Default `1e-5`.
+    pub recovery_tolerance: Real,
+    /// Most integration steps before NI refuses with an error. Default 20 000 000.
+    pub max_steps: usize,
+    /// Most disjoint intervals kept per controllable set (islands). Default 64.
+    pub max_intervals: usize,
+}
+
+impl Default for NiSettings {
+    fn default() -> Self {
+        Self {
+            max_step: 2.5e-4,
+            min_substeps: 1,
+            stiffness_limit: 1.0,
+            recovery_tolerance: 1e-5,
+            max_steps: 20_000_000,
+            max_intervals: 64,
+        }
+    }
+}
+
+impl NiSettings {
+    fn validate(&self) -> Result<()> {
+        let bad = |what: &str, value: Real, reason: &str| ToppError::BadValue {
+            what: format!("NiSettings.{what}"),
+            value,
+            reason: reason.into(),
+        };
+        if !(self.max_step.is_finite() && self.max_step > 0.0 && self.max_step <= 1.0) {
+            return Err(bad("max_step", self.max_step, "must be in (0, 1]"));
+        }
+        if self.min_substeps == 0 {
+            return Err(bad("min_substeps", 0.0, "must be at least 1"));
+        }
+        if !(self.stiffness_limit.is_finite() && self.stiffness_limit > 0.0) {
+            return Err(bad(
+                "stiffness_limit",
+                self.stiffness_limit,
+                "must be positive and finite",
+            ));
+        }
+        if !(self.recovery_tolerance.is_finite() && self.recovery_tolerance >= 0.0) {
+            return Err(bad(
+                "recovery_tolerance",
+                self.recovery_tolerance,
+                "must be finite and non-negative",
+            ));
+        }
+        if self.max_steps == 0 {
+            return Err(bad("max_steps", 0.0, "must be at least 1"));
+        }
+        if self.max_intervals == 0 {
+            return Err(bad("max_intervals", 0.0, "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// The arc an integration step of the forward pass lies on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arc {
+    /// Maximum acceleration (`u = beta`).
+    Accel,
+    /// Maximum deceleration along the edge of the controllable set (`u = alpha`).
+    Decel,
+    /// On the maximum velocity curve of second-order rows (a singular arc, or the edge of an
+    /// island).
+    Boundary,
+    /// On a first-order (velocity-type) limit.
+    VelocityLimit,
+    /// Into a path corner (`x = 0` there).
+    Corner,
+    /// The last step onto the end condition.
+    End,
+}
+
+/// The integrated curve on the integration grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NiCurve {
+    /// Integration points `s_0 < ... < s_M` (the output gridpoints are among them).
+    pub s: Vec<Real>,
+    /// `x = sdot^2` at the integration points (length M + 1).
+    pub x: Vec<Real>,
+    /// The arc of each step (length M).
+    pub arcs: Vec<Arc>,
+    /// Top of the admissible set `A(s)` (the maximum velocity curve) at each integration point
+    /// (length M + 1; at breakpoints, of both sides' rows; NaN where nothing is admissible).
+    pub mvc: Vec<Real>,
+    /// Index in `s` of each output gridpoint (length N + 1).
+    pub gridpoints: Vec<usize>,
+}
+
+impl NiCurve {
+    /// Traversal time of the integrated curve (s): `sum_k 2 (s_(k+1) - s_k) / (sdot_k +
+    /// sdot_(k+1))` over the integration steps (exact for constant `u` per step): the
+    /// continuous optimum up to the integration error. Near rest with speed-dependent rows,
+    /// where `x ~ a s + c s^1.5`, this formula itself has an error of the order of one step
+    /// (the output profile's [`Profile::duration`] has the same kind of error on its grid).
+    pub fn duration(&self) -> Real {
+        (0..self.arcs.len())
+            .map(|k| {
+                let v = self.x[k].max(0.0).sqrt() + self.x[k + 1].max(0.0).sqrt();
+                if v > 0.0 {
+                    2.0 * (self.s[k + 1] - self.s[k]) / v
+                } else {
+                    Real::INFINITY
+                }
+            })
+            .sum()
+    }
+}
+
+/// Counters of one NI solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NiStats {
+    /// Integration steps M.
+    pub steps: usize,
+    /// Row evaluations (path points).
+    pub evaluations: usize,
+    /// Backward steps whose upper edge (the one the profile follows) used the implicit
+    /// collocation step (stiffness); the forward pass uses the explicit one there.
+    pub implicit_steps_backward: usize,
+    /// Edges of controllable intervals (upper or lower) that used the implicit step.
+    pub implicit_edges_backward: usize,
+    /// Forward steps that used the explicit collocation step because RK4 was stiff there.
+    pub implicit_steps_forward: usize,
+    /// Largest relative gap recovered in the forward pass (see
+    /// [`NiSettings::recovery_tolerance`]).
+    pub max_recovery: Real,
+    /// Largest number of disjoint intervals in a controllable set (> 1: islands).
+    pub max_intervals: usize,
+    /// Intervals dropped because of [`NiSettings::max_intervals`].
+    pub dropped_intervals: usize,
+    /// Steps near rest split into substeps (speed-dependent rows).
+    pub substepped: usize,
+    /// Steps searched for a kink of the maximum velocity curve between their ends.
+    pub kink_searches: usize,
+}
+
+/// NI's full answer: the outcome, the integrated curve (when solved) and counters.
+#[derive(Clone, Debug)]
+pub struct NiResult {
+    /// Profile on the output grid, or where the problem is infeasible.
+    pub outcome: Outcome,
+    /// The curve on the integration grid (None when infeasible).
+    pub curve: Option<NiCurve>,
+    /// Counters.
+    pub stats: NiStats,
+}
+
+/// Solves `problem` by phase-plane integration and samples the profile on `grid`.
+///
+/// # Errors
+/// Bad input (see [`Problem::validate`], [`NiSettings`]), a grid outside the path's domain, a
+/// path speed that no constraint bounds, or more than [`NiSettings::max_steps`] steps. An
+/// infeasible problem is `Ok(Outcome::Infeasible(..))` with the `s`, the gridpoint when `s` is
+/// one, and the binding constraint.
+pub fn solve_ni(problem: &Problem, grid: &Grid, settings: &NiSettings) -> Result<Outcome> {
+    Ok(solve_ni_detailed(problem, grid, settings)?.outcome)
+}
+
+/// [`solve_ni`] with the integrated curve and counters.
+///
+/// # Errors
+/// As [`solve_ni`].
+pub fn solve_ni_detailed(
+    problem: &Problem,
+    grid: &Grid,
+    settings: &NiSettings,
+) -> Result<NiResult> {
+    settings.validate()?;
+    problem.validate()?;
+    let fg = FineGrid::new(problem, grid, settings)?;
+    let mut solver = Solver::new(problem, fg, settings)?;
+    solver.stats.steps = solver.fg.steps();
+    let ctl = match solver.backward()? {
+        Ok(c) => c,
+        Err(inf) => {
+            return Ok(NiResult {
+                outcome: Outcome::Infeasible(inf),
+                curve: None,
+                stats: solver.stats,
+            });
+        }
+    };
+    let fw = match solver.forward(&ctl)? {
+        Ok(f) => f,
+        Err(inf) => {
+            return Ok(NiResult {
+                outcome: Outcome::Infeasible(inf),
+                curve: None,
+                stats: solver.stats,
+            });
+        }
+    };
+    let fg = &solver.fg;
+    let n = grid.stages();
+    let x: Vec<Real> = fg.out.iter().map(|&k| fw.x[k]).collect();
+    let u: Vec<Real> = (0..n)
+        .map(|i| (x[i + 1] - x[i]) / (2.0 * grid.delta(i)))
+        .collect();
+    let binding = (0..n).map(|i| fw.binding[fg.out[i]]).collect();
+    let profile = Profile {
+        method: Method::Ni,
+        grid: grid.points().to_vec(),
+        x,
+        u,
+        switch_points: fw.switch_points,
+        binding,
+        controllable_sets: Vec::new(),
+    };
+    let curve = NiCurve {
+        s: fg.s.clone(),
+        x: fw.x,
+        arcs: fw.arcs,
+        mvc: ctl.mvc,
+        gridpoints: fg.out.clone(),
+    };
+    Ok(NiResult {
+        outcome: Outcome::Solved(profile),
+        curve: Some(curve),
+        stats: solver.stats,
+    })
+}
+
+/// The admissible set `A(s)` of `x = sdot^2` at path parameter `s` (rows from the right at
+/// breakpoints; corners are not applied): sorted disjoint closed intervals `[lo, hi]`, more
+/// than one where islands of inadmissibility cut it; `hi` may be infinite.
+///
+/// # Errors
+/// Bad input (see [`Problem::validate`]).
+pub fn admissible_set(problem: &Problem, s: Real) -> Result<Vec<[Real; 2]>> {
+    let mut ev = Evaluator::new(problem)?;
+    let mut p = PointRows::default();
+    ev.eval_point(s, &mut p)?;
+    let mut out = Vec::new();
+    sets::admissible(&p, &mut sets::SetWork::default(), &mut out)?;
+    Ok(out.iter().map(|iv| [iv.lo, iv.hi]).collect())
+}
+
+/// The maximum velocity curve: the top of [`admissible_set`] at each of `s` (NaN where nothing
+/// is admissible; infinite where nothing bounds `x`). Length of `s`.
+///
+/// # Errors
+/// Bad input (see [`Problem::validate`]).
+pub fn max_velocity_curve(problem: &Problem, s: &[Real]) -> Result<Vec<Real>> {
+    let mut ev = Evaluator::new(problem)?;
+    let mut p = PointRows::default();
+    let mut w = sets::SetWork::default();
+    let mut out = Vec::new();
+    s.iter()
+        .map(|&si| {
+            ev.eval_point(si, &mut p)?;
+            sets::admissible(&p, &mut w, &mut out)?;
+            Ok(out.last().map_or(Real::NAN, |iv| iv.hi))
+        })
+        .collect()
+}

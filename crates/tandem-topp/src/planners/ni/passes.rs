@@ -1,0 +1,1173 @@
+//! The integration grid, the backward pass (controllable sets as unions of intervals), the
+//! forward pass (the greedy maximal profile) and the extraction of switching points.
+
+use super::field::{Side, Step, bound, explicit_reach, rk4, slope};
+use super::sets::{
+    Edge, Interval, SetWork, TOUCH_TOLERANCE, TopSig, admissible, implicit_step, intersect,
+    normalize,
+};
+use super::{Arc, NiSettings, NiStats};
+use crate::Real;
+use crate::error::{Result, ToppError};
+use crate::evaluator::{CORNER_TOLERANCE, Evaluator};
+use crate::grid::Grid;
+use crate::problem::Problem;
+use crate::profile::{Binding, Infeasibility, SwitchKind, SwitchPoint};
+use crate::rows::{Inadmissible, PointRows, RowId};
+
+/// The integration grid: every output gridpoint, every path breakpoint inside the domain, and
+/// equal substeps in between.
+pub(crate) struct FineGrid {
+    /// Integration points (length M + 1).
+    pub s: Vec<Real>,
+    /// Index in `s` of each output gridpoint (length N + 1).
+    pub out: Vec<usize>,
+    /// Whether a point is a path breakpoint (rows from both sides apply).
+    pub breakpoint: Vec<bool>,
+    /// Whether a point is a path corner (`q'` jumps: `x = 0`).
+    pub corner: Vec<bool>,
+    /// Whether a point is a stop of the path (`q' = 0` to rounding): its rows are evaluated
+    /// with `q' = 0` exactly.
+    pub stop: Vec<bool>,
+}
+
+/// A local minimum of `|q'|` below this fraction of its largest value along the path is put
+/// into the integration grid.
+const NEAR_STOP: Real = 1e-3;
+/// ... and below this fraction it is a stop: the rows there are evaluated with `q' = 0`.
+const STOP: Real = 1e-8;
+
+/// Local minima of `|q'(s)|` (relative to its largest value) below [`NEAR_STOP`] at the
+/// integration points `s`, refined by golden-section search: `(s, |q'|, max |q'|)`.
+fn near_stops(path: &dyn tandem_path::Path, s: &[Real]) -> Vec<(Real, Real)> {
+    let n = path.dof();
+    let (mut q, mut dq, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut speed = |t: Real| -> Real {
+        path.eval(t, &mut q, &mut dq, &mut dd);
+        dq.iter().map(|v| v * v).sum::<Real>().sqrt()
+    };
+    let v: Vec<Real> = s.iter().map(|&t| speed(t)).collect();
+    let top = v.iter().cloned().fold(0.0, Real::max);
+    let mut out = Vec::new();
+    if top.is_nan() || top <= 0.0 {
+        return out;
+    }
+    for k in 1..v.len().saturating_sub(1) {
+        if !(v[k] <= v[k - 1] && v[k] < v[k + 1] && v[k] < NEAR_STOP * top) {
+            continue;
+        }
+        const INV_PHI: Real = 0.618_033_988_749_894_8;
+        let (mut a, mut b) = (s[k - 1], s[k + 1]);
+        let mut c = b - INV_PHI * (b - a);
+        let mut d = a + INV_PHI * (b - a);
+        let (mut fc, mut fd) = (speed(c), speed(d));
+        for _ in 0..STOP_ITERATIONS {
+            if fc < fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - INV_PHI * (b - a);
+                fc = speed(c);
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + INV_PHI * (b - a);
+                fd = speed(d);
+            }
+        }
+        let (t, f) = if fc < fd { (c, fc) } else { (d, fd) };
+        out.push((t, f / top));
+    }
+    out
+}
+
+/// Golden-section iterations locating a stop of the path between integration points.
+const STOP_ITERATIONS: usize = 80;
+
+impl FineGrid {
+    /// Builds the integration grid for `grid` (see [`NiSettings`] for the step rule).
+    pub fn new(problem: &Problem, grid: &Grid, settings: &NiSettings) -> Result<Self> {
+        let pts = grid.points();
+        let n = grid.stages();
+        let (a, b) = grid.domain();
+        let (pa, pb) = problem.path.domain();
+        let tol = 1e-12 * (b - a);
+        if a < pa - tol || b > pb + tol {
+            return Err(ToppError::Grid(format!(
+                "the grid [{a}, {b}] leaves the path's domain [{pa}, {pb}]"
+            )));
+        }
+        let hmax = settings.max_step * (b - a);
+        let bps: Vec<Real> = problem
+            .path
+            .breakpoints()
+            .into_iter()
+            .filter(|&s| s > a + tol && s < b - tol)
+            .collect();
+        let mut s = Vec::with_capacity(n + 1);
+        let mut out = Vec::with_capacity(n + 1);
+        s.push(a);
+        out.push(0);
+        let mut j = 0;
+        let mut knots = Vec::new();
+        for i in 0..n {
+            let (g0, g1) = (pts[i], pts[i + 1]);
+            knots.clear();
+            knots.push(g0);
+            while j < bps.len() && bps[j] < g1 - tol {
+                if bps[j] > g0 + tol {
+                    knots.push(bps[j]);
+                }
+                j += 1;
+            }
+            knots.push(g1);
+            let stage_steps = ((g1 - g0) / hmax).ceil().max(settings.min_substeps as Real);
+            let hs = (g1 - g0) / stage_steps;
+            for w in knots.windows(2) {
+                let steps = ((w[1] - w[0]) / hs - 1e-9).ceil().max(1.0) as usize;
+                for q in 1..steps {
+                    s.push(w[0] + (w[1] - w[0]) * q as Real / steps as Real);
+                }
+                s.push(w[1]);
+            }
+            out.push(s.len() - 1);
+            if s.len() > settings.max_steps + 1 {
+                return Err(ToppError::Unsupported(format!(
+                    "NI would need more than NiSettings::max_steps = {} integration steps on this grid; raise max_steps or max_step",
+                    settings.max_steps
+                )));
+            }
+        }
+        // Stops of the path (q' = 0: every row is singular there at once) become integration
+        // points, so that the passes see the bound x <= x* that holds only at the stop itself.
+        let stops = near_stops(problem.path.as_ref(), &s);
+        let mut stop_points = Vec::new();
+        for &(t, rel) in &stops {
+            let k = s.partition_point(|&p| p < t);
+            if k == 0 || k >= s.len() {
+                continue;
+            }
+            let gap = 1e-9 * (s[k] - s[k - 1]);
+            if t - s[k - 1] > gap && s[k] - t > gap {
+                s.insert(k, t);
+                out.iter_mut().filter(|o| **o >= k).for_each(|o| *o += 1);
+            }
+            let k = s.partition_point(|&p| p < t - 1e-9 * (b - a));
+            if rel <= STOP {
+                stop_points.push(k);
+            }
+        }
+        let m = s.len();
+        let mut breakpoint = vec![false; m];
+        let mut corner = vec![false; m];
+        let mut stop = vec![false; m];
+        for k in stop_points {
+            if k > 0 && k + 1 < m {
+                stop[k] = true;
+            }
+        }
+        let dof = problem.dof();
+        let (mut q, mut dl, mut dr, mut dd) = (
+            vec![0.0; dof],
+            vec![0.0; dof],
+            vec![0.0; dof],
+            vec![0.0; dof],
+        );
+        for &bp in &bps {
+            let k = s.partition_point(|&p| p < bp - tol);
+            if k == 0 || k >= m - 1 || (s[k] - bp).abs() > tol {
+                continue;
+            }
+            breakpoint[k] = true;
+            problem.path.eval_left(s[k], &mut q, &mut dl, &mut dd);
+            problem.path.eval(s[k], &mut q, &mut dr, &mut dd);
+            let scale = dl
+                .iter()
+                .chain(&dr)
+                .fold(0.0, |acc: Real, v| acc.max(v.abs()))
+                .max(1.0);
+            let jump = dl
+                .iter()
+                .zip(&dr)
+                .fold(0.0, |acc: Real, (l, r)| acc.max((l - r).abs()));
+            corner[k] = jump > CORNER_TOLERANCE * scale;
+        }
+        Ok(Self {
+            s,
+            out,
+            breakpoint,
+            corner,
+            stop,
+        })
+    }
+
+    /// Number of integration steps M.
+    pub fn steps(&self) -> usize {
+        self.s.len() - 1
+    }
+
+    /// The output gridpoint at integration point `k`, if it is one.
+    pub fn gridpoint(&self, k: usize) -> Option<usize> {
+        self.out.binary_search(&k).ok()
+    }
+}
+
+/// The controllable sets of the backward pass: at each integration point, the `x` from which
+/// the end condition can be reached within the limits (sorted disjoint intervals).
+pub(crate) struct Controllable {
+    flat: Vec<Interval>,
+    /// `offs[j]..offs[j + 1]`: the set of point `M - j`.
+    offs: Vec<usize>,
+    /// Top of the admissible set (the maximum velocity curve) at each point; NaN where empty.
+    pub mvc: Vec<Real>,
+    /// Per step: how the backward pass moved the top edge of the highest controllable
+    /// interval (the forward pass uses the matching scheme when RK4 is stiff).
+    pub schemes: Vec<Scheme>,
+    /// Per step: the largest `x` at the step's end that can come through a dip of the maximum
+    /// velocity curve inside the step (infinite where there is none).
+    pub fwd_cap: Vec<Real>,
+}
+
+impl Controllable {
+    fn set(&self, k: usize) -> &[Interval] {
+        let j = self.mvc.len() - 1 - k;
+        &self.flat[self.offs[j]..self.offs[j + 1]]
+    }
+}
+
+/// The result of the forward pass on the integration grid.
+pub(crate) struct Forward {
+    pub x: Vec<Real>,
+    pub arcs: Vec<Arc>,
+    pub binding: Vec<Binding>,
+    pub switch_points: Vec<SwitchPoint>,
+}
+
+/// The two passes with their buffers.
+pub(crate) struct Solver<'p> {
+    problem: &'p Problem,
+    ev: Evaluator<'p>,
+    pub fg: FineGrid,
+    settings: NiSettings,
+    w: SetWork,
+    pub stats: NiStats,
+    p_start: PointRows,
+    p_mid: PointRows,
+    p_end: PointRows,
+    p_left: PointRows,
+    p_probe: PointRows,
+    a_probe: Vec<Interval>,
+    p_sub: [PointRows; 3],
+    path_q: [Vec<Real>; 3],
+    a_set: Vec<Interval>,
+    a_left: Vec<Interval>,
+    a_tmp: Vec<Interval>,
+    mapped: Vec<Interval>,
+    tmp: Vec<Interval>,
+}
+
+fn top_of(set: &[Interval]) -> Real {
+    set.last().map_or(Real::NAN, |iv| iv.hi)
+}
+
+impl<'p> Solver<'p> {
+    pub fn new(problem: &'p Problem, fg: FineGrid, settings: &NiSettings) -> Result<Self> {
+        Ok(Self {
+            problem,
+            ev: Evaluator::new(problem)?,
+            fg,
+            settings: *settings,
+            w: SetWork::default(),
+            stats: NiStats::default(),
+            p_start: PointRows::default(),
+            p_mid: PointRows::default(),
+            p_end: PointRows::default(),
+            p_left: PointRows::default(),
+            p_probe: PointRows::default(),
+            a_probe: Vec::new(),
+            p_sub: Default::default(),
+            path_q: [
+                vec![0.0; problem.dof()],
+                vec![0.0; problem.dof()],
+                vec![0.0; problem.dof()],
+            ],
+            a_set: Vec::new(),
+            a_left: Vec::new(),
+            a_tmp: Vec::new(),
+            mapped: Vec::new(),
+            tmp: Vec::new(),
+        })
+    }
+
+    /// Rows at integration point `k` (with `q' = 0` at stops of the path).
+    fn eval_point_k(&mut self, k: usize, which: Which) -> Result<()> {
+        let s = self.fg.s[k];
+        if !self.fg.stop[k] {
+            return self.eval(s, which);
+        }
+        self.stats.evaluations += 1;
+        let [q, dq, ddq] = &mut self.path_q;
+        self.problem.path.eval(s, q, dq, ddq);
+        dq.iter_mut().for_each(|v| *v = 0.0);
+        let out = match which {
+            Which::Start => &mut self.p_start,
+            Which::Left => &mut self.p_left,
+            Which::Mid => &mut self.p_mid,
+            Which::End | Which::EndLeft => &mut self.p_end,
+        };
+        self.ev.eval_sample(s, q, dq, ddq, out)
+    }
+
+    fn eval(&mut self, s: Real, which: Which) -> Result<()> {
+        self.stats.evaluations += 1;
+        match which {
+            Which::Start => self.ev.eval_point(s, &mut self.p_start),
+            Which::Mid => self.ev.eval_point(s, &mut self.p_mid),
+            Which::End => self.ev.eval_point(s, &mut self.p_end),
+            Which::EndLeft => self.ev.eval_point_left(s, &mut self.p_end),
+            Which::Left => self.ev.eval_point_left(s, &mut self.p_left),
+        }
+    }
+
+    fn infeasible(&self, k: usize, constraint: Option<RowId>, message: String) -> Infeasibility {
+        Infeasibility {
+            s: self.fg.s[k],
+            gridpoint: self.fg.gridpoint(k),
+            constraint: constraint.map(|id| self.problem.row_name(id)),
+            message,
+        }
+    }
+
+    /// Why no `x` is admissible at the point with rows `p`: the oracle's culprit at the
+    /// smallest `x` allowed by the first-order limits.
+    fn inadmissible_culprit(p: &PointRows) -> Option<RowId> {
+        let x = p.x_lo.max(0.0);
+        let probe = if x <= p.x_hi { x } else { p.x_hi.max(0.0) };
+        match p.u_bounds(probe) {
+            Err(Inadmissible::Speed { row }) => row.or(p.x_lo_row).or(p.x_hi_row),
+            Err(Inadmissible::Acceleration { lo_row, hi_row }) => hi_row.or(lo_row),
+            Ok(_) => None,
+        }
+    }
+
+    /// The admissible set at integration point `k` into `self.a_set`, with `p_start` holding
+    /// the rows from the right at `s_k` (and the left rows evaluated into `p_left` at
+    /// breakpoints). Returns the culprit row when the set is empty, and what gives the top of
+    /// the set from the right and from the left (see [`TopSig`]).
+    fn admissible_at(&mut self, k: usize) -> Result<(Option<RowId>, TopSig, TopSig)> {
+        let sig_right = admissible(&self.p_start, &mut self.w, &mut self.a_set)?;
+        let mut sig_left = sig_right;
+        let mut culprit = None;
+        if self.a_set.is_empty() {
+            culprit = Self::inadmissible_culprit(&self.p_start);
+        }
+        if self.fg.breakpoint[k] {
+            self.eval(self.fg.s[k], Which::Left)?;
+            sig_left = admissible(&self.p_left, &mut self.w, &mut self.a_left)?;
+            if self.a_left.is_empty() && culprit.is_none() {
+                culprit = Self::inadmissible_culprit(&self.p_left);
+            }
+            intersect(&self.a_set, &self.a_left, &mut self.a_tmp);
+            std::mem::swap(&mut self.a_set, &mut self.a_tmp);
+        }
+        if self.fg.corner[k] {
+            let rest = self.a_set.first().is_some_and(|iv| iv.lo <= 0.0);
+            self.a_set.clear();
+            if rest {
+                self.a_set.push(Interval {
+                    lo: 0.0,
+                    hi: 0.0,
+                    edge: Edge::Corner,
+                });
+            }
+        }
+        Ok((culprit, sig_right, sig_left))
+    }
+
+    /// Top of the admissible set at `s` (inside a path segment), NaN where it is empty.
+    fn top_at(&mut self, s: Real) -> Result<Real> {
+        self.stats.evaluations += 1;
+        self.ev.eval_point(s, &mut self.p_probe)?;
+        admissible(&self.p_probe, &mut self.w, &mut self.a_probe)?;
+        Ok(top_of(&self.a_probe))
+    }
+
+    /// The lowest point `(s_c, x_c)` of the maximum velocity curve strictly inside the step
+    /// `[s0, s1]`, when it lies below both ends (a kink of the curve, such as the V of a
+    /// dynamic singularity, between two integration points): golden-section search.
+    fn dip(&mut self, s0: Real, s1: Real, top0: Real, top1: Real) -> Result<Option<(Real, Real)>> {
+        const INV_PHI: Real = 0.618_033_988_749_894_8;
+        self.stats.kink_searches += 1;
+        let (mut a, mut b) = (s0, s1);
+        let mut c = b - INV_PHI * (b - a);
+        let mut d = a + INV_PHI * (b - a);
+        let key = |v: Real| if v.is_nan() { Real::NEG_INFINITY } else { v };
+        let mut fc = key(self.top_at(c)?);
+        let mut fd = key(self.top_at(d)?);
+        let mut best = if fc < fd { (c, fc) } else { (d, fd) };
+        for _ in 0..DIP_ITERATIONS {
+            if fc < fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - INV_PHI * (b - a);
+                fc = key(self.top_at(c)?);
+                if fc < best.1 {
+                    best = (c, fc);
+                }
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + INV_PHI * (b - a);
+                fd = key(self.top_at(d)?);
+                if fd < best.1 {
+                    best = (d, fd);
+                }
+            }
+        }
+        let ends = top0.min(top1);
+        if best.1.is_finite() && best.1 < ends * (1.0 - 1e-12) && best.1 >= 0.0 {
+            Ok(Some(best))
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// RK4 of `side`'s field over `NEAR_REST_SUBSTEPS` equal substeps of the step `[s0, s0 + h]`,
+    /// forwards from `x` at `s0` or backwards from `x` at `s0 + h`. For speed-dependent rows
+    /// near rest, where `sqrt(x)` in the rows makes the field rough and RK4 loses its order.
+    /// The first substep from rest is a first-order step (it is short); `None` when a later
+    /// substep is stiff.
+    fn substepped(
+        &mut self,
+        s0: Real,
+        h: Real,
+        x: Real,
+        side: Side,
+        backward: bool,
+    ) -> Result<Option<Real>> {
+        let n = NEAR_REST_SUBSTEPS;
+        let limit = self.settings.stiffness_limit;
+        let [mut a, mut m, mut b] = std::mem::take(&mut self.p_sub);
+        a.clone_from(if backward { &self.p_end } else { &self.p_start });
+        let hs = h / n as Real;
+        let dh = if backward { -hs } else { hs };
+        let origin = if backward { s0 + h } else { s0 };
+        let mut v = x;
+        let mut result = Some(());
+        for j in 0..n {
+            let t0 = origin + dh * j as Real;
+            self.stats.evaluations += 2;
+            self.ev.eval_point(t0 + 0.5 * dh, &mut m)?;
+            if j + 1 == n {
+                b.clone_from(if backward { &self.p_start } else { &self.p_end });
+            } else {
+                self.ev.eval_point(t0 + dh, &mut b)?;
+            }
+            match rk4(&a, &m, &b, v, dh, side, limit) {
+                Step::Value(w) => v = w,
+                Step::Stiff if j == 0 => {
+                    let f = bound(&a, v, side).0;
+                    if !f.is_finite() {
+                        result = None;
+                        break;
+                    }
+                    v += 2.0 * dh * f;
+                }
+                Step::Stiff => {
+                    result = None;
+                    break;
+                }
+            }
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.p_sub = [a, m, b];
+        Ok(result.map(|()| v))
+    }
+
+    /// Whether a step from `x` (rows `p` at its start) is near rest for speed-dependent rows:
+    /// `x` below [`NEAR_REST`] times the step's change `2 h |f|`.
+    fn near_rest(p: &PointRows, x: Real, side: Side, h: Real) -> bool {
+        p.is_speed_dependent() && {
+            let f = bound(p, x, side).0;
+            f.is_finite() && x < NEAR_REST * 2.0 * h * f.abs()
+        }
+    }
+
+    /// One edge of a controllable interval moved back over the step `[s_k, s_k + h]` (rows in
+    /// `p_start`, `p_mid`, `p_end`): an upper edge (`side` = `Lower`, along `alpha`) or a lower
+    /// edge (`Upper`, along `beta`). RK4 where it is not stiff; else, where the field contracts
+    /// forwards (`d f/dx < 0` at the step's end) the explicit step from the end, which is
+    /// stable there, and where it expands the implicit (collocation) step at the start, RA's
+    /// stage bound, which is stable there.
+    fn back_edge(&mut self, value: Real, side: Side, h: Real) -> Result<(Real, Scheme)> {
+        if !value.is_finite() {
+            return Ok((value, Scheme::Rk4));
+        }
+        let limit = self.settings.stiffness_limit;
+        if side == Side::Lower
+            && Self::near_rest(&self.p_end, value, side, h)
+            && let Some(v) = self.substepped(self.p_start.s, h, value, side, true)?
+        {
+            self.stats.substepped += 1;
+            return Ok((v, Scheme::Substeps));
+        }
+        if let Step::Value(v) = rk4(
+            &self.p_end,
+            &self.p_mid,
+            &self.p_start,
+            value,
+            -h,
+            side,
+            limit,
+        ) {
+            return Ok((v, Scheme::Rk4));
+        }
+        if slope(&self.p_end, value, side).is_some_and(|nu| nu < 0.0) {
+            let (f, _) = bound(&self.p_end, value, side);
+            return Ok((value - 2.0 * h * f, Scheme::End));
+        }
+        let target = match side {
+            Side::Lower => Interval {
+                lo: Real::NEG_INFINITY,
+                hi: value,
+                edge: Edge::Flow,
+            },
+            Side::Upper => Interval {
+                lo: value,
+                hi: Real::INFINITY,
+                edge: Edge::Flow,
+            },
+        };
+        self.tmp.clear();
+        implicit_step(&self.p_start, h, &target, &mut self.w, &mut self.tmp)?;
+        let v = match side {
+            Side::Lower => self.tmp.last().map_or(Real::NEG_INFINITY, |iv| iv.hi),
+            Side::Upper => self.tmp.first().map_or(Real::INFINITY, |iv| iv.lo),
+        };
+        Ok((v, Scheme::Start))
+    }
+
+    /// One side of the forward step's reachable interval from `x` over `[s_k, s_k + h]`: RK4
+    /// where it is not stiff, else the first-order step matching `scheme` (explicit from the
+    /// start, or implicit at the end: `x' - 2 h f(s_k + h, x') = x`).
+    fn forward_side(&mut self, x: Real, side: Side, h: Real, scheme: Scheme) -> Result<Real> {
+        let limit = self.settings.stiffness_limit;
+        let near = match scheme {
+            Scheme::Substeps => true,
+            Scheme::Rk4 => Self::near_rest(&self.p_start, x, side, h),
+            _ => false,
+        };
+        if near && let Some(v) = self.substepped(self.p_start.s, h, x, side, false)? {
+            self.stats.substepped += 1;
+            return Ok(v);
+        }
+        if matches!(scheme, Scheme::Rk4 | Scheme::Substeps)
+            && let Step::Value(v) = rk4(&self.p_start, &self.p_mid, &self.p_end, x, h, side, limit)
+        {
+            return Ok(v);
+        }
+        self.stats.implicit_steps_forward += 1;
+        let at_end = match scheme {
+            Scheme::End => true,
+            Scheme::Start => false,
+            Scheme::Rk4 | Scheme::Substeps => {
+                slope(&self.p_end, x, side).is_some_and(|nu| nu < 0.0)
+            }
+        };
+        let explicit = x + 2.0 * h * bound(&self.p_start, x, side).0;
+        if !at_end {
+            return Ok(explicit);
+        }
+        let target = Interval {
+            lo: x,
+            hi: x,
+            edge: Edge::Flow,
+        };
+        self.tmp.clear();
+        implicit_step(&self.p_end, -h, &target, &mut self.w, &mut self.tmp)?;
+        Ok(match (side, self.tmp.first(), self.tmp.last()) {
+            (Side::Lower, Some(first), _) => first.lo,
+            (Side::Upper, _, Some(last)) => last.hi,
+            _ => explicit,
+        })
+    }
+
+    /// The backward pass: controllable sets from the end condition back to the start.
+    pub fn backward(&mut self) -> Result<std::result::Result<Controllable, Infeasibility>> {
+        let m = self.fg.steps();
+        let mut flat = Vec::with_capacity(m + 1);
+        let mut offs = Vec::with_capacity(m + 2);
+        let mut mvc = vec![Real::NAN; m + 1];
+        let mut schemes = vec![Scheme::Rk4; m];
+        // The end point: x_end must be admissible there.
+        let s_end = self.fg.s[m];
+        self.eval(s_end, Which::Start)?;
+        let (culprit, _, sig_end) = self.admissible_at(m)?;
+        mvc[m] = top_of(&self.a_set);
+        let x_end = self.problem.sd_end * self.problem.sd_end;
+        let fits = self.a_set.iter().any(|iv| {
+            let tol = 1e-9 * iv.hi.abs().max(1.0);
+            x_end >= iv.lo - tol && x_end <= iv.hi + tol
+        });
+        if !fits {
+            let message = if self.a_set.is_empty() {
+                let c = culprit.map(|id| self.problem.row_name(id));
+                format!(
+                    "the end speed sd_end = {} is not admissible at the end of the path s = {s_end}: no path speed is admissible there{}",
+                    self.problem.sd_end,
+                    c.as_ref()
+                        .map(|c| format!(" (binding: {c})"))
+                        .unwrap_or_default()
+                )
+            } else {
+                format!(
+                    "the end speed sd_end = {} is not admissible at the end of the path s = {s_end} (admissible sdot there: {})",
+                    self.problem.sd_end,
+                    self.a_set
+                        .iter()
+                        .map(|iv| format!(
+                            "[{:.6}, {:.6}]",
+                            iv.lo.max(0.0).sqrt(),
+                            iv.hi.max(0.0).sqrt()
+                        ))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                )
+            };
+            let constraint = culprit.or(self.p_start.x_hi_row);
+            return Ok(Err(self.infeasible(m, constraint, message)));
+        }
+        offs.push(0);
+        flat.push(Interval {
+            lo: x_end,
+            hi: x_end,
+            edge: Edge::End,
+        });
+        offs.push(1);
+        let mut cur: Vec<Interval> = vec![flat[0]];
+        let mut next: Vec<Interval> = Vec::new();
+        // After the end point's evaluation, p_start holds its rows (from the left at s_M,
+        // which is what `eval_point` returns at the domain end).
+        let mut fwd_cap = vec![Real::INFINITY; m];
+        let mut sig_next = sig_end;
+        let mut top_next = mvc[m];
+        for k in (0..m).rev() {
+            let (s0, s1) = (self.fg.s[k], self.fg.s[k + 1]);
+            let h = s1 - s0;
+            if self.fg.breakpoint[k + 1] {
+                std::mem::swap(&mut self.p_end, &mut self.p_left);
+            } else {
+                std::mem::swap(&mut self.p_end, &mut self.p_start);
+            }
+            self.eval(s0 + 0.5 * h, Which::Mid)?;
+            self.eval_point_k(k, Which::Start)?;
+            // Top of the step's own rows at its two ends (before the breakpoint intersection).
+            let (culprit, sig_start, sig_left) = self.admissible_at(k)?;
+            let top_start = top_of(&self.a_set);
+            self.mapped.clear();
+            // The upper edges follow RK4 of alpha and the lower edges RK4 of beta; an edge whose
+            // step is stiff takes the first-order step that is stable there (see `back_edge`).
+            let mut imp = false;
+            let mut top_scheme = Scheme::Rk4;
+            for (idx, iv) in cur.iter().enumerate() {
+                let (u, su) = self.back_edge(iv.hi, Side::Lower, h)?;
+                let (l, sl) = self.back_edge(iv.lo, Side::Upper, h)?;
+                if matches!(su, Scheme::Start | Scheme::End)
+                    || matches!(sl, Scheme::Start | Scheme::End)
+                {
+                    self.stats.implicit_edges_backward += 1;
+                }
+                if idx + 1 == cur.len() {
+                    top_scheme = su;
+                }
+                imp |= matches!(su, Scheme::Start | Scheme::End);
+                if l <= u + TOUCH_TOLERANCE * (1.0 + u.abs()) {
+                    self.mapped.push(Interval {
+                        lo: l.min(u),
+                        hi: u,
+                        edge: Edge::Flow,
+                    });
+                } else {
+                    // The two edges' schemes disagree: RA's stage set of the whole interval.
+                    self.tmp.clear();
+                    implicit_step(&self.p_start, h, iv, &mut self.w, &mut self.tmp)?;
+                    self.mapped.extend_from_slice(&self.tmp);
+                }
+            }
+            if imp {
+                self.stats.implicit_steps_backward += 1;
+            }
+            schemes[k] = top_scheme;
+            normalize(&mut self.mapped, &mut self.tmp);
+            // A kink of the maximum velocity curve inside the step: nothing may pass above its
+            // lowest point, in either pass.
+            if sig_start != sig_next
+                && sig_start != TopSig::None
+                && sig_next != TopSig::None
+                && !self.fg.corner[k]
+                && !self.fg.corner[k + 1]
+                && top_start.is_finite()
+                && top_next.is_finite()
+                && let Some((sc, xc)) = self.dip(s0, s1, top_start, top_next)?
+            {
+                let target = Interval {
+                    lo: 0.0,
+                    hi: xc,
+                    edge: Edge::Flow,
+                };
+                self.tmp.clear();
+                implicit_step(&self.p_start, sc - s0, &target, &mut self.w, &mut self.tmp)?;
+                if let Some(cut) = self.tmp.last().map(|iv| iv.hi) {
+                    for iv in self.mapped.iter_mut() {
+                        iv.hi = iv.hi.min(cut);
+                    }
+                    self.mapped.retain(|iv| iv.hi >= iv.lo);
+                }
+                self.tmp.clear();
+                implicit_step(&self.p_end, -(s1 - sc), &target, &mut self.w, &mut self.tmp)?;
+                if let Some(cap) = self.tmp.last().map(|iv| iv.hi) {
+                    fwd_cap[k] = cap;
+                }
+            }
+            sig_next = sig_left;
+            top_next = if self.fg.breakpoint[k] {
+                top_of(&self.a_left)
+            } else {
+                top_start
+            };
+            mvc[k] = top_of(&self.a_set);
+            intersect(&self.mapped, &self.a_set, &mut next);
+            if next.is_empty() {
+                return Ok(Err(self.backward_failure(k, culprit)));
+            }
+            if next.len() > self.settings.max_intervals {
+                let drop = next.len() - self.settings.max_intervals;
+                next.drain(..drop);
+                self.stats.dropped_intervals += drop;
+            }
+            self.stats.max_intervals = self.stats.max_intervals.max(next.len());
+            flat.extend_from_slice(&next);
+            offs.push(flat.len());
+            std::mem::swap(&mut cur, &mut next);
+        }
+        Ok(Ok(Controllable {
+            flat,
+            offs,
+            mvc,
+            schemes,
+            fwd_cap,
+        }))
+    }
+
+    /// Why the controllable set at point `k` is empty.
+    fn backward_failure(&self, k: usize, culprit: Option<RowId>) -> Infeasibility {
+        let s = self.fg.s[k];
+        if self.a_set.is_empty() {
+            let c = culprit.map(|id| self.problem.row_name(id));
+            let message = format!(
+                "no path speed is admissible at s = {s:.6}{}: the limits cannot hold there even at rest{}",
+                self.fg
+                    .gridpoint(k)
+                    .map(|g| format!(" (gridpoint {g})"))
+                    .unwrap_or_default(),
+                c.as_ref()
+                    .map(|c| format!("; binding: {c}"))
+                    .unwrap_or_default()
+            );
+            return self.infeasible(k, culprit, message);
+        }
+        let a_lo = self.a_set[0].lo;
+        let a_hi = top_of(&self.a_set);
+        let m_hi = top_of(&self.mapped);
+        let m_lo = self.mapped.first().map_or(Real::NAN, |iv| iv.lo);
+        let (row, what) = if self.mapped.is_empty() || m_hi < a_lo {
+            // Every admissible speed is too fast to brake in time.
+            let (_, r) = bound(&self.p_start, a_lo, Side::Lower);
+            (
+                r,
+                "every admissible path speed here is too fast to be brought to the end within the limits",
+            )
+        } else if m_lo > a_hi {
+            let (_, r) = bound(&self.p_start, a_hi, Side::Upper);
+            (
+                r,
+                "the path speed needed to reach the end exceeds what is admissible here",
+            )
+        } else {
+            let (_, r) = bound(&self.p_start, a_hi, Side::Lower);
+            (
+                r,
+                "the speeds that reach the end all fall in inadmissible regions here",
+            )
+        };
+        let id = row.map(|r| self.p_start.ids[r]);
+        let c = id.map(|id| self.problem.row_name(id));
+        let message = format!(
+            "no path speed at s = {s:.6}{} can be brought to the end within the limits: {what}{}",
+            self.fg
+                .gridpoint(k)
+                .map(|g| format!(" (gridpoint {g})"))
+                .unwrap_or_default(),
+            c.as_ref()
+                .map(|c| format!("; binding: {c}"))
+                .unwrap_or_default()
+        );
+        self.infeasible(k, id, message)
+    }
+
+    /// The forward pass: from the start speed, the largest controllable `x` reachable at each
+    /// step.
+    pub fn forward(
+        &mut self,
+        ctl: &Controllable,
+    ) -> Result<std::result::Result<Forward, Infeasibility>> {
+        let m = self.fg.steps();
+        let mut x = vec![0.0; m + 1];
+        let mut arcs = Vec::with_capacity(m);
+        let mut binding = Vec::with_capacity(m);
+        let mut lo_rows: Vec<Option<RowId>> = Vec::with_capacity(m);
+        let mut hi_rows: Vec<Option<RowId>> = Vec::with_capacity(m);
+        let mut sign_changes: Vec<(usize, RowId)> = Vec::new();
+        let mut signs: Vec<i8> = Vec::new();
+        // Start.
+        let x0 = self.problem.sd_start * self.problem.sd_start;
+        let c0 = ctl.set(0);
+        match nearest(c0, x0) {
+            Some((v, d)) if d <= 1e-9 * x0.max(v).max(1.0) => x[0] = v,
+            _ => {
+                let (lo, hi) = (c0.first().map_or(0.0, |i| i.lo), top_of(c0));
+                let message = format!(
+                    "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}] of path speeds at s = {}",
+                    self.problem.sd_start,
+                    lo.max(0.0).sqrt(),
+                    hi.max(0.0).sqrt(),
+                    self.fg.s[0]
+                );
+                return Ok(Err(self.infeasible(0, None, message)));
+            }
+        }
+        for k in 0..m {
+            let (s0, s1) = (self.fg.s[k], self.fg.s[k + 1]);
+            let h = s1 - s0;
+            if k == 0 || self.fg.breakpoint[k] {
+                self.eval_point_k(k, Which::Start)?;
+            } else {
+                std::mem::swap(&mut self.p_start, &mut self.p_end);
+            }
+            self.eval(s0 + 0.5 * h, Which::Mid)?;
+            if self.fg.breakpoint[k + 1] {
+                self.eval_point_k(k + 1, Which::EndLeft)?;
+            } else {
+                self.eval_point_k(k + 1, Which::End)?;
+            }
+            // Sign changes of a(s) per row (dynamic singularities), for the classification.
+            if signs.len() != self.p_start.rows.len() {
+                signs = self
+                    .p_start
+                    .rows
+                    .iter()
+                    .map(|r| r.a.signum() as i8 * i8::from(r.a != 0.0))
+                    .collect();
+            } else {
+                for (idx, (r, sg)) in self.p_start.rows.iter().zip(signs.iter_mut()).enumerate() {
+                    let now = r.a.signum() as i8 * i8::from(r.a != 0.0);
+                    if now != *sg {
+                        sign_changes.push((k, self.p_start.ids[idx]));
+                        *sg = now;
+                    }
+                }
+            }
+            let xk = x[k];
+            let (e_lo, e_hi, ra, rb) = explicit_reach(&self.p_start, xk, h);
+            let e_hi = e_hi.min(ctl.fwd_cap[k]);
+            let scheme = ctl.schemes[k];
+            let r_lo = self.forward_side(xk, Side::Lower, h, scheme)?;
+            let r_hi = self
+                .forward_side(xk, Side::Upper, h, Scheme::Rk4)?
+                .min(ctl.fwd_cap[k]);
+            let (r_lo, r_hi) = (r_lo.min(r_hi), r_lo.max(r_hi));
+            let explicit = scheme == Scheme::Start;
+            let next = ctl.set(k + 1);
+            let mut choice = pick(next, r_lo, r_hi);
+            if choice.gap > 0.0 && !explicit {
+                let other = pick(next, e_lo, e_hi);
+                if other.gap < choice.gap {
+                    choice = other;
+                }
+            }
+            let scale = xk.max(choice.x.abs()).max(1e-12);
+            // On the top edge of its controllable interval the profile follows that edge: the
+            // backward pass made the next edge the image of this one, so a gap there is the
+            // difference between the two passes' integrators, not a missing connection.
+            let on_edge = ctl
+                .set(k)
+                .iter()
+                .any(|iv| (iv.hi - xk).abs() <= 1e-9 * scale)
+                && matches!(choice.kind, Picked::Edge(_));
+            let tolerance = if on_edge {
+                EDGE_RECOVERY * self.settings.recovery_tolerance.max(1e-12)
+            } else {
+                self.settings.recovery_tolerance
+            };
+            if choice.gap > tolerance * scale {
+                let message = format!(
+                    "numerical failure of NI's forward pass at s = {s0:.6}: the reachable path speeds miss the controllable set by {:.3e} in sdot^2 (x = {xk:.6e}); try a smaller NiSettings::max_step",
+                    choice.gap
+                );
+                return Ok(Err(self.infeasible(k, None, message)));
+            }
+            self.stats.max_recovery = self.stats.max_recovery.max(choice.gap / scale);
+            if !choice.x.is_finite() {
+                return Err(ToppError::Unsupported(format!(
+                    "no constraint bounds the path speed at s = {s1}: add a velocity, acceleration or torque limit"
+                )));
+            }
+            x[k + 1] = choice.x;
+            let lo_id = ra.map(|r| self.p_start.ids[r]);
+            let hi_id = rb.map(|r| self.p_start.ids[r]);
+            let (arc, bind) = match choice.kind {
+                Picked::Reach => (
+                    Arc::Accel,
+                    hi_id.map_or(Binding::None, |id| Binding::Row { id }),
+                ),
+                Picked::Edge(Edge::Flow) => (
+                    Arc::Decel,
+                    lo_id.map_or(Binding::Controllability, |id| Binding::Row { id }),
+                ),
+                Picked::Edge(Edge::Velocity(row)) => (
+                    Arc::VelocityLimit,
+                    row.map_or(Binding::Controllability, |id| Binding::Velocity { id }),
+                ),
+                Picked::Edge(Edge::Boundary) => (
+                    Arc::Boundary,
+                    hi_id
+                        .or(lo_id)
+                        .map_or(Binding::Controllability, |id| Binding::Row { id }),
+                ),
+                Picked::Edge(Edge::Corner) => (Arc::Corner, Binding::Controllability),
+                Picked::Edge(Edge::End) | Picked::Edge(Edge::Unbounded) => {
+                    (Arc::End, Binding::Controllability)
+                }
+            };
+            arcs.push(arc);
+            binding.push(bind);
+            lo_rows.push(lo_id);
+            hi_rows.push(hi_id);
+        }
+        let switch_points =
+            switch_points(&self.fg, &arcs, &lo_rows, &hi_rows, &sign_changes, &ctl.mvc);
+        Ok(Ok(Forward {
+            x,
+            arcs,
+            binding,
+            switch_points,
+        }))
+    }
+}
+
+/// How a step of an edge was integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Scheme {
+    /// Classical RK4.
+    Rk4,
+    /// RK4 on substeps (near rest, speed-dependent rows).
+    Substeps,
+    /// First order, the field taken at the start of the step (RA's collocation).
+    Start,
+    /// First order, the field taken at the end of the step.
+    End,
+}
+
+/// Which point buffer to fill.
+#[derive(Clone, Copy)]
+enum Which {
+    Start,
+    Mid,
+    End,
+    EndLeft,
+    Left,
+}
+
+/// What the forward pass took.
+#[derive(Clone, Copy, Debug)]
+enum Picked {
+    /// The end of the reachable interval (maximum acceleration).
+    Reach,
+    /// The top of a controllable interval.
+    Edge(Edge),
+}
+
+struct Choice {
+    x: Real,
+    kind: Picked,
+    /// Distance to the controllable set when the reachable interval misses it (0 otherwise).
+    gap: Real,
+}
+
+/// The largest point of `set` inside `[r_lo, r_hi]`, or the nearest point with the gap.
+fn pick(set: &[Interval], r_lo: Real, r_hi: Real) -> Choice {
+    for (idx, iv) in set.iter().enumerate().rev() {
+        if iv.lo <= r_hi {
+            let (cand, kind) = if r_hi <= iv.hi {
+                (r_hi, Picked::Reach)
+            } else {
+                (iv.hi, Picked::Edge(iv.edge))
+            };
+            if cand >= r_lo {
+                return Choice {
+                    x: cand,
+                    kind,
+                    gap: 0.0,
+                };
+            }
+            let below = Choice {
+                x: cand,
+                kind,
+                gap: r_lo - cand,
+            };
+            return match set.get(idx + 1) {
+                Some(up) if up.lo - r_hi < below.gap => Choice {
+                    x: up.lo,
+                    kind: Picked::Reach,
+                    gap: up.lo - r_hi,
+                },
+                _ => below,
+            };
+        }
+    }
+    match set.first() {
+        Some(iv) => Choice {
+            x: iv.lo,
+            kind: Picked::Reach,
+            gap: iv.lo - r_hi,
+        },
+        None => Choice {
+            x: Real::NAN,
+            kind: Picked::Reach,
+            gap: Real::INFINITY,
+        },
+    }
+}
+
+/// The point of `set` nearest to `x` and its distance.
+fn nearest(set: &[Interval], x: Real) -> Option<(Real, Real)> {
+    set.iter()
+        .map(|iv| {
+            let v = x.clamp(iv.lo, iv.hi.max(iv.lo));
+            (v, (v - x).abs())
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Switching points from the arcs of the forward pass (see [`Arc`]); points closer than
+/// [`MERGE_STEPS`] integration steps are merged, keeping the most specific kind.
+fn switch_points(
+    fg: &FineGrid,
+    arcs: &[Arc],
+    lo_rows: &[Option<RowId>],
+    hi_rows: &[Option<RowId>],
+    sign_changes: &[(usize, RowId)],
+    mvc: &[Real],
+) -> Vec<SwitchPoint> {
+    let m = arcs.len();
+    let mut found: Vec<(usize, SwitchKind)> = Vec::new();
+    for k in 1..m {
+        let (prev, cur) = (arcs[k - 1], arcs[k]);
+        if prev == cur || cur == Arc::End || prev == Arc::End {
+            continue;
+        }
+        let kind = match (prev, cur) {
+            (Arc::VelocityLimit, _) | (_, Arc::VelocityLimit) => SwitchKind::VelocityLimit,
+            (Arc::Accel, Arc::Decel) => SwitchKind::AccelToDecel,
+            (Arc::Corner, _) | (_, Arc::Corner) => SwitchKind::Discontinuous,
+            _ => classify(fg, k, lo_rows, hi_rows, sign_changes, mvc),
+        };
+        found.push((k, kind));
+    }
+    let rank = |k: SwitchKind| match k {
+        SwitchKind::Discontinuous => 4,
+        SwitchKind::Singular => 3,
+        SwitchKind::VelocityLimit => 2,
+        SwitchKind::Tangent => 1,
+        SwitchKind::AccelToDecel => 0,
+    };
+    let mut merged: Vec<(usize, SwitchKind)> = Vec::new();
+    for (k, kind) in found {
+        if let Some(last) = merged.last_mut()
+            && k - last.0 <= MERGE_STEPS
+        {
+            if rank(kind) >= rank(last.1) {
+                *last = (k, kind);
+            }
+            continue;
+        }
+        merged.push((k, kind));
+    }
+    merged
+        .into_iter()
+        .map(|(k, kind)| SwitchPoint { s: fg.s[k], kind })
+        .collect()
+}
+
+/// A step of speed-dependent rows starting below this many times its change of `x` is split
+/// into [`NEAR_REST_SUBSTEPS`] substeps.
+const NEAR_REST: Real = 5.0;
+/// Substeps of a step near rest.
+const NEAR_REST_SUBSTEPS: usize = 32;
+
+/// How much more gap (relative to [`NiSettings::recovery_tolerance`]) is accepted where the
+/// profile follows the top edge of its controllable interval (see [`Solver::forward`]).
+const EDGE_RECOVERY: Real = 100.0;
+
+/// Golden-section iterations locating a kink of the maximum velocity curve inside a step
+/// (the bracket shrinks to `0.618^n` of the step).
+const DIP_ITERATIONS: usize = 24;
+
+/// Switching points closer than this many integration steps are one.
+const MERGE_STEPS: usize = 2;
+
+/// Half-width (integration steps) of the neighbourhood in which a switching point looks for a
+/// breakpoint, a jump of the maximum velocity curve or a sign change of a binding row's `a`.
+const CLASSIFY_STEPS: usize = 3;
+
+/// The kind of a switching point where the profile leaves (or joins) the maximum velocity
+/// curve at integration point `k`.
+fn classify(
+    fg: &FineGrid,
+    k: usize,
+    lo_rows: &[Option<RowId>],
+    hi_rows: &[Option<RowId>],
+    sign_changes: &[(usize, RowId)],
+    mvc: &[Real],
+) -> SwitchKind {
+    let m = fg.steps();
+    let (j0, j1) = (
+        k.saturating_sub(CLASSIFY_STEPS),
+        (k + CLASSIFY_STEPS).min(m),
+    );
+    if (j0..=j1).any(|j| fg.breakpoint[j] || fg.corner[j]) {
+        return SwitchKind::Discontinuous;
+    }
+    let rows: Vec<RowId> = [lo_rows[k - 1], hi_rows[k - 1], lo_rows[k], hi_rows[k]]
+        .into_iter()
+        .flatten()
+        .collect();
+    if sign_changes
+        .iter()
+        .any(|(j, id)| *j >= j0 && *j <= j1 && rows.contains(id))
+    {
+        return SwitchKind::Singular;
+    }
+    let jump = (j0..j1).any(|j| {
+        let (a, b) = (mvc[j], mvc[j + 1]);
+        a.is_finite() && b.is_finite() && (a - b).abs() > 0.05 * a.abs().max(b.abs())
+    });
+    if jump {
+        SwitchKind::Discontinuous
+    } else {
+        SwitchKind::Tangent
+    }
+}
