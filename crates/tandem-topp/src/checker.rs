@@ -239,41 +239,8 @@ impl Limit {
     /// [`CartesianSpeed`] (whose model is not exposed; see
     /// [`LimitRegistry::register_cartesian_speed`]), becomes [`Limit::Rows`].
     pub fn from_constraint<C: Constraint + 'static>(c: &Arc<C>) -> Self {
-        let any: &dyn Any = c.as_ref();
-        if let Some(v) = any.downcast_ref::<JointVelocity>() {
-            let (lower, upper) = v.bounds();
-            if lower.iter().chain(upper).any(|b| b.is_finite()) {
-                return Limit::JointVelocity {
-                    lower: lower.to_vec(),
-                    upper: upper.to_vec(),
-                };
-            }
-        } else if let Some(a) = any.downcast_ref::<JointAcceleration>() {
-            let (lower, upper) = a.bounds();
-            return Limit::JointAcceleration {
-                lower: lower.to_vec(),
-                upper: upper.to_vec(),
-                discretization: a.discretization(),
-            };
-        } else if let Some(t) = any.downcast_ref::<JointTorque>() {
-            let (lower, upper) = t.bounds();
-            let o = t.options();
-            return Limit::JointTorque {
-                model: t.model().clone(),
-                lower: lower.to_vec(),
-                upper: upper.to_vec(),
-                friction: o.friction,
-                speed_law: o.speed_law,
-                discretization: o.discretization,
-            };
-        }
-        // A CartesianSpeed does not expose its model: it is checked through its rows unless
-        // registered with LimitRegistry::register_cartesian_speed.
         let dynamic: Arc<dyn Constraint> = c.clone();
-        Limit::Rows {
-            kind: LimitKind::of_constraint_name(dynamic.name()),
-            constraint: dynamic,
-        }
+        limit_of_any(c.as_ref(), dynamic)
     }
 
     /// The report kind.
@@ -348,6 +315,45 @@ impl Limit {
                     || constraint.discretization() == Discretization::Interpolation
             }
         }
+    }
+}
+
+/// The typed limit of a constraint seen as `Any` (`dynamic` is the same constraint, kept for
+/// [`Limit::Rows`]). With a `Constraint::as_any` accessor, `Limits::from_problem` could call
+/// this for every constraint and no registry would be needed.
+fn limit_of_any(any: &dyn Any, dynamic: Arc<dyn Constraint>) -> Limit {
+    if let Some(v) = any.downcast_ref::<JointVelocity>() {
+        let (lower, upper) = v.bounds();
+        if lower.iter().chain(upper).any(|b| b.is_finite()) {
+            return Limit::JointVelocity {
+                lower: lower.to_vec(),
+                upper: upper.to_vec(),
+            };
+        }
+    } else if let Some(a) = any.downcast_ref::<JointAcceleration>() {
+        let (lower, upper) = a.bounds();
+        return Limit::JointAcceleration {
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            discretization: a.discretization(),
+        };
+    } else if let Some(t) = any.downcast_ref::<JointTorque>() {
+        let (lower, upper) = t.bounds();
+        let o = t.options();
+        return Limit::JointTorque {
+            model: t.model().clone(),
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            friction: o.friction,
+            speed_law: o.speed_law,
+            discretization: o.discretization,
+        };
+    }
+    // A CartesianSpeed does not expose its model: it is checked through its rows unless
+    // registered with LimitRegistry::register_cartesian_speed.
+    Limit::Rows {
+        kind: LimitKind::of_constraint_name(dynamic.name()),
+        constraint: dynamic,
     }
 }
 
