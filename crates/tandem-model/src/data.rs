@@ -19,6 +19,9 @@ pub struct Data {
     pub(crate) acceleration: Vec<Motion>,
     pub(crate) force: Vec<Force>,
     pub(crate) composite: Vec<SpatialInertia>,
+    /// Accelerations and forces of the three right-hand sides of `path_torque_coefficients`.
+    pub(crate) path_acc: Vec<[Motion; 3]>,
+    pub(crate) path_force: Vec<[Force; 3]>,
     pub(crate) tau: Vec<Real>,
     pub(crate) mass_matrix: DMatrix<Real>,
     pub(crate) jacobian: Matrix6xX<Real>,
@@ -37,6 +40,8 @@ impl Data {
             acceleration: vec![Motion::zero(); n],
             force: vec![Force::zero(); n],
             composite: vec![SpatialInertia::zero(); n],
+            path_acc: vec![[Motion::zero(); 3]; n],
+            path_force: vec![[Force::zero(); 3]; n],
             tau: vec![0.0; n],
             mass_matrix: DMatrix::zeros(n, n),
             jacobian: Matrix6xX::zeros(n),

@@ -247,7 +247,8 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[Real]) -> Result<&'d DMa
 /// The torque coefficients of a path: with `qdot = q' sdot` and `qddot = q' sddot + q'' sdot^2`,
 /// `tau = a * sddot + b * sdot^2 + c`, where `a = M(q) q'`, `b = M(q) q'' + C(q, q') q'` and
 /// `c = g(q)`. Inputs `q`, `dq = q'(s)`, `ddq = q''(s)` and outputs `a`, `b`, `c` all have
-/// length dof. Three Newton-Euler sweeps sharing one set of joint placements.
+/// length dof. One fused Newton-Euler recursion carrying the three right-hand sides together
+/// (equal to three separate RNEA calls, at about the price of two).
 #[allow(clippy::too_many_arguments)]
 pub fn path_torque_coefficients(
     model: &Model,
@@ -264,12 +265,76 @@ pub fn path_torque_coefficients(
         crate::model::check_len(what, model.dof(), out.len())?;
     }
     update_parent_placements(model, data, q);
-    let zero = Vector3::zeros();
-    rnea_sweep(model, data, None, Some(dq), &zero);
-    a.copy_from_slice(&data.tau);
-    rnea_sweep(model, data, Some(dq), Some(ddq), &zero);
-    b.copy_from_slice(&data.tau);
-    rnea_sweep(model, data, None, None, &model.gravity());
-    c.copy_from_slice(&data.tau);
+    let gravity_acc = Motion {
+        ang: Vector3::zeros(),
+        lin: -model.gravity(),
+    };
+    // Column 0: (v = 0, qddot = q'); column 1: (v = q', qddot = q''); column 2: gravity only.
+    // Column 0's acceleration recursion is the velocity recursion of column 1 (both add S q'
+    // to the transformed parent value), so it comes for free, and its force is the momentum
+    // I v that the Coriolis term needs anyway. Column 2 has no angular part: gravity is a
+    // linear acceleration and nothing rotates in that column.
+    for (i, body) in model.bodies().iter().enumerate() {
+        let x = &data.parent_placement[i];
+        let joint = &body.joint;
+        let (vp, ap, gp) = match body.parent {
+            Some(p) => (
+                x.motion_to_child(&data.velocity[p]),
+                x.motion_to_child(&data.path_acc[p][1]),
+                x.rot.tr_mul(&data.path_acc[p][2].lin),
+            ),
+            None => (
+                Motion::zero(),
+                Motion::zero(),
+                x.rot.tr_mul(&gravity_acc.lin),
+            ),
+        };
+        let s_dq = joint_motion(joint, dq[i]);
+        let v = vp.add(&s_dq);
+        let acc = ap
+            .add(&joint_motion(joint, ddq[i]))
+            .add(&cross_joint_motion(joint, &v, dq[i]));
+        let inertia = &body.inertia;
+        let h = inertia.apply(&v);
+        let coriolis = v.cross_force(&h);
+        let f1 = inertia.apply(&acc);
+        let gravity = Force {
+            ang: inertia.first_moment.cross(&gp),
+            lin: gp * inertia.mass,
+        };
+        data.path_force[i] = [
+            h,
+            Force {
+                ang: f1.ang + coriolis.ang,
+                lin: f1.lin + coriolis.lin,
+            },
+            gravity,
+        ];
+        data.velocity[i] = v;
+        data.path_acc[i] = [
+            v,
+            acc,
+            Motion {
+                ang: Vector3::zeros(),
+                lin: gp,
+            },
+        ];
+    }
+    let armature = model.armature();
+    for (i, body) in model.bodies().iter().enumerate().rev() {
+        let f = data.path_force[i];
+        a[i] = joint_project(&body.joint, &f[0]) + armature[i] * dq[i];
+        b[i] = joint_project(&body.joint, &f[1]) + armature[i] * ddq[i];
+        c[i] = joint_project(&body.joint, &f[2]);
+        if let Some(p) = body.parent {
+            let x = &data.parent_placement[i];
+            for (k, fk) in f.iter().enumerate() {
+                let up = x.force_to_parent(fk);
+                let acc = &mut data.path_force[p][k];
+                acc.ang += up.ang;
+                acc.lin += up.lin;
+            }
+        }
+    }
     Ok(())
 }

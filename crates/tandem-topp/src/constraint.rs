@@ -22,9 +22,21 @@ pub struct PathPoint<'a> {
 /// Per-constraint scratch space (model buffers and the like), created once per evaluator.
 pub type Scratch = Box<dyn Any + Send>;
 
+/// Access to a constraint's concrete type (the checker reads typed limits this way).
+pub trait AsAny {
+    /// `self` as `Any`, for downcasting to the concrete constraint type.
+    fn as_any(&self) -> &dyn Any;
+}
+
+impl<T: Any> AsAny for T {
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
 /// A limit on the motion along the path, in the canonical form `lo <= a u + b x + c <= hi` per
 /// row (see [`crate::rows`]). One type per file in [`crate::constraints`].
-pub trait Constraint: Send + Sync {
+pub trait Constraint: AsAny + Send + Sync {
     /// Short name, e.g. `"joint_torque"`.
     fn name(&self) -> &str;
 

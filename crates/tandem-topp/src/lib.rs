@@ -36,7 +36,7 @@ pub mod rows;
 pub mod sample;
 pub mod trajectory;
 
-pub use constraint::{Constraint, PathPoint, Scratch};
+pub use constraint::{AsAny, Constraint, PathPoint, Scratch};
 pub use error::{Result, ToppError};
 pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows};
 pub use grid::{AutoGridSettings, Grid};

@@ -26,6 +26,11 @@ impl CartesianSpeed {
         }
     }
 
+    /// The model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+
     /// The frame and its speed limit (m/s).
     pub fn limit(&self) -> (FrameId, Real) {
         (self.frame, self.max_speed)

@@ -46,6 +46,11 @@ impl JointVelocity {
         }
     }
 
+    /// The path-varying bounds, if any (then [`JointVelocity::bounds`] are infinite).
+    pub fn profile(&self) -> Option<&VelocityProfile> {
+        self.varying.as_ref()
+    }
+
     /// The constant bounds (rad/s), lower and upper.
     pub fn bounds(&self) -> (&[Real], &[Real]) {
         (&self.lower, &self.upper)
