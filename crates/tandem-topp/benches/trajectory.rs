@@ -10,7 +10,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::sync::Arc;
 use tandem_topp::checker::{
-    CheckSettings, ExternalSamples, LimitRegistry, Limits, check_samples, check_trajectory,
+    CheckSettings, ExternalSamples, Limits, check_samples, check_trajectory,
 };
 use tandem_topp::constraints::{JointAcceleration, JointTorque, JointVelocity, TorqueOptions};
 use tandem_topp::planners::{RaSettings, solve_ra};
@@ -32,21 +32,20 @@ fn problem() -> (Problem, Limits) {
         c.joint_acceleration.as_ref().unwrap(),
         c.joint_torque.as_ref().unwrap(),
     );
-    let mut reg = LimitRegistry::new();
     let p = Problem::new(loaded.problem.path.clone())
         .with_model(loaded.model.clone())
-        .with_constraint(reg.register(Arc::new(JointVelocity::new(
+        .with_constraint(Arc::new(JointVelocity::new(
             names.clone(),
             v.lower.clone(),
             v.upper.clone(),
-        ))))
-        .with_constraint(reg.register(Arc::new(JointAcceleration::new(
+        )))
+        .with_constraint(Arc::new(JointAcceleration::new(
             names.clone(),
             a.lower.clone(),
             a.upper.clone(),
             Discretization::Interpolation,
-        ))))
-        .with_constraint(reg.register(Arc::new(JointTorque::new(
+        )))
+        .with_constraint(Arc::new(JointTorque::new(
             loaded.model.clone(),
             t.lower.clone(),
             t.upper.clone(),
@@ -55,8 +54,8 @@ fn problem() -> (Problem, Limits) {
                 speed_law: false,
                 ..TorqueOptions::default()
             },
-        ))));
-    let limits = Limits::from_problem(&p, &reg).unwrap();
+        )));
+    let limits = Limits::from_problem(&p).unwrap();
     (p, limits)
 }
 

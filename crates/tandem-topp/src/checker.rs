@@ -41,14 +41,14 @@
 //!
 //! # Which limits: [`Limits`]
 //!
-//! The checker reads an explicit, plain description of the limits ([`Limit`]): the constraint
-//! types are not visible through `dyn Constraint`, so [`Limits::from_problem`] takes a
-//! [`LimitRegistry`] in which the code that builds the problem registered its constraints
-//! ([`LimitRegistry::register`] returns the `Arc<dyn Constraint>` to put into the problem).
-//! Constraints that were not registered are checked through their canonical rows
-//! ([`Limit::Rows`]), which is exact but reuses the constraint's own row formulas instead of an
-//! independent RNEA; the report says which kind each limit got. A [`Limits`] can also be built
-//! by hand ([`Limits::push`]), e.g. from a scenario file.
+//! The checker reads an explicit, plain description of the limits ([`Limit`]).
+//! [`Limits::from_problem`] recognizes the built-in constraint types through
+//! [`Constraint::as_any`](crate::AsAny::as_any) and checks them by independent recomputation
+//! (RNEA, kinematics); any other constraint (user-supplied canonical rows, constraints applied
+//! to a device's joints of a larger system) is checked through its canonical rows
+//! ([`Limit::Rows`]), which is exact but reuses the constraint's own row formulas; the report
+//! says which kind each limit got. A [`Limits`] can also be built by hand ([`Limits::push`]),
+//! e.g. from a scenario file.
 
 use crate::Real;
 use crate::constraint::{Constraint, PathPoint, Scratch};
@@ -233,14 +233,11 @@ impl fmt::Debug for Limit {
 }
 
 impl Limit {
-    /// The limit of a constraint of known type: the built-in constraint types become their
-    /// typed limits (checked by independent recomputation); any other type, and a
-    /// [`JointVelocity`] without finite constant bounds (a path-varying one) and a
-    /// [`CartesianSpeed`] (whose model is not exposed; see
-    /// [`LimitRegistry::register_cartesian_speed`]), becomes [`Limit::Rows`].
-    pub fn from_constraint<C: Constraint + 'static>(c: &Arc<C>) -> Self {
-        let dynamic: Arc<dyn Constraint> = c.clone();
-        limit_of_any(c.as_ref(), dynamic)
+    /// The limit of a constraint: the built-in constraint types become their typed limits
+    /// (checked by independent recomputation); any other type, and a [`JointVelocity`] without
+    /// finite constant bounds (a path-varying one), becomes [`Limit::Rows`].
+    pub fn from_constraint(c: &Arc<dyn Constraint>) -> Self {
+        limit_of_any(c.as_ref().as_any(), c.clone())
     }
 
     /// The report kind.
@@ -319,8 +316,7 @@ impl Limit {
 }
 
 /// The typed limit of a constraint seen as `Any` (`dynamic` is the same constraint, kept for
-/// [`Limit::Rows`]). With a `Constraint::as_any` accessor, `Limits::from_problem` could call
-/// this for every constraint and no registry would be needed.
+/// [`Limit::Rows`]).
 fn limit_of_any(any: &dyn Any, dynamic: Arc<dyn Constraint>) -> Limit {
     if let Some(v) = any.downcast_ref::<JointVelocity>() {
         let (lower, upper) = v.bounds();
@@ -348,81 +344,17 @@ fn limit_of_any(any: &dyn Any, dynamic: Arc<dyn Constraint>) -> Limit {
             speed_law: o.speed_law,
             discretization: o.discretization,
         };
+    } else if let Some(c) = any.downcast_ref::<CartesianSpeed>() {
+        let (frame, max_speed) = c.limit();
+        return Limit::CartesianSpeed {
+            model: c.model().clone(),
+            frame,
+            max_speed,
+        };
     }
-    // A CartesianSpeed does not expose its model: it is checked through its rows unless
-    // registered with LimitRegistry::register_cartesian_speed.
     Limit::Rows {
         kind: LimitKind::of_constraint_name(dynamic.name()),
         constraint: dynamic,
-    }
-}
-
-/// Records the typed limits of constraints as they are built, so that
-/// [`Limits::from_problem`] can check them independently (see the module docs).
-#[derive(Clone, Default)]
-pub struct LimitRegistry {
-    entries: Vec<(Arc<dyn Constraint>, Limit)>,
-}
-
-impl fmt::Debug for LimitRegistry {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_list()
-            .entries(self.entries.iter().map(|(_, l)| l))
-            .finish()
-    }
-}
-
-impl LimitRegistry {
-    /// An empty registry.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Registers `c` and returns it as the `Arc<dyn Constraint>` to add to the problem.
-    pub fn register<C: Constraint + 'static>(&mut self, c: Arc<C>) -> Arc<dyn Constraint> {
-        let limit = Limit::from_constraint(&c);
-        let dynamic: Arc<dyn Constraint> = c;
-        self.entries.push((dynamic.clone(), limit));
-        dynamic
-    }
-
-    /// Registers a cartesian speed limit with its model (the constraint type does not expose
-    /// its model). Returns the constraint to add to the problem.
-    pub fn register_cartesian_speed(
-        &mut self,
-        model: Arc<Model>,
-        frame: FrameId,
-        max_speed: Real,
-    ) -> Arc<dyn Constraint> {
-        let dynamic: Arc<dyn Constraint> =
-            Arc::new(CartesianSpeed::new(model.clone(), frame, max_speed));
-        self.entries.push((
-            dynamic.clone(),
-            Limit::CartesianSpeed {
-                model,
-                frame,
-                max_speed,
-            },
-        ));
-        dynamic
-    }
-
-    /// The registered limit of `c` (the same allocation), if any.
-    pub fn limit_of(&self, c: &Arc<dyn Constraint>) -> Option<&Limit> {
-        self.entries
-            .iter()
-            .find(|(k, _)| Arc::ptr_eq(k, c))
-            .map(|(_, l)| l)
-    }
-
-    /// Number of registered constraints.
-    pub fn len(&self) -> usize {
-        self.entries.len()
-    }
-
-    /// Whether nothing is registered.
-    pub fn is_empty(&self) -> bool {
-        self.entries.is_empty()
     }
 }
 
@@ -539,19 +471,25 @@ impl Limits {
         Ok(())
     }
 
-    /// The limits of `problem`: registered constraints get their typed limits, the others are
-    /// checked through their rows. The problem's path is kept for [`Limit::Rows`].
-    pub fn from_problem(problem: &Problem, registry: &LimitRegistry) -> Result<Self> {
+    /// The limits of `problem`: built-in constraint types get their typed limits, the others
+    /// are checked through their rows. The problem's path is kept for [`Limit::Rows`].
+    pub fn from_problem(problem: &Problem) -> Result<Self> {
         let mut out = Self::new(problem.joint_names.clone()).with_path(problem.path.clone());
         for c in &problem.constraints {
-            let limit = match registry.limit_of(c) {
-                Some(l) => l.clone(),
-                None => Limit::Rows {
-                    kind: LimitKind::of_constraint_name(c.name()),
-                    constraint: c.clone(),
-                },
-            };
-            out.push(limit)?;
+            out.push(Limit::from_constraint(c))?;
+        }
+        Ok(out)
+    }
+
+    /// The limits of `problem`, every one checked through its canonical rows (to compare the
+    /// independent recomputation with the planners' own formulas).
+    pub fn rows_only(problem: &Problem) -> Result<Self> {
+        let mut out = Self::new(problem.joint_names.clone()).with_path(problem.path.clone());
+        for c in &problem.constraints {
+            out.push(Limit::Rows {
+                kind: LimitKind::of_constraint_name(c.name()),
+                constraint: c.clone(),
+            })?;
         }
         Ok(out)
     }

@@ -12,10 +12,12 @@ use tandem_model::sample::{RandomChainOptions, SplitMix64, random_chain};
 use tandem_model::{BrakingQuadrant, Model, gravity_torques};
 use tandem_path::{CubicSpline, Path, uniform_knots};
 use tandem_topp::checker::{
-    CheckReport, CheckSettings, Derivative, ExternalSamples, LimitKind, LimitRegistry, Limits,
-    check_samples, check_trajectory,
+    CheckReport, CheckSettings, Derivative, ExternalSamples, LimitKind, Limits, check_samples,
+    check_trajectory,
 };
-use tandem_topp::constraints::{JointAcceleration, JointTorque, JointVelocity, TorqueOptions};
+use tandem_topp::constraints::{
+    CartesianSpeed, JointAcceleration, JointTorque, JointVelocity, TorqueOptions,
+};
 use tandem_topp::planners::{RaSettings, solve_ra};
 use tandem_topp::problem_file::load_problem_file;
 use tandem_topp::rows::Discretization;
@@ -43,29 +45,28 @@ fn fixture_problem(name: &str) -> (Problem, Limits) {
     let loaded = load_problem_file(fixture(&format!("topp/problems/{name}.json"))).unwrap();
     let c = &loaded.spec.constraints;
     let names = loaded.model.joint_names();
-    let mut reg = LimitRegistry::new();
     let mut p = Problem::new(loaded.problem.path.clone())
         .with_model(loaded.model.clone())
         .with_boundary(loaded.problem.sd_start, loaded.problem.sd_end);
     if let Some(v) = &c.joint_velocity {
-        p = p.with_constraint(reg.register(Arc::new(JointVelocity::new(
+        p = p.with_constraint(Arc::new(JointVelocity::new(
             names.clone(),
             v.lower.clone(),
             v.upper.clone(),
-        ))));
+        )));
     }
     if let Some(a) = &c.joint_acceleration {
         assert_eq!(a.discretization.as_deref(), Some("interpolation"));
-        p = p.with_constraint(reg.register(Arc::new(JointAcceleration::new(
+        p = p.with_constraint(Arc::new(JointAcceleration::new(
             names.clone(),
             a.lower.clone(),
             a.upper.clone(),
             Discretization::Interpolation,
-        ))));
+        )));
     }
     if let Some(t) = &c.joint_torque {
         assert_eq!(t.discretization.as_deref(), Some("collocation"));
-        p = p.with_constraint(reg.register(Arc::new(JointTorque::new(
+        p = p.with_constraint(Arc::new(JointTorque::new(
             loaded.model.clone(),
             t.lower.clone(),
             t.upper.clone(),
@@ -74,10 +75,10 @@ fn fixture_problem(name: &str) -> (Problem, Limits) {
                 friction: false,
                 speed_law: false,
             },
-        ))));
+        )));
     }
     assert_eq!(p.constraints.len(), loaded.problem.constraints.len());
-    let limits = Limits::from_problem(&p, &reg).unwrap();
+    let limits = Limits::from_problem(&p).unwrap();
     assert!(limits.entries().iter().all(|l| l.is_independent()));
     (p, limits)
 }
@@ -110,7 +111,6 @@ fn random_case(seed: u64) -> (Problem, Limits) {
     let base = random_problem(seed, &opts).unwrap();
     let model = base.model.clone().unwrap();
     let names = model.joint_names();
-    let mut reg = LimitRegistry::new();
     let v: Vec<f64> = model
         .bodies()
         .iter()
@@ -118,25 +118,23 @@ fn random_case(seed: u64) -> (Problem, Limits) {
         .collect();
     let mut p = Problem::new(base.path.clone())
         .with_model(model.clone())
-        .with_constraint(reg.register(Arc::new(JointVelocity::symmetric(names.clone(), &v))));
+        .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)));
     if opts.acceleration {
         let a: Vec<f64> = model
             .bodies()
             .iter()
             .map(|b| b.joint.limits.acceleration)
             .collect();
-        p = p.with_constraint(
-            reg.register(Arc::new(JointAcceleration::symmetric(names.clone(), &a))),
-        );
+        p = p.with_constraint(Arc::new(JointAcceleration::symmetric(names.clone(), &a)));
     }
     let t = gravity_limits(&model, base.path.as_ref(), opts.torque_margin);
-    p = p.with_constraint(reg.register(Arc::new(JointTorque::new(
+    p = p.with_constraint(Arc::new(JointTorque::new(
         model.clone(),
         t.iter().map(|x| -x).collect(),
         t,
         TorqueOptions::default(),
-    ))));
-    let limits = Limits::from_problem(&p, &reg).unwrap();
+    )));
+    let limits = Limits::from_problem(&p).unwrap();
     (p, limits)
 }
 
@@ -604,7 +602,7 @@ fn constraints_checked_through_their_rows_give_the_same_figures() {
     // is checked through its canonical rows, and the figures equal the typed (RNEA) ones.
     for name in PROBLEMS {
         let loaded = load_problem_file(fixture(&format!("topp/problems/{name}.json"))).unwrap();
-        let rows_limits = Limits::from_problem(&loaded.problem, &LimitRegistry::new()).unwrap();
+        let rows_limits = Limits::rows_only(&loaded.problem).unwrap();
         assert!(rows_limits.entries().iter().all(|l| !l.is_independent()));
         let (problem, typed) = fixture_problem(name);
         let profile = ra(&problem, 300);
@@ -701,15 +699,14 @@ fn speed_laws_friction_and_cartesian_speed_agree_with_the_rows() {
             TorqueOptions::default(),
         ));
         let frame = model.last_body_frame().unwrap();
-        let mut reg = LimitRegistry::new();
         let checked = Problem::new(path.clone())
             .with_model(model.clone())
-            .with_constraint(reg.register(law))
-            .with_constraint(reg.register_cartesian_speed(model.clone(), frame, 0.5));
-        let typed = Limits::from_problem(&checked, &reg).unwrap();
+            .with_constraint(law)
+            .with_constraint(Arc::new(CartesianSpeed::new(model.clone(), frame, 0.5)));
+        let typed = Limits::from_problem(&checked).unwrap();
         assert!(typed.entries().iter().all(|l| l.is_independent()));
         assert_eq!(typed.torque_friction(), Some(true));
-        let rows = Limits::from_problem(&checked, &LimitRegistry::new()).unwrap();
+        let rows = Limits::rows_only(&checked).unwrap();
         for kind in KINDS {
             let traj = Trajectory::new(
                 &checked,
@@ -873,7 +870,7 @@ fn bad_samples_are_errors_that_say_where() {
     assert!(e.contains("check.tolerance"), "{e}");
     // Limits checked through their rows need s; samples without it list them as skipped.
     let loaded = load_problem_file(fixture("topp/problems/c_ur5_vt.json")).unwrap();
-    let rows = Limits::from_problem(&loaded.problem, &LimitRegistry::new()).unwrap();
+    let rows = Limits::rows_only(&loaded.problem).unwrap();
     let r = check_samples(
         &ExternalSamples::new(vec![0.0, 0.1, 0.2], vec![0.1; 3 * n]),
         &rows,
