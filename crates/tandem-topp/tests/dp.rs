@@ -327,7 +327,8 @@ fn the_gap_to_ra_shrinks_with_levels_and_refinement() {
         );
         assert!(gaps[6].0 <= gaps[0].0 * 1e-2 + 1e-9, "{name}: {gaps:?}");
         assert!(gaps[6].0 <= 2e-5, "{name}: {gaps:?}");
-        // Levels: the first pass alone with 5 ... 161 levels.
+        // Levels: the first pass alone (on the envelope lattice, not from a coarse grid) with
+        // 5 ... 161 levels.
         let mut by_levels = Vec::new();
         for levels in [5usize, 11, 21, 41, 81, 161] {
             let r = solve_dp(
@@ -336,6 +337,7 @@ fn the_gap_to_ra_shrinks_with_levels_and_refinement() {
                 &DpSettings {
                     levels,
                     max_refinements: 0,
+                    coarse_stages: 0,
                     ..DpSettings::default()
                 },
             )
@@ -775,17 +777,25 @@ fn path_corners_stop_the_motion() {
             &[1.0, 1.0],
         )))
         .with_constraint(Arc::new(JointAcceleration::symmetric(names, &[2.0, 3.0])));
-    let grid = Grid::uniform((0.0, 1.0), 100).unwrap();
-    let r = solve_dp(&problem, &grid, &DpSettings::default()).unwrap();
-    let p = solved(&r);
-    assert_eq!(p.x[50], 0.0);
-    assert!(p.x[49] > 0.0 && p.x[51] > 0.0);
-    assert!(violation(&problem, p) < 1e-8);
-    let ra = t_ra(&problem, &grid);
-    let t_bound = duration_of(&grid, &upper_envelope(&problem, &grid));
-    eprintln!("corner: T_bound {t_bound:.6}, RA {ra:.6}, DP {:.6}", r.time);
-    assert!(r.time >= t_bound * (1.0 - FLOOR_TOLERANCE));
-    assert!(r.time <= ra * (1.0 + DEFAULT_GAP));
+    // N = 400 starts from the coarse grid, which keeps the corner.
+    for n in [100usize, 400] {
+        let grid = Grid::uniform((0.0, 1.0), n).unwrap();
+        let r = solve_dp(&problem, &grid, &DpSettings::default()).unwrap();
+        let p = solved(&r);
+        let c = n / 2;
+        assert_eq!(p.x[c], 0.0);
+        assert!(p.x[c - 1] > 0.0 && p.x[c + 1] > 0.0);
+        assert!(violation(&problem, p) < 1e-8);
+        let ra = t_ra(&problem, &grid);
+        let t_bound = duration_of(&grid, &upper_envelope(&problem, &grid));
+        eprintln!(
+            "corner, N = {n}: T_bound {t_bound:.6}, RA {ra:.6}, DP {:.6} ({} coarse passes)",
+            r.time, r.coarse_passes
+        );
+        assert_eq!(r.coarse_passes > 0, n == 400);
+        assert!(r.time >= t_bound * (1.0 - FLOOR_TOLERANCE));
+        assert!(r.time <= ra * (1.0 + DEFAULT_GAP));
+    }
 }
 
 #[test]

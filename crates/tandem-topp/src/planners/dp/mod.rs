@@ -22,10 +22,15 @@
 //! `sd_start`, `sd_end` are the only levels of the first and last gridpoint (exact nodes,
 //! non-zero allowed).
 //!
-//! Because every feasible DP profile is feasible for the discretized problem that RA solves
-//! exactly, `T_DP >= T_RA` up to the tolerance of the transition test (`1e-9` relative in
-//! `u`): the DP can never beat RA, and with the time cost it converges to RA's optimum as the
-//! levels get finer (`tests/dp.rs` shows the gap shrinking).
+//! Every DP profile is feasible for the discretized problem that RA solves, so the DP can never
+//! beat that problem's optimum (up to the transition test's tolerance, `1e-9` relative in `u`),
+//! and with the time cost it converges to it as the levels get finer. Note that RA's greedy
+//! forward pass is that optimum only when the largest `x_(i+1)` reachable from `x_i` grows with
+//! `x_i` on every stage: on coarse grids (and at a few stages of fine ones) it does not, RA rides
+//! the top of a controllable set from which the next stage has to slow down (even to a stop),
+//! and the DP finds faster profiles that satisfy every row. `tests/dp.rs` therefore holds the
+//! DP to an exact lower bound of the discretized problem (the componentwise largest feasible
+//! `x`), to RA where RA attains that bound, and shows the gap shrinking.
 //!
 //! # Cost
 //!
@@ -61,12 +66,21 @@
 //!    stage end; with speed-dependent rows, a scan of [`DpSettings::scan_points`] speeds and a
 //!    bisection on the oracle below the LP bound of the other rows (an island of
 //!    inadmissibility narrower than the scan spacing near the top can be missed).
-//! 2. *First pass.* [`DpSettings::levels`] levels per gridpoint, uniform in `sdot` from 0 to an
-//!    envelope: the speed cap, lowered near the path's ends and its zero-speed points by a
-//!    maximum-acceleration arc forward from the start and a maximum-deceleration arc backward
-//!    from the end (as seed 002 starts from a triangular profile: on a fine grid a lattice up to
-//!    the cap has no level the first stage can reach from rest). If no level sequence gets
-//!    through, the pass is repeated once with [`DpSettings::retry_factor`] times the levels.
+//! 2. *First pass.* [`DpSettings::levels`] levels per gridpoint from 0 to an envelope, clustered
+//!    towards it (`sdot = top (1 - (1 - k / (L - 1))^2)`, `k = 0 .. L - 1`: the optimum mostly
+//!    lies just below it). The envelope is the speed cap, lowered near the path's ends and its
+//!    zero-speed points by a maximum-acceleration arc forward from the start and a
+//!    maximum-deceleration arc backward from the end (as seed 002 starts from a triangular
+//!    profile: on a fine grid a lattice up to the cap has no level the first stage can reach
+//!    from rest). If no level sequence gets through, the pass is repeated once with
+//!    [`DpSettings::retry_factor`] times the levels.
+//!    On grids of more than `2 *` [`DpSettings::coarse_stages`] stages the first pass is instead a
+//!    band of +-5 % around the profile of the same DP on a coarse sub-grid (every
+//!    `N / coarse_stages`-th gridpoint and the corners; `x` carried over linearly in `s`, which
+//!    is the coarse constant-acceleration motion): on a fine grid the levels of a lattice that
+//!    spans all speeds are further apart than one stage can accelerate (`2 Delta u`), so that
+//!    lattice's paths cannot change level and the first pass is poor. If the band holds no way
+//!    through, the envelope lattice is used.
 //! 3. *Refinement* (Singh & Leu; seed 002 section IV). Around the incumbent `sdot` profile, a
 //!    band of half-width `w_i` with the same number of levels (the incumbent's own level
 //!    included, so the cost never rises; 0 and the cap are added where the band reaches them).
@@ -78,15 +92,25 @@
 //!    [`DpSettings::max_refinements`] passes.
 //!
 //! Work per pass: `O(N L^2)` transition tests at most (only targets inside the start node's
-//! `u` interval are visited), `O(N L m)` for the node tables (`m` rows per gridpoint).
+//! `u` interval are visited; `O(joints)` more each with an energy term) and `O(N L)` envelope
+//! look-ups for the node tables: once per solve, the rows of each gridpoint that do not depend on
+//! the speed are folded into the lower and upper envelope of their `u` bounds as functions of
+//! `x` (`O(m log m)`); speed-dependent rows cost `O(1)` per node each.
 //!
 //! # Defaults
 //!
-//! 25 levels, band 2, shrink 0.5, tolerance 1e-4: on the fixture problems and random 2- to
-//! 6-joint robots this lands within about 1e-4 (relative) of RA's time optimum, in 6 to 10
-//! passes, and a 30-stage solve takes well under the 10 ms issue 7 needs (see `benches/dp.rs`
-//! and the report in the commit history). More levels make each pass slower (quadratically)
-//! without improving the final gap much: the refinement does the work.
+//! 15 levels, band 2, shrink 0.5, tolerance 1e-5, at most 40 refinements, coarse start above
+//! 128 stages. Measured on the three fixture problems and random 2- to 6-joint robots, against
+//! the best time any setting (up to 51 levels, tolerance 1e-7) or RA found: mean gap 6e-6 at
+//! N = 30 (largest 3e-5), 1.4e-5 at N = 100 (5e-5) and 3e-5 at N = 1000 (1.6e-4), in 12 to 26
+//! passes (with 20 random robots and the coarse start at N = 1000: mean 1.4e-5, largest
+//! 1.4e-4, about 11 fine passes after 13 coarse ones; without it 2e-5 in 18 fine passes). Edge
+//! rule: keeping the band where the optimum hits its edge instead of growing it raised the mean
+//! gap at N = 1000 to 8e-5 (7e-4 without the coarse start), shrinking it anyway to 2e-2. 11 levels are about twice as
+//! far off at N = 100; 25 levels with shrink 0.3 are closer at N = 1000 (7e-6) but not at N =
+//! 100, for 1.6 times the work (a pass costs `L^2` per stage); shrink 0.3 with 15 levels loses
+//! the optimum more often. The refinement, not the first lattice, sets the accuracy. A 30-stage
+//! solve takes well under a millisecond, far inside issue 7's 10 ms (`benches/dp.rs`).
 
 mod pass;
 mod tables;
@@ -130,7 +154,9 @@ pub enum TorqueSource {
     Auto,
     /// The model's inverse dynamics with its friction, even if a torque constraint exists.
     Model,
-    /// The given rows.
+    /// The given rows: for systems whose drives are rows of several constraints, e.g. a robot
+    /// and a table stacked into one path, each device's `joint_torque` wrapped in `OnJoints`
+    /// (`DriveRows { constraint, joints: vec![3, 4] }` for the table's rows on joints 3 and 4).
     Rows(Vec<DriveRows>),
 }
 
@@ -160,6 +186,12 @@ pub struct DpSettings {
     /// When the first pass finds no way through, it is repeated once with this many times the
     /// levels (>= 1; 1 = no retry). Default 4.
     pub retry_factor: usize,
+    /// On grids of more than twice this many stages, the DP first runs on a grid of about this
+    /// many stages (every `N / coarse_stages`-th gridpoint and the path corners) and starts the
+    /// fine grid from a band of +-5 % around that profile (0 = never; the coarse DP refines to
+    /// 1e-4). Default 64: on fine grids a lattice spanning all speeds cannot change level from
+    /// one stage to the next (the steps in `x` exceed `2 Delta u`), the coarse grid can.
+    pub coarse_stages: usize,
     /// Speeds scanned for the speed cap of points with speed-dependent rows (>= 2). Default 64.
     pub scan_points: usize,
     /// A stage's binding limit is the one with the least slack if that slack is below this
@@ -181,6 +213,7 @@ impl Default for DpSettings {
             tolerance: 1e-5,
             max_refinements: 40,
             retry_factor: 4,
+            coarse_stages: 64,
             scan_points: 64,
             binding_tolerance: 1e-2,
         }
@@ -275,6 +308,9 @@ pub struct DpResult {
     pub passes: Vec<DpPass>,
     /// True when the torques were the model's inverse dynamics rather than constraint rows.
     pub torques_from_model: bool,
+    /// Passes of the coarse-grid DP the fine grid started from (0: none, see
+    /// [`DpSettings::coarse_stages`]).
+    pub coarse_passes: usize,
 }
 
 /// Solves `problem` on `grid` by dynamic programming.
@@ -307,6 +343,7 @@ pub fn solve_dp_rows(
         stage_energy: Vec::new(),
         passes: Vec::new(),
         torques_from_model,
+        coarse_passes: 0,
     };
     let n = t.n;
     let pts = rows.grid.points();
@@ -347,71 +384,108 @@ pub fn solve_dp_rows(
         positive: settings.energy == EnergyMeasure::PositiveWork,
     };
     let with_energy = settings.energy_weight > 0.0;
-    // First pass, with one retry on a finer lattice.
-    let mut pass = Pass::default();
-    let mut levels = settings.levels;
-    let mut blocked = None;
-    for attempt in 0..2 {
-        if attempt == 1 {
-            if settings.retry_factor <= 1 {
-                break;
-            }
-            levels = settings.levels * settings.retry_factor;
-        }
-        pass.set_levels(n, |i, out| first_levels(i, n, &smax, &env, levels, out));
-        pass.evaluate(&t, with_energy);
-        blocked = pass.sweep(&t, weights);
-        if blocked.is_none() {
-            break;
-        }
-    }
-    if let Some(g) = blocked {
-        let constraint = if g == 0 {
-            None
-        } else {
-            name(pass.culprit(&t, g))
-        };
-        return Ok(infeasible(Infeasibility {
-            s: pts[g],
-            gridpoint: Some(g),
-            message: format!(
-                "no sequence of speed levels reaches s = {:.6} (gridpoint {g}) from the start within the limits ({levels} levels per gridpoint){}: the problem is infeasible, or the levels are too coarse (DpSettings::levels)",
-                pts[g],
-                binding_suffix(&constraint)
-            ),
-            constraint,
-        }));
-    }
-    let mut sd = pass.trace(n);
-    let mut cost = pass.end_cost(n);
-    let mut passes = Vec::new();
     let peak = |sd: &[Real]| {
         sd.iter()
             .cloned()
             .fold(0.0, Real::max)
             .max(Real::MIN_POSITIVE)
     };
-    let first_spacing = (0..=n)
-        .map(|i| env[i].max(0.0).sqrt() / (levels - 1) as Real)
-        .fold(0.0, Real::max);
-    passes.push(pass_record(
-        &t,
-        &sd,
-        settings,
-        &pass,
-        first_spacing / peak(&sd),
-    ));
-    // Refinement.
     let k = ((settings.levels - 1) / 2).max(1);
-    let mut w: Vec<Real> = (0..=n)
-        .map(|i| {
-            if i == 0 || i == n {
-                return 0.0;
+    let mut pass = Pass::default();
+    let mut passes = Vec::new();
+    // On a fine grid, start from the DP of a coarse grid: a band around its profile.
+    let mut start = None;
+    let mut coarse_passes = 0;
+    if settings.coarse_stages > 0
+        && n > 2 * settings.coarse_stages
+        && let Some((mut guess, used)) = coarse_guess(problem, rows, settings)?
+    {
+        for (g, s) in guess.iter_mut().zip(&smax) {
+            *g = g.min(*s);
+        }
+        (guess[0], guess[n]) = (smax[0], smax[n]);
+        let top = peak(&guess);
+        let w: Vec<Real> = (0..=n)
+            .map(|i| {
+                if i == 0 || i == n {
+                    0.0
+                } else {
+                    COARSE_BAND * guess[i].max(COARSE_FLOOR * top)
+                }
+            })
+            .collect();
+        pass.set_levels(n, |i, out| band_levels(guess[i], w[i], k, smax[i], out));
+        pass.evaluate(&t, with_energy);
+        if pass.sweep(&t, weights).is_none() {
+            coarse_passes = used;
+            let sd = pass.trace(n);
+            let spacing = w.iter().cloned().fold(0.0, Real::max) / k as Real / peak(&sd);
+            passes.push(pass_record(&t, &sd, settings, &pass, spacing));
+            start = Some((sd, w));
+        }
+    }
+    let (mut sd, mut w) = match start {
+        Some(start) => start,
+        None => {
+            // First pass on the envelope lattice, with one retry on a finer lattice.
+            let mut levels = settings.levels;
+            let mut blocked = None;
+            for attempt in 0..2 {
+                if attempt == 1 {
+                    if settings.retry_factor <= 1 {
+                        break;
+                    }
+                    levels = settings.levels * settings.retry_factor;
+                }
+                pass.set_levels(n, |i, out| first_levels(i, n, &smax, &env, levels, out));
+                pass.evaluate(&t, with_energy);
+                blocked = pass.sweep(&t, weights);
+                if blocked.is_none() {
+                    break;
+                }
             }
-            let top = if env[i] > 0.0 { env[i] } else { cap[i] };
-            settings.band * top.max(0.0).sqrt() / (levels - 1) as Real
-        })
-        .collect();
+            if let Some(g) = blocked {
+                let constraint = if g == 0 {
+                    None
+                } else {
+                    name(pass.culprit(&t, g))
+                };
+                return Ok(infeasible(Infeasibility {
+                    s: pts[g],
+                    gridpoint: Some(g),
+                    message: format!(
+                        "no sequence of speed levels reaches s = {:.6} (gridpoint {g}) from the start within the limits ({levels} levels per gridpoint){}: the problem is infeasible, or the levels are too coarse (DpSettings::levels)",
+                        pts[g],
+                        binding_suffix(&constraint)
+                    ),
+                    constraint,
+                }));
+            }
+            let sd = pass.trace(n);
+            let first_spacing = (0..=n)
+                .map(|i| env[i].max(0.0).sqrt() / (levels - 1) as Real)
+                .fold(0.0, Real::max);
+            passes.push(pass_record(
+                &t,
+                &sd,
+                settings,
+                &pass,
+                first_spacing / peak(&sd),
+            ));
+            let w: Vec<Real> = (0..=n)
+                .map(|i| {
+                    if i == 0 || i == n {
+                        return 0.0;
+                    }
+                    let top = if env[i] > 0.0 { env[i] } else { cap[i] };
+                    settings.band * top.max(0.0).sqrt() / (levels - 1) as Real
+                })
+                .collect();
+            (sd, w)
+        }
+    };
+    let mut cost = pass.end_cost(n);
+    // Refinement.
     for _ in 0..settings.max_refinements {
         let spacing = w.iter().cloned().fold(0.0, Real::max) / k as Real / peak(&sd);
         if spacing <= settings.tolerance {
@@ -443,7 +517,9 @@ pub fn solve_dp_rows(
         passes.push(pass_record(&t, &sd, settings, &pass, spacing));
     }
     let _ = cost;
-    Ok(finish(&t, &sd, settings, passes, torques_from_model))
+    let mut result = finish(&t, &sd, settings, passes, torques_from_model);
+    result.coarse_passes = coarse_passes;
+    Ok(result)
 }
 
 /// One point of a time-energy trade-off.
@@ -507,6 +583,54 @@ pub fn solve_dp_pareto(
         });
     }
     Ok(out)
+}
+
+/// Half-width of the fine grid's first band around the coarse profile, relative to the speed.
+const COARSE_BAND: Real = 0.05;
+/// ... but at least `COARSE_BAND` times this fraction of the coarse profile's peak speed.
+const COARSE_FLOOR: Real = 0.1;
+/// Refinement tolerance of the coarse DP (fixed, so that the fine run with a smaller tolerance
+/// repeats the passes of one with a larger one and goes on).
+const COARSE_TOLERANCE: Real = 1e-4;
+
+/// The DP on a coarse sub-grid (about [`DpSettings::coarse_stages`] stages, keeping the path
+/// corners) and its profile carried to the fine grid (`x` linear in `s` within a coarse stage,
+/// which is its constant-acceleration motion), as path speeds; `None` when the coarse problem
+/// has no solution. Also the coarse DP's passes.
+fn coarse_guess(
+    problem: &Problem,
+    rows: &GridRows,
+    settings: &DpSettings,
+) -> Result<Option<(Vec<Real>, usize)>> {
+    let pts = rows.grid.points();
+    let n = pts.len() - 1;
+    let nc = settings.coarse_stages;
+    let mut idx: Vec<usize> = (0..=nc)
+        .map(|j| ((j * n) as Real / nc as Real).round() as usize)
+        .collect();
+    idx.extend(rows.corners.iter().copied());
+    idx.sort_unstable();
+    idx.dedup();
+    let grid = Grid::from_points(idx.iter().map(|&i| pts[i]).collect())?;
+    let coarse_rows = GridRows::build(problem, &grid)?;
+    let coarse = DpSettings {
+        coarse_stages: 0,
+        tolerance: COARSE_TOLERANCE,
+        ..settings.clone()
+    };
+    let r = solve_dp_rows(problem, &coarse_rows, &coarse)?;
+    let Some(p) = r.outcome.profile() else {
+        return Ok(None);
+    };
+    let mut out = vec![0.0; n + 1];
+    for (j, w) in idx.windows(2).enumerate() {
+        let (a, b) = (w[0], w[1]);
+        for i in a..=b {
+            let f = (pts[i] - pts[a]) / (pts[b] - pts[a]);
+            out[i] = (p.x[j] + f * (p.x[j + 1] - p.x[j])).max(0.0).sqrt();
+        }
+    }
+    Ok(Some((out, r.passes.len())))
 }
 
 fn binding_suffix(constraint: &Option<String>) -> String {
@@ -595,7 +719,7 @@ fn envelope(t: &Tables, cap: &[Real], samples: usize) -> Vec<Real> {
         .collect()
 }
 
-/// First-pass levels of gridpoint `i`: uniform in `sdot` from 0 to the envelope.
+/// First-pass levels of gridpoint `i`: from 0 to the envelope, clustered towards it.
 fn first_levels(
     i: usize,
     n: usize,
@@ -815,5 +939,6 @@ fn finish(
         stage_energy: stage_energy.unwrap_or_default(),
         passes,
         torques_from_model,
+        coarse_passes: 0,
     }
 }

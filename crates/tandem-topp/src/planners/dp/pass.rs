@@ -1,7 +1,7 @@
 //! One DP pass over a lattice of path-speed levels: node tables, the forward Bellman sweep,
 //! the trace-back, and the culprit when no level sequence gets through.
 
-use super::tables::Tables;
+use super::tables::{Cursor, Tables};
 use crate::Real;
 use crate::rows::{Inadmissible, RowId, UBounds};
 
@@ -77,16 +77,17 @@ impl Pass {
             v.resize(nn, 0.0);
         }
         for i in 0..=n {
+            let (mut cs, mut ce) = (Cursor::default(), Cursor::default());
             for node in self.off[i]..self.off[i + 1] {
                 let (x, sd) = (self.x[node], self.sd[node]);
                 let ok = t.in_speed_bounds(i, x);
                 let us = if ok && i < n {
-                    t.u_interval(i, false, x, sd).unwrap_or(EMPTY)
+                    t.u_interval(i, false, x, sd, &mut cs).unwrap_or(EMPTY)
                 } else {
                     EMPTY
                 };
                 let mut ue = if ok && i > 0 {
-                    t.u_interval(i, true, x, sd).unwrap_or(EMPTY)
+                    t.u_interval(i, true, x, sd, &mut ce).unwrap_or(EMPTY)
                 } else {
                     EMPTY
                 };
@@ -166,7 +167,6 @@ impl Pass {
             } else {
                 &[][..]
             };
-            let mut reached = false;
             for a in a0..b0 {
                 let da = d_a[a];
                 let (lo, hi) = (self.us_lo[a], self.us_hi[a]);
@@ -178,44 +178,63 @@ impl Pass {
                 let x_hi = xa + two_d * hi;
                 let pad = 1e-12 * (x_lo.abs().max(x_hi.abs()));
                 let first = xb.partition_point(|&x| x < x_lo - pad);
-                let last = xb.partition_point(|&x| x <= x_hi + pad);
-                let ps = if with_energy {
-                    &self.ps[a * nt..(a + 1) * nt]
-                } else {
-                    &[][..]
-                };
-                for b in first..last {
-                    let sb = sdb[b];
-                    let v = sa + sb;
+                let last = xb.partition_point(|&x| x <= x_hi + pad).max(first);
+                let r = first..last;
+                let (xs, ss) = (&xb[r.clone()], &sdb[r.clone()]);
+                let (elo, ehi) = (&ue_lo[r.clone()], &ue_hi[r.clone()]);
+                let (ds, preds) = (&mut d_b[r.clone()], &mut pred_b[r]);
+                let len = xs.len();
+                let (ss, elo, ehi, ds, preds) = (
+                    &ss[..len],
+                    &elo[..len],
+                    &ehi[..len],
+                    &mut ds[..len],
+                    &mut preds[..len],
+                );
+                let a_u = a as u32;
+                if !with_energy {
+                    // Branch-free: every target is tested, the better ones are taken.
+                    let tw = w.time * two_d;
+                    for k in 0..len {
+                        let v = sa + ss[k];
+                        let u = (xs[k] - xa) * inv;
+                        let ok = (v > 0.0) & (u >= lo) & (u <= hi) & (u >= elo[k]) & (u <= ehi[k]);
+                        let cost = da + tw / v;
+                        let better = ok & (cost < ds[k]);
+                        ds[k] = if better { cost } else { ds[k] };
+                        preds[k] = if better { a_u } else { preds[k] };
+                    }
+                    continue;
+                }
+                let ps = &self.ps[a * nt..(a + 1) * nt];
+                for k in 0..len {
+                    let v = sa + ss[k];
                     if v <= 0.0 {
                         continue; // no stage with zero speed at both ends
                     }
-                    let u = (xb[b] - xa) * inv;
-                    if u < lo || u > hi || u < ue_lo[b] || u > ue_hi[b] {
+                    let u = (xs[k] - xa) * inv;
+                    if u < lo || u > hi || u < elo[k] || u > ehi[k] {
                         continue;
                     }
-                    let mut cost = da + w.time * two_d / v;
-                    if with_energy {
-                        let pe = &self.pe[(b0 + b) * nt..(b0 + b + 1) * nt];
-                        let mut e = 0.0;
-                        for k in 0..nt {
-                            let work = acoef[k] * u + ps[k] + pe[k];
-                            e += if w.positive {
-                                work.max(0.0)
-                            } else {
-                                work.abs()
-                            };
-                        }
-                        cost += w.energy * e;
+                    let node = b0 + first + k;
+                    let pe = &self.pe[node * nt..(node + 1) * nt];
+                    let mut e = 0.0;
+                    for j in 0..nt {
+                        let work = acoef[j] * u + ps[j] + pe[j];
+                        e += if w.positive {
+                            work.max(0.0)
+                        } else {
+                            work.abs()
+                        };
                     }
-                    if cost < d_b[b] {
-                        d_b[b] = cost;
-                        pred_b[b] = a as u32;
-                        reached = true;
+                    let cost = da + w.time * two_d / v + w.energy * e;
+                    if cost < ds[k] {
+                        ds[k] = cost;
+                        preds[k] = a_u;
                     }
                 }
             }
-            if !reached {
+            if !d_b.iter().any(|d| d.is_finite()) {
                 return Some(i + 1);
             }
         }

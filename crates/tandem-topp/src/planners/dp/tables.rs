@@ -68,6 +68,25 @@ struct FastRows {
     never: Vec<bool>,
 }
 
+/// Where the last [`Tables::u_interval`] of one gridpoint side found its active lines (lets
+/// ascending queries walk the envelopes once).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Cursor {
+    hi: usize,
+    lo: usize,
+    x: Real,
+}
+
+impl Default for Cursor {
+    fn default() -> Self {
+        Self {
+            hi: 0,
+            lo: 0,
+            x: Real::NEG_INFINITY,
+        }
+    }
+}
+
 /// Minimum-of-lines envelopes `min_k (alpha_k + beta_k x)` over `x >= 0`, one per gridpoint:
 /// lines `off[i]..off[i + 1]` in order of use as `x` grows, line `j` active up to `until[j]`.
 #[derive(Default)]
@@ -128,18 +147,27 @@ impl Envelopes {
         self.off.push(self.alpha.len());
     }
 
-    /// `min_k (alpha_k + beta_k x)` at gridpoint `i` (`+inf` without lines).
+    /// `min_k (alpha_k + beta_k x)` at gridpoint `i` (`+inf` without lines), starting the
+    /// search for the active line at `*j` when `x` did not decrease since the last call.
     #[inline]
-    fn eval(&self, i: usize, x: Real) -> Real {
+    fn eval_from(&self, i: usize, x: Real, j: &mut usize, last_x: Real) -> Real {
         let (a, b) = (self.off[i], self.off[i + 1]);
         if a == b {
             return Real::INFINITY;
         }
-        let mut j = a;
-        while j + 1 < b && x > self.until[j] {
-            j += 1;
+        if *j < a || *j >= b || x < last_x {
+            *j = a;
         }
-        self.alpha[j] + self.beta[j] * x
+        while *j + 1 < b && x > self.until[*j] {
+            *j += 1;
+        }
+        self.alpha[*j] + self.beta[*j] * x
+    }
+
+    #[cfg(test)]
+    fn eval(&self, i: usize, x: Real) -> Real {
+        let mut j = 0;
+        self.eval_from(i, x, &mut j, Real::NEG_INFINITY)
     }
 }
 
@@ -369,7 +397,14 @@ impl<'a> Tables<'a> {
     /// (`end = false`) or a stage end, widened by the oracle's tolerance; `None` when empty.
     /// Agrees with [`RowSet::bounds`] up to rounding.
     #[inline]
-    pub fn u_interval(&self, i: usize, end: bool, x: Real, sd: Real) -> Option<(Real, Real)> {
+    pub fn u_interval(
+        &self,
+        i: usize,
+        end: bool,
+        x: Real,
+        sd: Real,
+        cursor: &mut Cursor,
+    ) -> Option<(Real, Real)> {
         let (f, set) = if end {
             (&self.fast_end, self.end_rows(i))
         } else {
@@ -378,8 +413,9 @@ impl<'a> Tables<'a> {
         if f.never[i] {
             return None;
         }
-        let mut hi = f.hi.eval(i, x);
-        let mut lo = -f.lo.eval(i, x);
+        let mut hi = f.hi.eval_from(i, x, &mut cursor.hi, cursor.x);
+        let mut lo = -f.lo.eval_from(i, x, &mut cursor.lo, cursor.x);
+        cursor.x = x;
         for &k in &f.special[f.special_off[i]..f.special_off[i + 1]] {
             let r = &set.rows[k];
             let (extra, rlo, rhi) = match &set.speed[k] {
@@ -407,10 +443,13 @@ impl<'a> Tables<'a> {
                 hi = h;
             }
         }
-        let scale = [lo, hi]
-            .iter()
-            .filter(|v| v.is_finite())
-            .fold(1.0, |m: Real, v| m.max(v.abs()));
+        let mut scale: Real = 1.0;
+        if lo.is_finite() {
+            scale = scale.max(lo.abs());
+        }
+        if hi.is_finite() {
+            scale = scale.max(hi.abs());
+        }
         let tol = crate::rows::ROW_TOLERANCE * scale;
         if lo > hi + tol {
             return None;
