@@ -100,17 +100,19 @@
 //! # Defaults
 //!
 //! 15 levels, band 2, shrink 0.5, tolerance 1e-5, at most 40 refinements, coarse start above
-//! 128 stages. Measured on the three fixture problems and random 2- to 6-joint robots, against
-//! the best time any setting (up to 51 levels, tolerance 1e-7) or RA found: mean gap 6e-6 at
-//! N = 30 (largest 3e-5), 1.4e-5 at N = 100 (5e-5) and 3e-5 at N = 1000 (1.6e-4), in 12 to 26
-//! passes (with 20 random robots and the coarse start at N = 1000: mean 1.4e-5, largest
-//! 1.4e-4, about 11 fine passes after 13 coarse ones; without it 2e-5 in 18 fine passes). Edge
-//! rule: keeping the band where the optimum hits its edge instead of growing it raised the mean
-//! gap at N = 1000 to 8e-5 (7e-4 without the coarse start), shrinking it anyway to 2e-2. 11 levels are about twice as
-//! far off at N = 100; 25 levels with shrink 0.3 are closer at N = 1000 (7e-6) but not at N =
-//! 100, for 1.6 times the work (a pass costs `L^2` per stage); shrink 0.3 with 15 levels loses
-//! the optimum more often. The refinement, not the first lattice, sets the accuracy. A 30-stage
-//! solve takes well under a millisecond, far inside issue 7's 10 ms (`benches/dp.rs`).
+//! 128 stages. Measured against the best time any setting (up to 51 levels, tolerance 1e-7) or
+//! RA found: on the three fixture problems and six random 2- to 6-joint robots, mean gap 6e-6
+//! at N = 30 (largest 3e-5) and 1.4e-5 at N = 100 (5e-5), in 12 to 18 passes; at N = 1000 on the
+//! fixtures and 20 random robots, mean 1.4e-5 (largest 1.4e-4) in 20 fine passes plus 4 coarse
+//! ones. Without the coarse start N = 1000 gives 2.0e-5 in 18 passes: it is not faster, but it
+//! removes the cases where the envelope lattice's first pass is off by a factor of 2 or more and
+//! the refinement runs into its pass cap. Growing the band where the optimum sits on its edge
+//! matters: keeping it there instead raised the N = 1000 mean gap to 8e-5 (7e-4 without the
+//! coarse start), shrinking it anyway to 2e-2. 11 levels are about twice as far off at N = 100;
+//! 25 levels with shrink 0.3 are closer at N = 1000 (7e-6) but not at N = 100, for 1.6 times the
+//! work (a pass costs `L^2` per stage); shrink 0.3 with 15 levels loses the optimum more often.
+//! The refinement, not the first lattice, sets the accuracy. A 30-stage solve takes well under
+//! a millisecond, far inside issue 7's 10 ms (`benches/dp.rs`).
 
 mod pass;
 mod tables;
