@@ -799,6 +799,33 @@ fn path_corners_stop_the_motion() {
 }
 
 #[test]
+fn velocity_limits_alone() {
+    // No second-order rows at all: every transition between admissible speeds is allowed, the
+    // optimum rides the velocity bound (the start and end stages jump to it in one stage).
+    let problem = random_problem(
+        4,
+        &RandomProblemOptions {
+            torque: false,
+            ..RandomProblemOptions::default()
+        },
+    )
+    .unwrap();
+    let grid = Grid::uniform((0.0, 1.0), 60).unwrap();
+    let r = solve_dp(&problem, &grid, &DpSettings::default()).unwrap();
+    let ra = t_ra(&problem, &grid);
+    let rows = GridRows::build(&problem, &grid).unwrap();
+    let p = solved(&r);
+    eprintln!("velocity only: RA {ra:.6}, DP {:.6}", r.time);
+    for i in 1..60 {
+        assert!(
+            (p.x[i] - rows.x_hi[i]).abs() <= 1e-9 * rows.x_hi[i],
+            "gridpoint {i}"
+        );
+    }
+    assert!((r.time - ra).abs() <= 1e-9 * ra);
+}
+
+#[test]
 fn infeasible_problems_say_where() {
     // Torque limits below the gravity torque somewhere: no speed is admissible there.
     let problem = random_problem(
