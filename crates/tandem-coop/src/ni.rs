@@ -113,6 +113,43 @@ impl<O: PhaseOracle> Ctx<'_, O> {
         Ok(Some((xn, u1, row)))
     }
 
+    /// A step along the joint speed limit curve `x_upper` from `(s_from, x)` to `s_to` (either
+    /// direction): `Some((x_upper(s_to), u))` if the constant `u` it needs is admissible at both
+    /// ends and `x` is at (or the step would cross) the limit.
+    fn slide(
+        &mut self,
+        s_from: Real,
+        s_to: Real,
+        x: Real,
+        dir: Real,
+    ) -> Result<Option<(Real, Real)>> {
+        let side = if dir > 0.0 { Side::Right } else { Side::Left };
+        let (xu_from, _) = self.oracle.x_upper(s_from, side)?;
+        let (xu_to, _) = self.oracle.x_upper(s_to, side)?;
+        if !(xu_to.is_finite() && xu_from.is_finite()) {
+            return Ok(None);
+        }
+        let xn = xu_to * (1.0 - 1e-12);
+        let (s_lo, x_lo, s_hi, x_hi) = if dir > 0.0 {
+            (s_from, x, s_to, xn)
+        } else {
+            (s_to, xn, s_from, x)
+        };
+        let u = (x_hi - x_lo) / (2.0 * (s_hi - s_lo));
+        for (sp, xp) in [(s_lo, x_lo), (s_hi, x_hi)] {
+            let (Some((hi, _)), Some((lo, _))) =
+                (self.accel(sp, xp, 1.0)?, self.accel(sp, xp, -1.0)?)
+            else {
+                return Ok(None);
+            };
+            let tol = 1e-9 * hi.abs().max(lo.abs()).max(1.0);
+            if u > hi + tol || u < lo - tol {
+                return Ok(None);
+            }
+        }
+        Ok(Some((xn, u)))
+    }
+
     /// The MVC value at `s` (largest admissible x), searching up from `x_known` (admissible).
     fn mvc(&mut self, s: Real, x_known: Real, tol: Real) -> Result<Real> {
         let (xu, _) = self.oracle.x_upper(s, Side::Right)?;
@@ -178,7 +215,15 @@ pub fn integrate<O: PhaseOracle>(oracle: &mut O, settings: &NiSettings) -> Resul
                 barrier_row[k] = row;
                 barrier[k - 1] = xn;
             }
-            None => break,
+            None => match ctx.slide(node(k - 1), node(k), barrier[k], -1.0)? {
+                // Along a joint speed limit: the controllable boundary follows it.
+                Some((xn, u)) => {
+                    barrier_u[k] = u;
+                    barrier_row[k] = None;
+                    barrier[k - 1] = xn;
+                }
+                None => break,
+            },
         }
     }
     if barrier[0].is_finite() {
@@ -240,6 +285,32 @@ pub fn integrate<O: PhaseOracle>(oracle: &mut O, settings: &NiSettings) -> Resul
                 fin_u[k + 1..].copy_from_slice(&barrier_u[k + 1..]);
                 fin_row[k + 1..].copy_from_slice(&barrier_row[k + 1..]);
                 break 'outer;
+            }
+            None if ctx.slide(node(k), node(k + 1), cur, 1.0)?.is_some() => {
+                // Along a joint speed limit.
+                let (xn, u) = ctx
+                    .slide(node(k), node(k + 1), cur, 1.0)?
+                    .unwrap_or((cur, 0.0));
+                if switches
+                    .last()
+                    .is_none_or(|sp| sp.kind != SwitchKind::VelocityLimit)
+                {
+                    switches.push(SwitchPoint {
+                        s: node(k),
+                        kind: SwitchKind::VelocityLimit,
+                    });
+                }
+                fin_u[k] = u;
+                fin_row[k] = ctx.oracle.x_upper(node(k + 1), Side::Right)?.1;
+                if xn >= barrier[k + 1] * (1.0 - 1e-9) {
+                    // It has joined the deceleration curve into the end.
+                    fin[k + 1..].copy_from_slice(&barrier[k + 1..]);
+                    fin_u[k + 1..].copy_from_slice(&barrier_u[k + 1..]);
+                    fin_row[k + 1..].copy_from_slice(&barrier_row[k + 1..]);
+                    break 'outer;
+                }
+                cur = xn;
+                k += 1;
             }
             None => {
                 // The forward curve meets the MVC: find the next switching point.

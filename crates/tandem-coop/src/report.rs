@@ -102,6 +102,10 @@ pub struct CheckReport {
     pub torque_recompute_difference: Real,
     /// Largest relative violation of an internal-force limit (<= 0: none).
     pub force_limit_violation: Real,
+    /// Largest `|qdot| / limit - 1` over joints with a speed limit (<= 0: none).
+    pub speed_violation: Real,
+    /// Largest `|qddot| / limit - 1` over joints with an acceleration limit (<= 0: none).
+    pub acceleration_violation: Real,
     /// Number of gridpoints checked (for grid planners the last gridpoint, where no stage
     /// starts, is not checked).
     pub points: usize,
@@ -265,6 +269,8 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
         torque_utilization: 0.0,
         torque_recompute_difference: 0.0,
         force_limit_violation: Real::NEG_INFINITY,
+        speed_violation: Real::NEG_INFINITY,
+        acceleration_violation: Real::NEG_INFINITY,
         points: 0,
         ok: true,
     };
@@ -343,6 +349,16 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
                 .collect();
             if checked {
                 for j in 0..n {
+                    let jl = arm.model.joint(j).limits;
+                    if jl.velocity.is_finite() {
+                        check.speed_violation =
+                            check.speed_violation.max(qdot[j].abs() / jl.velocity - 1.0);
+                    }
+                    if jl.acceleration.is_finite() {
+                        check.acceleration_violation = check
+                            .acceleration_violation
+                            .max(qddot[j].abs() / jl.acceleration - 1.0);
+                    }
                     let lim = arm.torque_limits[j];
                     if lim.is_finite() {
                         let r = torque_check[j].abs() / lim;
@@ -463,12 +479,20 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
     if check.torque_violation == Real::NEG_INFINITY {
         check.torque_violation = 0.0;
     }
-    if check.force_limit_violation == Real::NEG_INFINITY {
-        check.force_limit_violation = 0.0;
+    for v in [
+        &mut check.force_limit_violation,
+        &mut check.speed_violation,
+        &mut check.acceleration_violation,
+    ] {
+        if *v == Real::NEG_INFINITY {
+            *v = 0.0;
+        }
     }
     check.ok = check.object_equation_residual <= 1e-9
         && check.torque_violation <= settings.violation_tolerance
-        && check.force_limit_violation <= settings.violation_tolerance;
+        && check.force_limit_violation <= settings.violation_tolerance
+        && check.speed_violation <= settings.violation_tolerance
+        && check.acceleration_violation <= settings.violation_tolerance;
     Ok(CoopReport {
         gridpoints: out,
         check,

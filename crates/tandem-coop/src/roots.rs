@@ -211,7 +211,8 @@ mod tests {
             })
         };
         let (a, b) = boundary(&mut f, 0.0, 1.0, 1.0, -2.8, 1e-13, 0.0, 100).unwrap();
-        assert!(a <= 0.3 && b > 0.3 && b - a < 1e-12, "{a} {b}");
+        // The secant lands on the root exactly (f = 0 counts as feasible).
+        assert!(a <= 0.3 && 0.3 - a < 1e-12 && b > 0.3, "{a} {b}");
         assert!(count < 20, "{count} evaluations");
     }
 

@@ -162,6 +162,28 @@ fn u_interval(
     (lo, hi, lo_row, hi_row, worst, worst_row)
 }
 
+/// The row to blame when no shares are admissible: at the share vector (on a lattice of the
+/// simplex) where the rows come closest to admitting some `u`, the row giving the smallest upper
+/// bound (or the violated row without `u`).
+pub fn culprit(rows: &[ShareRow], n: usize, sign: Real) -> Option<usize> {
+    let mut best: Option<(Real, Option<usize>)> = None;
+    let div = if n <= 3 { 20 } else { 6 };
+    lattice(n, div, &mut |a| {
+        let (lo, hi, _, hi_row, worst, wrow) = u_interval(rows, a, sign, 0.0);
+        let scale = lo.abs().max(hi.abs()).max(1.0);
+        let (gap, row) = if worst > 0.0 {
+            (worst * 1e6, wrow)
+        } else {
+            ((lo - hi) / scale, hi_row)
+        };
+        if best.is_none_or(|b| gap < b.0) {
+            best = Some((gap, row));
+        }
+        false
+    });
+    best.and_then(|b| b.1)
+}
+
 /// Whether a `u` interval at fixed shares is admissible.
 fn admissible(lo: Real, hi: Real, worst: Real, tol: Real) -> bool {
     worst <= tol && lo <= hi + tol * lo.abs().max(hi.abs()).max(1.0)
@@ -331,7 +353,9 @@ pub fn simplex_max(
         }
     }
     let Some((mut u0, alpha0)) = best else {
-        return ShareBound::Inadmissible { row: most_violated };
+        return ShareBound::Inadmissible {
+            row: culprit(rows, n, sign).or(most_violated),
+        };
     };
     let mut iv = vec![(0.0, 1.0); n];
     let (mut m0, _) = margin(rows, n, u0, sign, &mut iv);
@@ -665,7 +689,9 @@ pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> Shar
         }
     }
     if dlo > dhi + tol {
-        return ShareBound::Inadmissible { row: dom_row };
+        return ShareBound::Inadmissible {
+            row: dom_row.or_else(|| culprit(rows, 2, sign)),
+        };
     }
     let dhi = dhi.max(dlo);
     poles.retain(|&p| p > dlo && p < dhi);
@@ -729,7 +755,9 @@ pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> Shar
         return ShareBound::Unbounded;
     }
     let Some((alpha, _)) = best else {
-        return ShareBound::Inadmissible { row: dom_row };
+        return ShareBound::Inadmissible {
+            row: dom_row.or_else(|| culprit(rows, 2, sign)),
+        };
     };
     let av = alpha_vec(alpha);
     let (lo, hi, _, hi_row, worst, _) = u_interval(rows, &av, sign, tol);
@@ -794,6 +822,8 @@ fn exhaustive(
             alpha: alpha_vec(a).to_vec(),
             row,
         },
-        None => ShareBound::Inadmissible { row: None },
+        None => ShareBound::Inadmissible {
+            row: culprit(rows, 2, sign),
+        },
     }
 }
