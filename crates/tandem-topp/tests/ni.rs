@@ -836,3 +836,204 @@ fn bad_settings_and_grids_are_errors() {
         Err(ToppError::Unsupported(_))
     ));
 }
+
+#[test]
+fn robustness_sweep() {
+    // Random robots, limits, torque-speed laws and boundary speeds: NI never fails numerically,
+    // solves whenever RA solves (constant limits), and its curve is feasible.
+    let mut solved = 0;
+    for seed in 0..cases() * 3 {
+        let mut rng = tandem_model::sample::SplitMix64::new(seed ^ 0xA11CE);
+        let dof = 2 + (rng.next_u64() % 6) as usize;
+        let law = match rng.next_u64() % 3 {
+            0 => None,
+            1 => Some(1.2 + 3.0 * rng.uniform(0.0, 1.0)),
+            _ => Some(5.0 + 50.0 * rng.uniform(0.0, 1.0)),
+        };
+        let moving = rng.next_u64().is_multiple_of(3);
+        let opts = RandomProblemOptions {
+            dof,
+            waypoints: 3 + (rng.next_u64() % 5) as usize,
+            acceleration: rng.next_u64().is_multiple_of(2),
+            torque_margin: 1.2 + rng.uniform(0.0, 1.5),
+            speed_law: law,
+            sd_start: if moving { rng.uniform(0.0, 0.05) } else { 0.0 },
+            sd_end: if moving { rng.uniform(0.0, 0.05) } else { 0.0 },
+            ..RandomProblemOptions::default()
+        };
+        let problem = random_problem(seed, &opts).unwrap();
+        let grid = uniform(&problem, 200);
+        let r = solve_ni_detailed(&problem, &grid, &NiSettings::default()).unwrap();
+        let ra = if law.is_none() {
+            Some(
+                solve_ra(&problem, &grid, &RaSettings::default())
+                    .unwrap()
+                    .outcome,
+            )
+        } else {
+            None
+        };
+        match (&r.outcome, &ra) {
+            (Outcome::Solved(p), _) => {
+                solved += 1;
+                let (vx, vu) = curve_violations(&problem, curve(&r));
+                let t_ra = ra.as_ref().and_then(|o| o.profile()).map(|q| q.duration());
+                eprintln!(
+                    "sweep seed {seed}: dof {dof} law {law:?} acc {} sd {:.3}/{:.3}: T_NI {:.5} T_RA(200) {t_ra:?} violations {vx:.1e} {vu:.1e} recovered {:.1e}",
+                    opts.acceleration,
+                    opts.sd_start,
+                    opts.sd_end,
+                    p.duration(),
+                    r.stats.max_recovery
+                );
+                assert!(
+                    vx < 1e-7 && vu < 1e-6,
+                    "seed {seed}: violations {vx:.2e} {vu:.2e}"
+                );
+            }
+            (Outcome::Infeasible(inf), ra) => {
+                eprintln!(
+                    "sweep seed {seed}: dof {dof} law {law:?}: NI infeasible: {}",
+                    inf.message
+                );
+                assert!(
+                    !inf.message.contains("numerical failure"),
+                    "seed {seed}: {}",
+                    inf.message
+                );
+                if let Some(Outcome::Solved(_)) = ra {
+                    panic!("seed {seed}: RA solves but NI says {inf:?}");
+                }
+            }
+        }
+    }
+    assert!(solved >= cases(), "only {solved} solved");
+}
+
+/// q = (s, 0.5 sin(2 pi s)) with joint acceleration limits (1, 4): an MVC with tangent points
+/// and with singular points where q2' = 0.
+fn wave_problem() -> Problem {
+    let m = 201;
+    let knots: Vec<f64> = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
+    let waypoints: Vec<Vec<f64>> = knots
+        .iter()
+        .map(|&s| vec![s, 0.5 * (2.0 * std::f64::consts::PI * s).sin()])
+        .collect();
+    let path = CubicSpline::not_a_knot(&knots, &waypoints).unwrap();
+    let names = vec!["j0".to_string(), "j1".to_string()];
+    Problem::new(Arc::new(path))
+        .with_constraint(Arc::new(JointAcceleration::symmetric(
+            names.clone(),
+            &[1.0, 4.0],
+        )))
+        .with_constraint(Arc::new(JointVelocity::symmetric(names, &[3.0, 3.0])))
+}
+
+#[test]
+fn tangent_switch_points_touch_the_mvc_where_the_slopes_agree() {
+    // At a tangent switching point the profile touches the MVC and the MVC's slope equals
+    // 2 u*, u* the only admissible acceleration on the MVC: g(s) = mvc'(s) - 2 u*(s) has a zero
+    // (or a jump across zero, at spline knots) within a few integration steps of it.
+    let mut checked = 0;
+    for seed in 0..cases().max(4) * 2 {
+        let opts = RandomProblemOptions {
+            dof: 2 + (seed as usize % 4),
+            acceleration: seed % 2 == 1,
+            speed_law: Some(3.0),
+            ..RandomProblemOptions::default()
+        };
+        let problem = random_problem(seed, &opts).unwrap();
+        let r = ni(&problem, 400, &NiSettings::default());
+        let c = curve(&r);
+        let p = r.outcome.profile().unwrap();
+        let mut ev = Evaluator::new(&problem).unwrap();
+        let mut pr = PointRows::default();
+        for sp in p
+            .switch_points
+            .iter()
+            .filter(|sp| sp.kind == SwitchKind::Tangent)
+        {
+            let k = c.s.partition_point(|&s| s < sp.s);
+            let h = c.s[k + 1] - c.s[k];
+            let d = 1e-6;
+            let g: Vec<f64> = (-6..=6)
+                .map(|j| {
+                    let s = sp.s + j as f64 * h / 2.0;
+                    let m = max_velocity_curve(&problem, &[s - d, s, s + d]).unwrap();
+                    ev.eval_point(s, &mut pr).unwrap();
+                    let u = pr.u_bounds(m[1]).unwrap();
+                    (m[2] - m[0]) / (2.0 * d) - 2.0 * u.hi
+                })
+                .collect();
+            let touch = (c.x[k] - c.mvc[k]).abs() / c.mvc[k];
+            let crosses = g.windows(2).any(|w| w[0] * w[1] <= 0.0);
+            eprintln!(
+                "seed {seed}: tangent at s = {:.5}: |x - mvc| / mvc = {touch:.1e}, mvc' - 2 u* around it: {:.3?}",
+                sp.s, g
+            );
+            assert!(
+                touch < 1e-6,
+                "seed {seed}: the profile does not touch the MVC at {}",
+                sp.s
+            );
+            assert!(
+                crosses,
+                "seed {seed}: no slope agreement near {}: {g:?}",
+                sp.s
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 2, "only {checked} tangent points found");
+}
+
+#[test]
+fn output_profile_at_the_gridpoints() {
+    // The output profile samples the continuous optimum at the gridpoints, with the constant
+    // acceleration u_i = (x_(i+1) - x_i) / (2 Delta_i) per stage. Against the collocation rows
+    // (the oracle at (s_i, x_i)) that u_i can exceed the bounds by O(Delta): shown and held to
+    // shrink with N (what the checker sees between gridpoints is its own report).
+    let loaded = load_problem_file(fixture("topp/problems/b2_panda_vat_tight.json")).unwrap();
+    let problem = &loaded.problem;
+    let mut worst = Vec::new();
+    for n in [100usize, 400, 1600] {
+        let r = ni(problem, n, &NiSettings::default());
+        let p = r.outcome.profile().unwrap();
+        let mut ev = Evaluator::new(problem).unwrap();
+        let mut pr = PointRows::default();
+        let mut w: f64 = 0.0;
+        for i in 0..n {
+            ev.eval_point(p.grid[i], &mut pr).unwrap();
+            let b = pr.u_bounds(p.x[i]).unwrap();
+            let scale = b.lo.abs().max(b.hi.abs()).max(1.0);
+            w = w.max((b.lo - p.u[i]).max(p.u[i] - b.hi).max(0.0) / scale);
+        }
+        eprintln!(
+            "b2_panda_vat_tight N={n}: worst excess of u_i over the oracle's bounds at (s_i, x_i): {w:.2e} of the bound"
+        );
+        worst.push(w);
+    }
+    assert!(worst[1] < worst[0] && worst[2] < worst[1], "{worst:?}");
+    assert!(worst[2] < 0.05, "{worst:?}");
+}
+
+#[test]
+fn joint_reversals_are_singular_points() {
+    // Joint 2 of q = (s, 0.5 sin(2 pi s)) reverses at s = 0.25 and 0.75, where its
+    // acceleration row's a = q2' vanishes: the MVC has its V there and the profile passes on the
+    // singular arc.
+    let problem = wave_problem();
+    let d = compare_with_ra("wave", &problem);
+    assert!(d[1] < d[0] && d[2] < d[1], "{d:?}");
+    let r = ni(&problem, 400, &NiSettings::default());
+    let p = r.outcome.profile().unwrap();
+    for s_rev in [0.25, 0.75] {
+        assert!(
+            p.switch_points
+                .iter()
+                .any(|sp| sp.kind == SwitchKind::Singular && (sp.s - s_rev).abs() < 1e-3),
+            "no singular point at {s_rev}: {:?}",
+            p.switch_points
+        );
+    }
+}

@@ -89,6 +89,9 @@ use crate::profile::{Method, Outcome, Profile};
 use crate::rows::PointRows;
 use passes::{FineGrid, Solver};
 
+/// Integration steps on each side of a numerical failure that are refined.
+const REFINE_STEPS: usize = 4;
+
 /// Settings of the NI planner.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NiSettings {
@@ -110,6 +113,11 @@ pub struct NiSettings {
     pub max_steps: usize,
     /// Most disjoint intervals kept per controllable set (islands). Default 64.
     pub max_intervals: usize,
+    /// Where the backward pass finds no controllable speed although some speed is admissible,
+    /// or the forward pass misses the controllable set, the failure may be the integrator's (a
+    /// dynamic singularity inside a step): the steps within 4 steps of it are refined 8-fold
+    /// and the problem solved again, at most this many times. Default 4.
+    pub max_refinements: usize,
 }
 
 impl Default for NiSettings {
@@ -121,6 +129,7 @@ impl Default for NiSettings {
             recovery_tolerance: 1e-5,
             max_steps: 20_000_000,
             max_intervals: 64,
+            max_refinements: 4,
         }
     }
 }
@@ -164,7 +173,7 @@ impl NiSettings {
 
 /// The arc an integration step of the forward pass lies on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Arc {
+pub enum ArcKind {
     /// Maximum acceleration (`u = beta`).
     Accel,
     /// Maximum deceleration along the edge of the controllable set (`u = alpha`).
@@ -188,7 +197,7 @@ pub struct NiCurve {
     /// `x = sdot^2` at the integration points (length M + 1).
     pub x: Vec<Real>,
     /// The arc of each step (length M).
-    pub arcs: Vec<Arc>,
+    pub arcs: Vec<ArcKind>,
     /// Top of the admissible set `A(s)` (the maximum velocity curve) at each integration point
     /// (length M + 1; at breakpoints, of both sides' rows; NaN where nothing is admissible).
     pub mvc: Vec<Real>,
@@ -239,6 +248,12 @@ pub struct NiStats {
     pub dropped_intervals: usize,
     /// Steps near rest split into substeps (speed-dependent rows).
     pub substepped: usize,
+    /// Local refinements of the integration grid after numerical failures (see
+    /// [`NiSettings::max_refinements`]).
+    pub refinements: usize,
+    /// Forward steps leaving the maximum velocity curve whose end was lowered to keep the
+    /// step admissible at its midpoint.
+    pub midpoint_caps: usize,
     /// Steps searched for a kink of the maximum velocity curve between their ends.
     pub kink_searches: usize,
 }
@@ -276,27 +291,36 @@ pub fn solve_ni_detailed(
 ) -> Result<NiResult> {
     settings.validate()?;
     problem.validate()?;
-    let fg = FineGrid::new(problem, grid, settings)?;
-    let mut solver = Solver::new(problem, fg, settings)?;
-    solver.stats.steps = solver.fg.steps();
-    let ctl = match solver.backward()? {
-        Ok(c) => c,
-        Err(inf) => {
-            return Ok(NiResult {
-                outcome: Outcome::Infeasible(inf),
-                curve: None,
-                stats: solver.stats,
-            });
-        }
-    };
-    let fw = match solver.forward(&ctl)? {
-        Ok(f) => f,
-        Err(inf) => {
-            return Ok(NiResult {
-                outcome: Outcome::Infeasible(inf),
-                curve: None,
-                stats: solver.stats,
-            });
+    let mut zones: Vec<(Real, Real)> = Vec::new();
+    let mut refinements = 0;
+    let (solver, ctl, fw) = loop {
+        let fg = FineGrid::new(problem, grid, settings, &zones)?;
+        let mut solver = Solver::new(problem, fg, settings)?;
+        solver.stats.steps = solver.fg.steps();
+        solver.stats.refinements = refinements;
+        let failure = match solver.backward()? {
+            Ok(ctl) => match solver.forward(&ctl)? {
+                Ok(fw) => break (solver, ctl, fw),
+                Err(f) => f,
+            },
+            Err(f) => f,
+        };
+        match failure.refine_at {
+            Some(s) if refinements < settings.max_refinements => {
+                // Refine the steps around the failure and solve again.
+                let k = solver.fg.s.partition_point(|&p| p < s);
+                let lo = solver.fg.s[k.saturating_sub(REFINE_STEPS)];
+                let hi = solver.fg.s[(k + REFINE_STEPS).min(solver.fg.steps())];
+                zones.push((lo, hi));
+                refinements += 1;
+            }
+            _ => {
+                return Ok(NiResult {
+                    outcome: Outcome::Infeasible(failure.infeasibility),
+                    curve: None,
+                    stats: solver.stats,
+                });
+            }
         }
     };
     let fg = &solver.fg;

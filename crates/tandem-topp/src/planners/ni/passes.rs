@@ -6,7 +6,7 @@ use super::sets::{
     Edge, Interval, SetWork, TOUCH_TOLERANCE, TopSig, admissible, implicit_step, intersect,
     normalize,
 };
-use super::{Arc, NiSettings, NiStats};
+use super::{ArcKind, NiSettings, NiStats};
 use crate::Real;
 use crate::error::{Result, ToppError};
 use crate::evaluator::{CORNER_TOLERANCE, Evaluator};
@@ -30,6 +30,12 @@ pub(crate) struct FineGrid {
     /// with `q' = 0` exactly.
     pub stop: Vec<bool>,
 }
+
+/// Refinement of the integration steps around a numerical failure (see
+/// [`NiSettings::max_refinements`]).
+pub(crate) const REFINE_FACTOR: usize = 8;
+/// Nested refinements of one place count at most this many times.
+const MAX_NESTED_REFINEMENTS: u32 = 3;
 
 /// A local minimum of `|q'|` below this fraction of its largest value along the path is put
 /// into the integration grid.
@@ -87,7 +93,14 @@ const STOP_ITERATIONS: usize = 80;
 
 impl FineGrid {
     /// Builds the integration grid for `grid` (see [`NiSettings`] for the step rule).
-    pub fn new(problem: &Problem, grid: &Grid, settings: &NiSettings) -> Result<Self> {
+    /// `zones`: intervals of `s` where the steps are refined [`REFINE_FACTOR`]-fold, once per
+    /// zone that contains a step's midpoint (after a numerical failure there).
+    pub fn new(
+        problem: &Problem,
+        grid: &Grid,
+        settings: &NiSettings,
+        zones: &[(Real, Real)],
+    ) -> Result<Self> {
         let pts = grid.points();
         let n = grid.stages();
         let (a, b) = grid.domain();
@@ -138,6 +151,33 @@ impl FineGrid {
                     settings.max_steps
                 )));
             }
+        }
+        if !zones.is_empty() {
+            let mut refined = Vec::with_capacity(s.len());
+            refined.push(s[0]);
+            for w in s.windows(2) {
+                let mid = 0.5 * (w[0] + w[1]);
+                let c = zones.iter().filter(|z| mid >= z.0 && mid <= z.1).count() as u32;
+                let pieces = REFINE_FACTOR.pow(c.min(MAX_NESTED_REFINEMENTS));
+                for q in 1..pieces {
+                    refined.push(w[0] + (w[1] - w[0]) * q as Real / pieces as Real);
+                }
+                refined.push(w[1]);
+                if refined.len() > settings.max_steps + 1 {
+                    return Err(ToppError::Unsupported(format!(
+                        "NI would need more than NiSettings::max_steps = {} integration steps on this grid; raise max_steps or max_step",
+                        settings.max_steps
+                    )));
+                }
+            }
+            let mut j = 0;
+            for o in out.iter_mut() {
+                while refined[j] < s[*o] {
+                    j += 1;
+                }
+                *o = j;
+            }
+            s = refined;
         }
         // Stops of the path (q' = 0: every row is singular there at once) become integration
         // points, so that the passes see the bound x <= x* that holds only at the stop itself.
@@ -239,9 +279,16 @@ impl Controllable {
 /// The result of the forward pass on the integration grid.
 pub(crate) struct Forward {
     pub x: Vec<Real>,
-    pub arcs: Vec<Arc>,
+    pub arcs: Vec<ArcKind>,
     pub binding: Vec<Binding>,
     pub switch_points: Vec<SwitchPoint>,
+}
+
+/// A pass that found no solution: where and why, and whether the integration grid should be
+/// refined there and the solve repeated (a failure that may be numerical).
+pub(crate) struct Failure {
+    pub infeasibility: Infeasibility,
+    pub refine_at: Option<Real>,
 }
 
 /// The two passes with their buffers.
@@ -466,19 +513,40 @@ impl<'p> Solver<'p> {
             } else {
                 self.ev.eval_point(t0 + dh, &mut b)?;
             }
-            match rk4(&a, &m, &b, v, dh, side, limit) {
-                Step::Value(w) => v = w,
-                Step::Stiff if j == 0 => {
-                    let f = bound(&a, v, side).0;
-                    if !f.is_finite() {
-                        result = None;
-                        break;
+            // The substep touching rest (x at its larger-s end below `AT_REST` times its
+            // change) is first order with the field at that end, decided on the same value in
+            // both passes, so that they invert each other exactly there: backwards
+            // x_a = x_b - 2 d f(b, x_b), forwards x_b - 2 d f(b, x_b) = x_a.
+            let late_rows = if backward { &a } else { &b };
+            let first_order = if backward {
+                let f = bound(late_rows, v, side).0;
+                (f.is_finite() && v < AT_REST * 2.0 * hs * f.abs()).then_some(v + 2.0 * dh * f)
+            } else {
+                implicit_at_end(late_rows, v, hs, side).filter(|&w| {
+                    let f = bound(late_rows, w, side).0;
+                    f.is_finite() && w < AT_REST * 2.0 * hs * f.abs()
+                })
+            };
+            if let Some(w) = first_order {
+                v = w;
+            } else {
+                match rk4(&a, &m, &b, v, dh, side, limit) {
+                    Step::Value(w) => v = w,
+                    Step::Stiff => {
+                        let w = if backward {
+                            let f = bound(&a, v, side).0;
+                            f.is_finite().then_some(v + 2.0 * dh * f)
+                        } else {
+                            implicit_at_end(&b, v, hs, side)
+                        };
+                        match w {
+                            Some(w) => v = w,
+                            None => {
+                                result = None;
+                                break;
+                            }
+                        }
                     }
-                    v += 2.0 * dh * f;
-                }
-                Step::Stiff => {
-                    result = None;
-                    break;
                 }
             }
             std::mem::swap(&mut a, &mut b);
@@ -596,7 +664,7 @@ impl<'p> Solver<'p> {
     }
 
     /// The backward pass: controllable sets from the end condition back to the start.
-    pub fn backward(&mut self) -> Result<std::result::Result<Controllable, Infeasibility>> {
+    pub fn backward(&mut self) -> Result<std::result::Result<Controllable, Failure>> {
         let m = self.fg.steps();
         let mut flat = Vec::with_capacity(m + 1);
         let mut offs = Vec::with_capacity(m + 2);
@@ -638,7 +706,10 @@ impl<'p> Solver<'p> {
                 )
             };
             let constraint = culprit.or(self.p_start.x_hi_row);
-            return Ok(Err(self.infeasible(m, constraint, message)));
+            return Ok(Err(Failure {
+                infeasibility: self.infeasible(m, constraint, message),
+                refine_at: None,
+            }));
         }
         offs.push(0);
         flat.push(Interval {
@@ -741,7 +812,13 @@ impl<'p> Solver<'p> {
             mvc[k] = top_of(&self.a_set);
             intersect(&self.mapped, &self.a_set, &mut next);
             if next.is_empty() {
-                return Ok(Err(self.backward_failure(k, culprit)));
+                // An empty admissible set is exact; an empty image of the next set may be the
+                // integrator's (a singular point inside the step): refine and retry.
+                let refine_at = (!self.a_set.is_empty()).then_some(s0);
+                return Ok(Err(Failure {
+                    infeasibility: self.backward_failure(k, culprit),
+                    refine_at,
+                }));
             }
             if next.len() > self.settings.max_intervals {
                 let drop = next.len() - self.settings.max_intervals;
@@ -820,10 +897,7 @@ impl<'p> Solver<'p> {
 
     /// The forward pass: from the start speed, the largest controllable `x` reachable at each
     /// step.
-    pub fn forward(
-        &mut self,
-        ctl: &Controllable,
-    ) -> Result<std::result::Result<Forward, Infeasibility>> {
+    pub fn forward(&mut self, ctl: &Controllable) -> Result<std::result::Result<Forward, Failure>> {
         let m = self.fg.steps();
         let mut x = vec![0.0; m + 1];
         let mut arcs = Vec::with_capacity(m);
@@ -846,7 +920,10 @@ impl<'p> Solver<'p> {
                     hi.max(0.0).sqrt(),
                     self.fg.s[0]
                 );
-                return Ok(Err(self.infeasible(0, None, message)));
+                return Ok(Err(Failure {
+                    infeasibility: self.infeasible(0, None, message),
+                    refine_at: None,
+                }));
             }
         }
         for k in 0..m {
@@ -892,6 +969,23 @@ impl<'p> Solver<'p> {
             let explicit = scheme == Scheme::Start;
             let next = ctl.set(k + 1);
             let mut choice = pick(next, r_lo, r_hi);
+            // Leaving the maximum velocity curve on an acceleration arc, RK4's stages run
+            // above the curve, where the fields ignore first-order limits: keep the step's
+            // chord admissible at its midpoint.
+            if matches!(choice.kind, Picked::Reach)
+                && ctl.mvc[k].is_finite()
+                && xk >= ctl.mvc[k] * (1.0 - 1e-9)
+            {
+                admissible(&self.p_mid, &mut self.w, &mut self.a_probe)?;
+                let mid_top = top_of(&self.a_probe);
+                if mid_top.is_finite() {
+                    let cap = 2.0 * mid_top - xk;
+                    if cap < choice.x {
+                        self.stats.midpoint_caps += 1;
+                        choice = pick(next, r_lo.min(cap), cap.max(r_lo));
+                    }
+                }
+            }
             if choice.gap > 0.0 && !explicit {
                 let other = pick(next, e_lo, e_hi);
                 if other.gap < choice.gap {
@@ -917,7 +1011,10 @@ impl<'p> Solver<'p> {
                     "numerical failure of NI's forward pass at s = {s0:.6}: the reachable path speeds miss the controllable set by {:.3e} in sdot^2 (x = {xk:.6e}); try a smaller NiSettings::max_step",
                     choice.gap
                 );
-                return Ok(Err(self.infeasible(k, None, message)));
+                return Ok(Err(Failure {
+                    infeasibility: self.infeasible(k, None, message),
+                    refine_at: Some(s0),
+                }));
             }
             self.stats.max_recovery = self.stats.max_recovery.max(choice.gap / scale);
             if !choice.x.is_finite() {
@@ -930,26 +1027,26 @@ impl<'p> Solver<'p> {
             let hi_id = rb.map(|r| self.p_start.ids[r]);
             let (arc, bind) = match choice.kind {
                 Picked::Reach => (
-                    Arc::Accel,
+                    ArcKind::Accel,
                     hi_id.map_or(Binding::None, |id| Binding::Row { id }),
                 ),
                 Picked::Edge(Edge::Flow) => (
-                    Arc::Decel,
+                    ArcKind::Decel,
                     lo_id.map_or(Binding::Controllability, |id| Binding::Row { id }),
                 ),
                 Picked::Edge(Edge::Velocity(row)) => (
-                    Arc::VelocityLimit,
+                    ArcKind::VelocityLimit,
                     row.map_or(Binding::Controllability, |id| Binding::Velocity { id }),
                 ),
                 Picked::Edge(Edge::Boundary) => (
-                    Arc::Boundary,
+                    ArcKind::Boundary,
                     hi_id
                         .or(lo_id)
                         .map_or(Binding::Controllability, |id| Binding::Row { id }),
                 ),
-                Picked::Edge(Edge::Corner) => (Arc::Corner, Binding::Controllability),
+                Picked::Edge(Edge::Corner) => (ArcKind::Corner, Binding::Controllability),
                 Picked::Edge(Edge::End) | Picked::Edge(Edge::Unbounded) => {
-                    (Arc::End, Binding::Controllability)
+                    (ArcKind::End, Binding::Controllability)
                 }
             };
             arcs.push(arc);
@@ -990,6 +1087,47 @@ enum Which {
     EndLeft,
     Left,
 }
+
+/// The forward first-order step with the field at its end: the `x_b` with
+/// `x_b - 2 d f(p_b, x_b) = x_a` (`d > 0`), by bisection from `[0, 2 x_a + 8 d |f|]` (grown
+/// until it holds the root); a value `<= 0` when even `x_b = 0` is too high (the step leaves
+/// `x >= 0`), `None` when no root is found.
+fn implicit_at_end(p_b: &PointRows, x_a: Real, d: Real, side: Side) -> Option<Real> {
+    let g = |x: Real| x - 2.0 * d * bound(p_b, x, side).0 - x_a;
+    let f_a = bound(p_b, x_a, side).0;
+    if !f_a.is_finite() {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, 2.0 * x_a + 8.0 * d * f_a.abs() + 1e-300);
+    let g_lo = g(lo);
+    if !g_lo.is_finite() {
+        return None;
+    }
+    if g_lo > 0.0 {
+        // Even x_b = 0 is not low enough: the step leaves x >= 0 (the reach ends below 0).
+        return Some((x_a + 2.0 * d * f_a).min(0.0));
+    }
+    let mut grow = 0;
+    while g(hi) < 0.0 {
+        hi *= 2.0;
+        grow += 1;
+        if grow > 60 || !hi.is_finite() {
+            return None;
+        }
+    }
+    for _ in 0..IMPLICIT_ITERATIONS {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// Bisection steps of [`implicit_at_end`] (the bracket shrinks by `2^-n`).
+const IMPLICIT_ITERATIONS: usize = 100;
 
 /// What the forward pass took.
 #[derive(Clone, Copy, Debug)]
@@ -1062,11 +1200,11 @@ fn nearest(set: &[Interval], x: Real) -> Option<(Real, Real)> {
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-/// Switching points from the arcs of the forward pass (see [`Arc`]); points closer than
+/// Switching points from the arcs of the forward pass (see [`ArcKind`]); points closer than
 /// [`MERGE_STEPS`] integration steps are merged, keeping the most specific kind.
 fn switch_points(
     fg: &FineGrid,
-    arcs: &[Arc],
+    arcs: &[ArcKind],
     lo_rows: &[Option<RowId>],
     hi_rows: &[Option<RowId>],
     sign_changes: &[(usize, RowId)],
@@ -1076,13 +1214,13 @@ fn switch_points(
     let mut found: Vec<(usize, SwitchKind)> = Vec::new();
     for k in 1..m {
         let (prev, cur) = (arcs[k - 1], arcs[k]);
-        if prev == cur || cur == Arc::End || prev == Arc::End {
+        if prev == cur || cur == ArcKind::End || prev == ArcKind::End {
             continue;
         }
         let kind = match (prev, cur) {
-            (Arc::VelocityLimit, _) | (_, Arc::VelocityLimit) => SwitchKind::VelocityLimit,
-            (Arc::Accel, Arc::Decel) => SwitchKind::AccelToDecel,
-            (Arc::Corner, _) | (_, Arc::Corner) => SwitchKind::Discontinuous,
+            (ArcKind::VelocityLimit, _) | (_, ArcKind::VelocityLimit) => SwitchKind::VelocityLimit,
+            (ArcKind::Accel, ArcKind::Decel) => SwitchKind::AccelToDecel,
+            (ArcKind::Corner, _) | (_, ArcKind::Corner) => SwitchKind::Discontinuous,
             _ => classify(fg, k, lo_rows, hi_rows, sign_changes, mvc),
         };
         found.push((k, kind));
@@ -1115,6 +1253,9 @@ fn switch_points(
 /// A step of speed-dependent rows starting below this many times its change of `x` is split
 /// into [`NEAR_REST_SUBSTEPS`] substeps.
 const NEAR_REST: Real = 5.0;
+/// A substep whose `x` at its larger-`s` end is below this many times its change of `x` is a
+/// first-order step (see [`Solver::substepped`]).
+const AT_REST: Real = 2.0;
 /// Substeps of a step near rest.
 const NEAR_REST_SUBSTEPS: usize = 32;
 
