@@ -214,6 +214,27 @@ fn fixtures_ni_matches_ra_within_its_discretization_error() {
     for name in FIXTURES {
         let loaded = load_problem_file(fixture(&format!("topp/problems/{name}.json"))).unwrap();
         let d = compare_with_ra(name, &loaded.problem);
+        if name == "a_panda_va" {
+            // Velocity + acceleration: the profile rides the joint velocity limits.
+            let r = ni(&loaded.problem, 400, &NiSettings::default());
+            let p = r.outcome.profile().unwrap();
+            let on_limit = p
+                .binding
+                .iter()
+                .filter(|b| matches!(b, tandem_topp::Binding::Velocity { .. }))
+                .count();
+            let names = p.binding_names(&loaded.problem);
+            eprintln!(
+                "a_panda_va N=400: {on_limit} stages on a velocity limit, e.g. {:?}",
+                names.iter().find(|n| n.starts_with("joint_velocity"))
+            );
+            assert!(on_limit > 20, "{on_limit}");
+            assert!(
+                p.switch_points
+                    .iter()
+                    .any(|sp| sp.kind == SwitchKind::VelocityLimit)
+            );
+        }
         // RA's error is not monotone in N on every problem (on c_ur5_vt, RA at N = 400 happens
         // to be closer to the optimum than at N = 1600: RA at N = 102400 gives 5.1603355 s, NI
         // 5.160321 s), so the shrinking is asserted from N = 100 on.
