@@ -1,18 +1,48 @@
 //! `tandem`: time-optimal trajectories for robot systems, from the command line.
 //!
-//! Exit codes: 0 solved, 1 bad input, 2 infeasible, 3 internal failure. With `--json`, one JSON
-//! object is printed on stdout in every case (`{"status": "error", "message": ...}` on errors).
+//! Exit codes: 0 solved, 1 bad input, 2 infeasible (or, for `tandem check`, limits exceeded),
+//! 3 internal failure. With `--json`, one JSON object is printed on stdout in every case
+//! (`{"status": "error", "message": ...}` on errors).
+//!
+//! The pipeline, one module per stage: [`scenario`] (the file as written) -> [`study`] (the
+//! system, its planning problem and settings) -> [`plan`] (the planners) -> [`solve`]
+//! (trajectory, tandem-topp's checker, results, [`plots`], summary). Commands: [`solve_cmd`],
+//! [`check_cmd`], [`dynamics_cmd`], [`bench_cmd`], [`batch_cmd`].
+//!
+//! Snapshot tests compare the terminal summary with files in `tests/snapshots/` after
+//! replacing timings; a tiny helper does this instead of a snapshot crate because the
+//! normalization (timings, temporary paths) is specific and needs no regex engine.
 
+mod batch_cmd;
+mod bench_cmd;
+mod check_cmd;
 mod dynamics_cmd;
 mod exit;
+mod plan;
+mod plots;
+mod progress;
+mod scenario;
+mod solve;
 mod solve_cmd;
+mod study;
+mod suggest;
 
 use clap::{Parser, Subcommand};
 use exit::CliError;
 
-/// Tandem plans optimal trajectories for robot systems and proves that they respect every limit.
+/// Tandem plans time-optimal robot trajectories and checks that they respect every limit.
 #[derive(Parser, Debug)]
-#[command(name = "tandem", version, about, long_about = None)]
+#[command(
+    name = "tandem",
+    version,
+    about,
+    long_about = None,
+    after_help = "Start here:
+  tandem solve scenarios/panda_quickstart.toml     plan, check, write results and plots
+  tandem check scenarios/panda_quickstart.toml tandem-out/panda_quickstart/trajectory.csv
+
+Scenario files are documented in docs/scenarios.md."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -20,8 +50,14 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Plan a problem: the time-optimal path parameterization, its timing and report.
+    /// Plan a scenario or benchmark problem: trajectory, checker verdict, results and plots.
     Solve(solve_cmd::SolveArgs),
+    /// Check a trajectory (CSV, from Tandem or elsewhere) against a scenario's limits.
+    Check(check_cmd::CheckArgs),
+    /// Plan many scenarios in parallel on all cores, with a summary table.
+    Batch(batch_cmd::BatchArgs),
+    /// Time the planners on the bundled benchmark problems at N = 100, 1000, 10000.
+    Bench(bench_cmd::BenchArgs),
     /// Kinematics and dynamics of a model at given states (RNEA, CRBA, gravity, Jacobian).
     Dynamics(dynamics_cmd::DynamicsArgs),
 }
@@ -31,6 +67,9 @@ impl Command {
         match self {
             Command::Dynamics(a) => a.json,
             Command::Solve(a) => a.json,
+            Command::Check(a) => a.json,
+            Command::Batch(a) => a.json,
+            Command::Bench(a) => a.json,
         }
     }
 }
@@ -45,6 +84,9 @@ fn main() {
     let outcome = std::panic::catch_unwind(|| match &cli.command {
         Command::Dynamics(args) => dynamics_cmd::run(args),
         Command::Solve(args) => solve_cmd::run(args),
+        Command::Check(args) => check_cmd::run(args),
+        Command::Batch(args) => batch_cmd::run(args),
+        Command::Bench(args) => bench_cmd::run(args),
     })
     .unwrap_or_else(|_| {
         Err(CliError::internal(
@@ -67,8 +109,9 @@ fn main() {
                     serde_json::to_string_pretty(&e.to_json()).unwrap_or_default()
                 );
             }
-            let label = match e.kind {
-                exit::ExitKind::Infeasible => "infeasible",
+            let label = match (e.kind, &cli.command) {
+                (exit::ExitKind::Infeasible, Command::Check(_)) => "limits exceeded",
+                (exit::ExitKind::Infeasible, _) => "infeasible",
                 _ => "error",
             };
             eprintln!("tandem: {label}: {}", e.message);

@@ -1,0 +1,351 @@
+//! Value types of scenario files that accept several spellings (a number for every joint or a
+//! list per joint; `"model"` or numbers; ...). Each has a hand-written `Deserialize` so that a
+//! wrong value is reported at its own line and column with a sentence that says what is
+//! accepted (serde's untagged enums only say "did not match any variant").
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, de::value::MapAccessDeserializer};
+use std::fmt;
+
+/// A per-joint quantity: one number for every joint, or one per joint (in the model's joint
+/// order). Every entry is finite.
+#[derive(Clone, Debug, PartialEq)]
+pub enum JointValues {
+    /// The same value for every joint.
+    All(f64),
+    /// One value per joint.
+    Each(Vec<f64>),
+}
+
+impl JointValues {
+    /// The values for `dof` joints; `what` names the field in the error.
+    pub fn resolve(&self, what: &str, dof: usize) -> Result<Vec<f64>, String> {
+        match self {
+            JointValues::All(v) => Ok(vec![*v; dof]),
+            JointValues::Each(v) if v.len() == dof => Ok(v.clone()),
+            JointValues::Each(v) => Err(format!(
+                "{what} has {} entries, the robot has {dof} joints",
+                v.len()
+            )),
+        }
+    }
+
+    /// Every value, for range checks.
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            JointValues::All(v) => vec![*v],
+            JointValues::Each(v) => v.clone(),
+        }
+    }
+}
+
+fn finite<E: de::Error>(v: f64) -> Result<f64, E> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(E::custom(format!("{v} is not a finite number")))
+    }
+}
+
+struct JointValuesVisitor;
+
+impl<'de> Visitor<'de> for JointValuesVisitor {
+    type Value = JointValues;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number (for every joint) or a list of numbers (one per joint)")
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<JointValues, E> {
+        Ok(JointValues::All(finite(v)?))
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<JointValues, E> {
+        Ok(JointValues::All(v as f64))
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<JointValues, E> {
+        Ok(JointValues::All(v as f64))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<JointValues, A::Error> {
+        let mut out = Vec::new();
+        while let Some(v) = seq.next_element::<f64>()? {
+            out.push(
+                finite(v).map_err(|e: A::Error| {
+                    de::Error::custom(format!("entry {}: {e}", out.len()))
+                })?,
+            );
+        }
+        Ok(JointValues::Each(out))
+    }
+}
+
+impl<'de> Deserialize<'de> for JointValues {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(JointValuesVisitor)
+    }
+}
+
+/// A joint limit (velocity, acceleration or torque): what the user wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LimitSpec {
+    /// `"model"` (or `"urdf"`): the robot description's limits, times `scale`.
+    FromModel {
+        /// Factor applied to the model's limits (> 0).
+        scale: f64,
+    },
+    /// `"none"`: no limit.
+    None,
+    /// Symmetric limits `|value| <= max` (a number or one per joint, > 0).
+    Symmetric(JointValues),
+    /// `{ lower = [...], upper = [...] }`: asymmetric limits.
+    Bounds {
+        /// Lower bounds.
+        lower: JointValues,
+        /// Upper bounds.
+        upper: JointValues,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LimitTable {
+    scale: Option<f64>,
+    lower: Option<JointValues>,
+    upper: Option<JointValues>,
+}
+
+fn positive<E: de::Error>(values: &[f64]) -> Result<(), E> {
+    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| **v <= 0.0) {
+        let at = if values.len() > 1 {
+            format!(" (entry {i})")
+        } else {
+            String::new()
+        };
+        return Err(E::custom(format!(
+            "a limit must be positive, got {v}{at}; write {{ lower = [...], upper = [...] }} for bounds that are not symmetric about zero"
+        )));
+    }
+    Ok(())
+}
+
+struct LimitVisitor;
+
+impl<'de> Visitor<'de> for LimitVisitor {
+    type Value = LimitSpec;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(
+            "\"model\", \"none\", a number, a list of numbers, { scale = ... } or { lower = [...], upper = [...] }",
+        )
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<LimitSpec, E> {
+        match v {
+            "model" | "urdf" => Ok(LimitSpec::FromModel { scale: 1.0 }),
+            "none" => Ok(LimitSpec::None),
+            other => Err(E::custom(format!(
+                "unknown limit '{other}': expected \"model\" (the robot description's limits), \"none\", numbers, {{ scale = ... }} or {{ lower = [...], upper = [...] }}{}",
+                crate::suggest::did_you_mean(other, &["model", "urdf", "none"])
+            ))),
+        }
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<LimitSpec, E> {
+        let v = finite(v)?;
+        positive(&[v])?;
+        Ok(LimitSpec::Symmetric(JointValues::All(v)))
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<LimitSpec, E> {
+        self.visit_f64(v as f64)
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<LimitSpec, E> {
+        self.visit_f64(v as f64)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<LimitSpec, A::Error> {
+        let v = JointValuesVisitor.visit_seq(seq)?;
+        positive(&v.values())?;
+        Ok(LimitSpec::Symmetric(v))
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<LimitSpec, A::Error> {
+        let t = LimitTable::deserialize(MapAccessDeserializer::new(map))?;
+        match (t.scale, t.lower, t.upper) {
+            (Some(s), None, None) => {
+                if !(s.is_finite() && s > 0.0) {
+                    return Err(de::Error::custom(format!(
+                        "scale = {s}: the factor on the model's limits must be positive"
+                    )));
+                }
+                Ok(LimitSpec::FromModel { scale: s })
+            }
+            (None, Some(lower), Some(upper)) => Ok(LimitSpec::Bounds { lower, upper }),
+            _ => Err(de::Error::custom(
+                "write either { scale = factor } (the model's limits scaled) or { lower = [...], upper = [...] }",
+            )),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for LimitSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(LimitVisitor)
+    }
+}
+
+/// `torque_speed` of `[limits]`: the model's laws, constant limits, or a law for every joint.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum TorqueSpeedChoice {
+    /// `"model"` (default): the laws of the robot description (model files can give one per
+    /// joint; URDF has none, so constant).
+    #[default]
+    Model,
+    /// `"constant"`: constant torque limits even where the model gives a law.
+    Constant,
+    /// A linear law for every joint (see [`LinearLawSpec`]).
+    Linear(LinearLawSpec),
+}
+
+/// `{ kind = "linear", ... }`: the driving torque falls linearly from the stall torque (the
+/// torque limit) at rest to zero at the no-load speed.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearLawSpec {
+    /// Must be `"linear"` (or `"constant"`, which means the same as the string `"constant"`).
+    pub kind: String,
+    /// Joint speed at which the driving torque reaches zero (rad/s or m/s).
+    pub no_load_speed: Option<JointValues>,
+    /// Fraction of the stall torque left at the joint's velocity limit, in [0, 1): sets the
+    /// no-load speed to `velocity_limit / (1 - fraction)`.
+    pub fraction_at_velocity_limit: Option<JointValues>,
+    /// `"symmetric"` (default), `"motor_line"` or `"stall"`: the limit on braking torque.
+    pub braking: Option<tandem_model::BrakingQuadrant>,
+}
+
+struct TorqueSpeedVisitor;
+
+impl<'de> Visitor<'de> for TorqueSpeedVisitor {
+    type Value = TorqueSpeedChoice;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("\"model\", \"constant\" or { kind = \"linear\", ... }")
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<TorqueSpeedChoice, E> {
+        match v {
+            "model" => Ok(TorqueSpeedChoice::Model),
+            "constant" => Ok(TorqueSpeedChoice::Constant),
+            other => Err(E::custom(format!(
+                "unknown torque_speed '{other}': expected \"model\", \"constant\" or {{ kind = \"linear\", ... }}{}",
+                crate::suggest::did_you_mean(other, &["model", "constant"])
+            ))),
+        }
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<TorqueSpeedChoice, A::Error> {
+        let law = LinearLawSpec::deserialize(MapAccessDeserializer::new(map))?;
+        match law.kind.as_str() {
+            "constant" => Ok(TorqueSpeedChoice::Constant),
+            "linear" => {
+                match (&law.no_load_speed, &law.fraction_at_velocity_limit) {
+                    (Some(_), Some(_)) | (None, None) => {
+                        return Err(de::Error::custom(
+                            "a linear torque-speed law needs exactly one of no_load_speed and fraction_at_velocity_limit",
+                        ));
+                    }
+                    (Some(w), None) => {
+                        if let Some(v) = w.values().iter().find(|v| **v <= 0.0) {
+                            return Err(de::Error::custom(format!(
+                                "no_load_speed = {v}: must be positive"
+                            )));
+                        }
+                    }
+                    (None, Some(f)) => {
+                        if let Some(v) = f.values().iter().find(|v| !(0.0..1.0).contains(*v)) {
+                            return Err(de::Error::custom(format!(
+                                "fraction_at_velocity_limit = {v}: must be in [0, 1)"
+                            )));
+                        }
+                    }
+                }
+                Ok(TorqueSpeedChoice::Linear(law))
+            }
+            other => Err(de::Error::custom(format!(
+                "unknown kind '{other}': expected \"linear\" or \"constant\"{}",
+                crate::suggest::did_you_mean(other, &["linear", "constant"])
+            ))),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for TorqueSpeedChoice {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(TorqueSpeedVisitor)
+    }
+}
+
+/// One table or a list of tables (`x = { ... }` or `[[x]]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OneOrMany<T>(pub Vec<T>);
+
+impl<T> Default for OneOrMany<T> {
+    fn default() -> Self {
+        Self(Vec::new())
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a table or a list of tables")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element::<T>()? {
+                    out.push(v);
+                }
+                Ok(OneOrMany(out))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                Ok(OneOrMany(vec![T::deserialize(
+                    MapAccessDeserializer::new(map),
+                )?]))
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+/// `gridpoints` of `[planner]`: a number of stages or `"auto"`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GridpointsSpec {
+    /// N uniform stages (N + 1 gridpoints).
+    Stages(usize),
+    /// toppra-style automatic grid ([`crate::scenario::AutoGridSpec`]).
+    Auto,
+}
+
+impl<'de> Deserialize<'de> for GridpointsSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = GridpointsSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number of stages (>= 1) or \"auto\"")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<GridpointsSpec, E> {
+                if v < 1 {
+                    return Err(E::custom(format!(
+                        "gridpoints = {v}: a grid needs at least 1 stage"
+                    )));
+                }
+                Ok(GridpointsSpec::Stages(v as usize))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<GridpointsSpec, E> {
+                self.visit_i64(v.min(i64::MAX as u64) as i64)
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<GridpointsSpec, E> {
+                if v == "auto" {
+                    Ok(GridpointsSpec::Auto)
+                } else {
+                    Err(E::custom(format!(
+                        "gridpoints = \"{v}\": expected a number of stages or \"auto\""
+                    )))
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}

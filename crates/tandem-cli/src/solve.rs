@@ -1,0 +1,754 @@
+//! Solving a study: plan, sample the trajectory, check it, write the results, summarize.
+//!
+//! The result of every study is a [`Solved`]: the JSON object `--json` prints (the fields of
+//! issue 4: `status`, `method`, `duration`, `gridpoints`, `sd_sq`, `switch_points`, `timing`,
+//! `check`, plus the scenario's extras) and the readable summary. Other kinds of system add a
+//! `solve_*` function here that returns the same.
+
+use crate::exit::CliError;
+use crate::plan::{PlanRun, run_planner};
+use crate::plots::{self, JointPanels, JointSeries, PhasePlane, PhaseProfile};
+use crate::study::{DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm, Study, System};
+use serde::Serialize;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use tandem_topp::checker::{CheckReport, CheckSettings, check_trajectory as check_trajectory_lib};
+use tandem_topp::trajectory::{Trajectory, TrajectoryOptions, TrajectorySamples};
+use tandem_topp::{Outcome, Profile};
+
+/// Most points of the maximum velocity curve computed for plots and `profile.json`.
+pub const MVC_POINTS: usize = 1500;
+/// Fewest samples of the dense time sampling the trajectory is checked on (between its
+/// gridpoints; the checker adds every gridpoint state).
+pub const MIN_CHECK_SAMPLES: usize = 20_000;
+/// Samples per stage of the dense check sampling.
+pub const CHECK_SAMPLES_PER_STAGE: usize = 20;
+/// Most samples of the dense check sampling.
+pub const MAX_CHECK_SAMPLES: usize = 400_000;
+
+/// How to solve.
+#[derive(Clone, Copy, Debug)]
+pub struct SolveOptions {
+    /// Solve the main planner this many times for the timing.
+    pub repeats: usize,
+    /// Draw a spinner while planning.
+    pub progress: bool,
+}
+
+/// Whether a plan was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// A plan (exit code 0).
+    Optimal,
+    /// No plan exists (exit code 2).
+    Infeasible,
+}
+
+/// The answer of a study.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    /// Found or not.
+    pub status: Status,
+    /// The JSON object of `--json`.
+    pub json: Value,
+    /// The readable summary.
+    pub summary: String,
+    /// The message of an infeasible problem.
+    pub message: String,
+    /// Duration of the plan (s; infinite when infeasible).
+    pub duration: f64,
+    /// Largest checker violation (fraction of a limit), when checked.
+    pub check: Option<f64>,
+    /// Main planner's time (ms, median).
+    pub solve_ms: f64,
+}
+
+/// Solves a study.
+pub fn solve_study(study: &Study, opts: &SolveOptions) -> Result<Solved, CliError> {
+    match &study.system {
+        System::SingleArm(arm) => solve_single_arm(study, arm, opts),
+    }
+}
+
+/// Energy figures of a sampled trajectory (trapezoid rule in time).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Energy {
+    /// `integral sum_j |tau_j qdot_j| dt` (J): work the drives spend, braking counted.
+    pub absolute_work: f64,
+    /// `integral sum_j max(0, tau_j qdot_j) dt` (J): work the drives put in.
+    pub positive_work: f64,
+}
+
+fn energy(s: &TrajectorySamples) -> Option<Energy> {
+    if !s.has_tau() || s.len() < 2 {
+        return None;
+    }
+    let n = s.dof;
+    let power = |k: usize| -> (f64, f64) {
+        let mut abs = 0.0;
+        let mut pos = 0.0;
+        for j in 0..n {
+            let p = s.tau[k * n + j] * s.qdot[k * n + j];
+            abs += p.abs();
+            pos += p.max(0.0);
+        }
+        (abs, pos)
+    };
+    let mut e = Energy {
+        absolute_work: 0.0,
+        positive_work: 0.0,
+    };
+    let mut prev = power(0);
+    for k in 1..s.len() {
+        let cur = power(k);
+        let dt = s.t[k] - s.t[k - 1];
+        e.absolute_work += 0.5 * dt * (prev.0 + cur.0);
+        e.positive_work += 0.5 * dt * (prev.1 + cur.1);
+        prev = cur;
+    }
+    Some(e)
+}
+
+/// Checks the trajectory with tandem-topp's independent checker (at the gridpoints and on a
+/// dense uniform time sampling between them) and samples it densely for the energy figures.
+fn check_trajectory(
+    arm: &SingleArm,
+    traj: &Trajectory,
+) -> Result<(CheckReport, TrajectorySamples), CliError> {
+    let stages = traj.stages();
+    let count = (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES);
+    let limits = arm
+        .limits
+        .checker_limits(&arm.model, arm.problem.path.clone())
+        .map_err(|e| CliError::internal(format!("checker limits: {e}")))?;
+    let settings = CheckSettings {
+        min_samples: count,
+        samples_per_stage: CHECK_SAMPLES_PER_STAGE,
+        ..CheckSettings::default()
+    };
+    let report = check_trajectory_lib(traj, &limits, &settings)
+        .map_err(|e| CliError::internal(format!("checking the trajectory: {e}")))?;
+    let t_end = traj.duration();
+    let times: Vec<f64> = (0..=count)
+        .map(|k| t_end * k as f64 / count as f64)
+        .collect();
+    let dense = traj
+        .sample_at(&times)
+        .map_err(|e| CliError::internal(format!("sampling the trajectory: {e}")))?;
+    Ok((report, dense))
+}
+
+fn fmt_time(t: f64) -> String {
+    if t.is_finite() {
+        format!("{t:.4} s")
+    } else {
+        "infinite".into()
+    }
+}
+
+fn pct(v: f64) -> String {
+    format!("{:.4}%", 100.0 * v)
+}
+
+/// Binding limits: name and fraction of stages, most frequent first.
+fn binding_shares(names: &[String]) -> Vec<(String, f64)> {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for n in names {
+        match counts.iter_mut().find(|(k, _)| k == n) {
+            Some((_, c)) => *c += 1,
+            None => counts.push((n.clone(), 1)),
+        }
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let total = names.len().max(1) as f64;
+    counts
+        .into_iter()
+        .map(|(k, c)| (k, c as f64 / total))
+        .collect()
+}
+
+fn switch_json(p: &Profile) -> (Vec<f64>, Vec<tandem_topp::SwitchKind>) {
+    (
+        p.switch_points.iter().map(|s| s.s).collect(),
+        p.switch_points.iter().map(|s| s.kind).collect(),
+    )
+}
+
+fn sdot_at(p: &Profile, s: f64) -> f64 {
+    let k = p.grid.partition_point(|&g| g < s).min(p.grid.len() - 1);
+    p.x[k].max(0.0).sqrt()
+}
+
+fn compare_json(arm: &SingleArm, runs: &[PlanRun], main_duration: f64) -> Vec<Value> {
+    runs.iter()
+        .map(|r| match &r.outcome {
+            Outcome::Solved(p) => {
+                let (sw, kinds) = switch_json(p);
+                json!({
+                    "method": r.method.name(),
+                    "status": "optimal",
+                    "duration": p.duration(),
+                    "relative_to_main": p.duration() / main_duration - 1.0,
+                    "stages": p.u.len(),
+                    "switch_points": sw,
+                    "switch_point_kinds": kinds,
+                    "timing": r.timing,
+                    "dp": r.dp,
+                    "binding": p.binding_names(&arm.problem),
+                    "gridpoints": p.grid,
+                    "sd_sq": p.x,
+                })
+            }
+            Outcome::Infeasible(inf) => json!({
+                "method": r.method.name(),
+                "status": "infeasible",
+                "message": inf.message,
+                "s": inf.s,
+                "gridpoint": inf.gridpoint,
+                "constraint": inf.constraint,
+                "timing": r.timing,
+            }),
+        })
+        .collect()
+}
+
+fn plot_grid(grid: &[f64]) -> Vec<f64> {
+    if grid.len() <= MVC_POINTS {
+        return grid.to_vec();
+    }
+    let step = grid.len().div_ceil(MVC_POINTS);
+    let mut s: Vec<f64> = grid.iter().step_by(step).copied().collect();
+    if s.last() != grid.last() {
+        s.push(grid[grid.len() - 1]);
+    }
+    s
+}
+
+fn write_json(dir: &Path, name: &str, v: &Value) -> Result<PathBuf, CliError> {
+    let file = dir.join(name);
+    let text = serde_json::to_string_pretty(v).map_err(|e| CliError::internal(e.to_string()))?;
+    std::fs::write(&file, text + "\n")
+        .map_err(|e| CliError::input(format!("cannot write '{}': {e}", file.display())))?;
+    Ok(file)
+}
+
+fn phase_profiles(runs: &[&PlanRun]) -> Vec<PhaseProfile> {
+    runs.iter()
+        .filter_map(|r| r.outcome.profile().map(|p| (r, p)))
+        .map(|(r, p)| PhaseProfile {
+            label: format!("{}: {}", r.method.name(), fmt_time(p.duration())),
+            s: p.grid.clone(),
+            sdot: p.sdot(),
+            switches: p
+                .switch_points
+                .iter()
+                .map(|sw| (sw.s, sdot_at(p, sw.s)))
+                .collect(),
+        })
+        .collect()
+}
+
+fn joint_figures(
+    dir: &Path,
+    formats: &[String],
+    name: &str,
+    arm: &SingleArm,
+    s: &TrajectorySamples,
+) -> Result<Vec<PathBuf>, String> {
+    let n = s.dof;
+    let m = s.len();
+    let col = |v: &[f64], j: usize| -> Vec<f64> { (0..m).map(|k| v[k * n + j]).collect() };
+    let unit = |j: usize, rev: &str, pri: &str| -> String {
+        if arm.model.joint(j).kind == tandem_model::JointKind::Prismatic {
+            pri.to_string()
+        } else {
+            rev.to_string()
+        }
+    };
+    let all_revolute =
+        (0..n).all(|j| arm.model.joint(j).kind != tandem_model::JointKind::Prismatic);
+    let label = |what: &str, rev: &str, pri: &str| {
+        if all_revolute {
+            format!("{what} ({rev})")
+        } else {
+            format!("{what} ({rev} or {pri})")
+        }
+    };
+    let mut files = Vec::new();
+    let constant = |b: &Option<crate::study::Bounds>, j: usize| {
+        b.as_ref()
+            .map(|b| (vec![b.lower[j]; m], vec![b.upper[j]; m]))
+            .filter(|(l, u)| l[0].is_finite() || u[0].is_finite())
+    };
+    let vel = JointPanels {
+        title: format!("{name}: joint velocities and their limits"),
+        y_label: label("velocity", "rad/s", "m/s"),
+        t: s.t.clone(),
+        joints: (0..n)
+            .map(|j| JointSeries {
+                name: format!("{} ({})", s.joint_names[j], unit(j, "rad/s", "m/s")),
+                values: col(&s.qdot, j),
+                limits: constant(&arm.limits.velocity, j),
+            })
+            .collect(),
+    };
+    files.extend(plots::joint_panels(dir, "joint_velocity", formats, &vel)?);
+    let acc = JointPanels {
+        title: format!("{name}: joint accelerations and their limits"),
+        y_label: label("acceleration", "rad/s²", "m/s²"),
+        t: s.t.clone(),
+        joints: (0..n)
+            .map(|j| JointSeries {
+                name: format!("{} ({})", s.joint_names[j], unit(j, "rad/s²", "m/s²")),
+                values: col(&s.qddot, j),
+                limits: constant(&arm.limits.acceleration, j),
+            })
+            .collect(),
+    };
+    files.extend(plots::joint_panels(
+        dir,
+        "joint_acceleration",
+        formats,
+        &acc,
+    )?);
+    if s.has_tau() {
+        let limits = |j: usize| -> Option<(Vec<f64>, Vec<f64>)> {
+            let b = arm.limits.torque.as_ref()?;
+            if arm.limits.speed_law {
+                let act = arm.model.joint(j).actuator;
+                let (lo, hi): (Vec<f64>, Vec<f64>) = (0..m)
+                    .map(|k| act.torque_bounds(b.upper[j], s.qdot[k * n + j]))
+                    .unzip();
+                Some((lo, hi))
+            } else {
+                constant(&arm.limits.torque, j)
+            }
+        };
+        let title = if arm.limits.speed_law {
+            format!("{name}: joint torques and their speed-dependent limits")
+        } else {
+            format!("{name}: joint torques and their limits")
+        };
+        let tq = JointPanels {
+            title,
+            y_label: label("torque", "N m", "N"),
+            t: s.t.clone(),
+            joints: (0..n)
+                .map(|j| JointSeries {
+                    name: format!("{} ({})", s.joint_names[j], unit(j, "N m", "N")),
+                    values: col(&s.tau, j),
+                    limits: limits(j),
+                })
+                .collect(),
+        };
+        files.extend(plots::joint_panels(dir, "joint_torque", formats, &tq)?);
+    }
+    Ok(files)
+}
+
+fn solve_single_arm(
+    study: &Study,
+    arm: &SingleArm,
+    opts: &SolveOptions,
+) -> Result<Solved, CliError> {
+    let problem = &arm.problem;
+    let grid = study.planner.grid.build(problem.path.as_ref())?;
+    let spinner = crate::progress::spinner(
+        opts.progress,
+        &format!(
+            "planning {} with {}",
+            study.name,
+            study.planner.method.name()
+        ),
+    );
+    let main = run_planner(
+        problem,
+        &grid,
+        study.planner.method,
+        &study.planner.dp,
+        opts.repeats,
+    )?;
+    let mut others = Vec::new();
+    for &m in &study.planner.compare {
+        spinner.set_message(format!("planning {} with {}", study.name, m.name()));
+        others.push(run_planner(problem, &grid, m, &study.planner.dp, 1)?);
+    }
+    spinner.finish_and_clear();
+    let folder = study.output.folder.as_ref();
+    if let Some(dir) = folder {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            CliError::input(format!(
+                "cannot create the output folder '{}': {e}",
+                dir.display()
+            ))
+        })?;
+    }
+    let want_plots = folder.is_some() && !study.output.plots.is_empty();
+    let mvc_s = plot_grid(grid.points());
+    let mvc = if folder.is_some() {
+        Some(
+            tandem_topp::planners::ni::max_velocity_curve(problem, &mvc_s)
+                .map_err(|e| CliError::internal(format!("maximum velocity curve: {e}")))?
+                .into_iter()
+                // NaN (nothing admissible) stays NaN: f64::max would turn it into 0.
+                .map(|x| if x.is_nan() { x } else { x.max(0.0).sqrt() })
+                .collect::<Vec<f64>>(),
+        )
+    } else {
+        None
+    };
+    let mut all_runs: Vec<&PlanRun> = vec![&main];
+    all_runs.extend(others.iter());
+    let mut files: Vec<PathBuf> = Vec::new();
+    let phase_title = |extra: &str| format!("{}: phase plane{extra}", study.name);
+    let profile = match &main.outcome {
+        Outcome::Infeasible(inf) => {
+            let value = json!({
+                "status": "infeasible",
+                "scenario": study.name,
+                "method": main.method.name(),
+                "message": inf.message,
+                "s": inf.s,
+                "gridpoint": inf.gridpoint,
+                "constraint": inf.constraint,
+                "stages": grid.stages(),
+                "timing": main.timing,
+                "compare": compare_json(arm, &others, f64::INFINITY),
+            });
+            if let (Some(dir), Some(mvc)) = (folder, &mvc) {
+                if want_plots {
+                    let pp = PhasePlane {
+                        title: phase_title(" (infeasible)"),
+                        mvc: (mvc_s.clone(), mvc.clone()),
+                        profiles: phase_profiles(&all_runs),
+                    };
+                    files.extend(plots::phase_plane(dir, &study.output.plots, &pp).map_err(
+                        |e| CliError::internal(format!("plotting the phase plane: {e}")),
+                    )?);
+                }
+                files.push(write_json(dir, "summary.json", &value)?);
+            }
+            let mut summary = String::new();
+            let _ = writeln!(
+                summary,
+                "{}: no plan with {} on {} stages",
+                study.name,
+                main.method.name(),
+                grid.stages()
+            );
+            let _ = writeln!(summary, "  why             {}", inf.message);
+            if let Some(c) = &inf.constraint {
+                let _ = writeln!(summary, "  binding limit   {c} at s = {:.4}", inf.s);
+            }
+            if let Some(mvc) = &mvc {
+                let bad: Vec<f64> = mvc_s
+                    .iter()
+                    .zip(mvc)
+                    .filter(|(_, v)| v.is_nan())
+                    .map(|(s, _)| *s)
+                    .collect();
+                if let (Some(a), Some(b)) = (bad.first(), bad.last()) {
+                    let _ = writeln!(
+                        summary,
+                        "  note            no speed at all is admissible at {} of {} sampled points between s = {a:.4} and s = {b:.4}: the limits cannot even hold the robot still there",
+                        bad.len(),
+                        mvc_s.len()
+                    );
+                }
+            }
+            if let Some(dir) = folder {
+                let _ = writeln!(summary, "  results         {}", dir.display());
+            }
+            return Ok(Solved {
+                status: Status::Infeasible,
+                json: value,
+                summary,
+                message: inf.message.clone(),
+                duration: f64::INFINITY,
+                check: None,
+                solve_ms: main.timing.solve_ms_median,
+            });
+        }
+        Outcome::Solved(p) => p,
+    };
+    let traj = Trajectory::new(
+        problem,
+        profile,
+        &TrajectoryOptions {
+            parameterization: study.output.parameterization,
+            friction: arm.limits.friction,
+        },
+    )
+    .map_err(|e| CliError::internal(format!("building the trajectory: {e}")))?;
+    let (report, dense) = check_trajectory(arm, &traj)?;
+    let en = energy(&dense);
+    let duration = profile.duration();
+    let (sw, kinds) = switch_json(profile);
+    let binding = profile.binding_names(problem);
+    let shares = binding_shares(&binding);
+    if let Some(dir) = folder {
+        let dt = study
+            .output
+            .dt
+            .unwrap_or_else(|| DEFAULT_DT.max(traj.duration() / MAX_DEFAULT_SAMPLES as f64));
+        let samples = traj
+            .sample(dt)
+            .map_err(|e| CliError::input(format!("output.dt: {e}")))?;
+        let csv = dir.join("trajectory.csv");
+        let mut w = std::io::BufWriter::new(
+            std::fs::File::create(&csv)
+                .map_err(|e| CliError::input(format!("cannot write '{}': {e}", csv.display())))?,
+        );
+        samples
+            .write_csv(&mut w)
+            .and_then(|_| std::io::Write::flush(&mut w))
+            .map_err(|e| CliError::input(format!("cannot write '{}': {e}", csv.display())))?;
+        files.push(csv);
+        let prof = json!({
+            "scenario": study.name,
+            "method": main.method.name(),
+            "status": "optimal",
+            "stages": profile.u.len(),
+            "gridpoints": profile.grid,
+            "sd_sq": profile.x,
+            "sdot": profile.sdot(),
+            "sdd": profile.u,
+            "t": traj.gridpoint_times(),
+            "switch_points": sw,
+            "switch_point_kinds": kinds,
+            "binding": binding,
+            "controllable_sets": profile.controllable_sets,
+            "maximum_velocity_curve": {"s": mvc_s, "sdot": mvc.clone().unwrap_or_default()},
+            "compare": compare_json(arm, &others, duration),
+        });
+        files.push(write_json(dir, "profile.json", &prof)?);
+        if want_plots {
+            let mvc = mvc.clone().unwrap_or_default();
+            let pp = PhasePlane {
+                title: phase_title(""),
+                mvc: (mvc_s.clone(), mvc),
+                profiles: phase_profiles(&all_runs),
+            };
+            let plot_err = |e: String| CliError::internal(format!("plotting: {e}"));
+            files.extend(plots::phase_plane(dir, &study.output.plots, &pp).map_err(plot_err)?);
+            files.extend(
+                joint_figures(dir, &study.output.plots, &study.name, arm, &samples)
+                    .map_err(plot_err)?,
+            );
+        }
+    }
+    let mut value = json!({
+        "status": "optimal",
+        "scenario": study.name,
+        "method": main.method.name(),
+        "duration": duration,
+        "energy": en,
+        "stages": profile.u.len(),
+        "gridpoints": profile.grid,
+        "sd_sq": profile.x,
+        "sdd": profile.u,
+        "switch_points": sw,
+        "switch_point_kinds": kinds,
+        "binding": binding,
+        "binding_shares": shares.iter().map(|(k, f)| json!({"limit": k, "fraction_of_stages": f})).collect::<Vec<_>>(),
+        "timing": main.timing,
+        "dp": main.dp,
+        "check": report,
+        "compare": compare_json(arm, &others, duration),
+    });
+    if let Some(dir) = folder {
+        let names: Vec<String> = files
+            .iter()
+            .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .chain(std::iter::once("summary.json".to_string()))
+            .collect();
+        let mut summary_json = value.clone();
+        if let Some(obj) = summary_json.as_object_mut() {
+            for k in ["gridpoints", "sd_sq", "sdd", "binding"] {
+                obj.remove(k);
+            }
+            if let Some(Value::Array(c)) = obj.get_mut("compare") {
+                for e in c.iter_mut().filter_map(Value::as_object_mut) {
+                    for k in ["gridpoints", "sd_sq", "binding"] {
+                        e.remove(k);
+                    }
+                }
+            }
+            obj.insert("description".into(), json!(study.description));
+            obj.insert("scenario_file".into(), json!(study.file));
+            obj.insert("files".into(), json!(names));
+            obj.insert("tandem_version".into(), json!(env!("CARGO_PKG_VERSION")));
+        }
+        write_json(dir, "summary.json", &summary_json)?;
+        if let Some(obj) = value.as_object_mut() {
+            obj.insert("output_folder".into(), json!(dir));
+        }
+    }
+    let summary = summary_text(
+        study, arm, &main, &others, profile, &report, en, &shares, folder, &files,
+    );
+    Ok(Solved {
+        status: Status::Optimal,
+        json: value,
+        summary,
+        message: String::new(),
+        duration,
+        check: Some(report.max_violation.max()),
+        solve_ms: main.timing.solve_ms_median,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summary_text(
+    study: &Study,
+    arm: &SingleArm,
+    main: &PlanRun,
+    others: &[PlanRun],
+    profile: &Profile,
+    report: &CheckReport,
+    en: Option<Energy>,
+    shares: &[(String, f64)],
+    folder: Option<&PathBuf>,
+    files: &[PathBuf],
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} planned on {} stages: {} ({} joints), {}",
+        study.name,
+        main.method.name(),
+        profile.u.len(),
+        arm.name,
+        arm.model.dof(),
+        arm.path_description
+    );
+    let energy = en
+        .map(|e| {
+            format!(
+                "   (energy {:.3} J of drive work, {:.3} J positive)",
+                e.absolute_work, e.positive_work
+            )
+        })
+        .unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "  duration        {}{energy}",
+        fmt_time(profile.duration())
+    );
+    let sw: Vec<String> = profile
+        .switch_points
+        .iter()
+        .map(|p| {
+            format!(
+                "s = {:.4} ({})",
+                p.s,
+                serde_json::to_value(p.kind)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default()
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "  switch points   {}",
+        if sw.is_empty() {
+            "none".to_string()
+        } else {
+            sw.join(", ")
+        }
+    );
+    let top: Vec<String> = shares
+        .iter()
+        .take(4)
+        .map(|(k, f)| format!("{k} {:.0}%", 100.0 * f))
+        .collect();
+    let more = if shares.len() > 4 {
+        format!(", {} more", shares.len() - 4)
+    } else {
+        String::new()
+    };
+    let _ = writeln!(
+        s,
+        "  binding limits  {}{more} (share of stages)",
+        top.join(", ")
+    );
+    let verdict = verdict_line(report, main.method);
+    let _ = writeln!(s, "  checker         {verdict}");
+    for line in report.summary().lines().skip(1) {
+        let _ = writeln!(s, "                {line}");
+    }
+    for r in others {
+        let line = match &r.outcome {
+            Outcome::Solved(p) => format!(
+                "{}: {} ({:+.3}% vs {}), {:.3} ms",
+                r.method.name(),
+                fmt_time(p.duration()),
+                100.0 * (p.duration() / profile.duration() - 1.0),
+                main.method.name(),
+                r.timing.solve_ms_median
+            ),
+            Outcome::Infeasible(inf) => {
+                format!("{}: infeasible ({})", r.method.name(), inf.message)
+            }
+        };
+        let _ = writeln!(s, "  compared        {line}");
+    }
+    let _ = writeln!(
+        s,
+        "  compute time    {:.3} ms (rows + solve, median of {})",
+        main.timing.solve_ms_median, main.timing.repeats
+    );
+    if let Some(dir) = folder {
+        let plots = files
+            .iter()
+            .filter(|f| f.extension().is_some_and(|e| e == "png" || e == "svg"))
+            .count();
+        let _ = writeln!(
+            s,
+            "  results         {}/ (trajectory.csv, profile.json, summary.json, {plots} plots)",
+            dir.display()
+        );
+    }
+    s
+}
+
+/// One line: the checker's verdict and, when a limit is exceeded, the worst place.
+pub fn verdict_line(report: &CheckReport, method: tandem_topp::Method) -> String {
+    let evaluated = format!(
+        "{} gridpoint states and {} samples between them",
+        report.evaluated.gridpoint_states, report.evaluated.between_samples
+    );
+    let worst = report
+        .worst
+        .as_ref()
+        .map(|w| format!("{}[{}] at t = {:.4} s", w.constraint, w.label, w.extreme.t))
+        .unwrap_or_default();
+    if report.ok {
+        format!(
+            "ok: no limit exceeded on {evaluated} (tolerance {:.0e})",
+            report.tolerance
+        )
+    } else if report.ok_at_gridpoints == Some(true) {
+        format!(
+            "every limit holds at the gridpoints; between them exceeded by up to {} ({worst}; more gridpoints make it smaller)",
+            pct(report.max_violation.max())
+        )
+    } else {
+        let hint = if method == tandem_topp::Method::Ni {
+            " (NI's profile is exact in continuous s; sampled on the grid it can exceed a limit: use more gridpoints, or ra / dp)"
+        } else {
+            ""
+        };
+        let at_grid = report
+            .at_gridpoints
+            .as_ref()
+            .map(|f| f.max_violation.max())
+            .unwrap_or_else(|| report.max_violation.max());
+        format!(
+            "LIMITS EXCEEDED at the gridpoints: by up to {} ({worst}){hint}",
+            pct(at_grid)
+        )
+    }
+}

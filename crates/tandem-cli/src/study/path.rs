@@ -1,0 +1,422 @@
+//! `[path]` -> a joint path: a spline through joint waypoints, or a Cartesian path of the tool
+//! lifted to joint space by inverse kinematics (tandem-path).
+
+use crate::exit::CliError;
+use crate::scenario::{PathSpec, Scenario};
+use nalgebra::{Rotation3, Vector3};
+use std::sync::Arc;
+use tandem_model::{FrameId, Model, Transform, frame_placement};
+use tandem_path::{
+    CartesianPath, CircularArc, CornerBlend, CubicSpline, IkTask, LiftOptions, Line, NumericIk,
+    NumericIkOptions, Orientation, Path, PiecewisePolynomial, Polyline, PosePath, lift,
+    uniform_knots,
+};
+use toml::Spanned;
+
+/// The built path and what the user should know about it.
+pub struct BuiltPath {
+    /// The joint path on [0, 1] (or the knots' domain).
+    pub path: Arc<dyn Path>,
+    /// The tool frame of a Cartesian path (for Cartesian speed limits and plots).
+    pub tool_frame: Option<FrameId>,
+    /// A one-line description for the summary.
+    pub description: String,
+}
+
+fn check_finite(
+    scenario: &Scenario,
+    at: &Spanned<impl Sized>,
+    what: &str,
+    v: &[f64],
+) -> Result<(), CliError> {
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(scenario.error_at(at, format!("{what}[{i}] = {x}: must be a finite number")));
+    }
+    Ok(())
+}
+
+/// Builds the path of `[path]` for `model`. `grid_hint` are parameters where a lifted path
+/// must be exact (the planner's uniform grid), empty when unknown.
+pub fn build_path(
+    scenario: &Scenario,
+    spec: &Spanned<PathSpec>,
+    model: &Model,
+    grid_hint: &[f64],
+) -> Result<BuiltPath, CliError> {
+    let p = spec.get_ref();
+    let kind = match p.kind.as_deref() {
+        Some("joint") => "joint",
+        Some("cartesian") => "cartesian",
+        Some(other) => {
+            return Err(scenario.error_at(
+                spec,
+                format!(
+                    "path.kind = '{other}': expected \"joint\" or \"cartesian\"{}",
+                    crate::suggest::did_you_mean(other, &["joint", "cartesian"])
+                ),
+            ));
+        }
+        None if p.waypoints.is_some() => "joint",
+        None if p.points.is_some() => "cartesian",
+        None => {
+            return Err(scenario.error_at(
+                spec,
+                "[path]: give joint `waypoints` (a joint path) or Cartesian `points` (see docs/scenarios.md)",
+            ));
+        }
+    };
+    if kind == "joint" {
+        for (name, given) in [
+            ("shape", p.shape.is_some()),
+            ("points", p.points.is_some()),
+            ("blend", p.blend.is_some()),
+            ("frame", p.frame.is_some()),
+            ("tool", p.tool.is_some()),
+            ("start", p.start.is_some()),
+            ("orientation", p.orientation.is_some()),
+        ] {
+            if given {
+                return Err(scenario.error_at(
+                    spec,
+                    format!(
+                        "path.{name} belongs to Cartesian paths, but this path has kind = \"joint\""
+                    ),
+                ));
+            }
+        }
+        joint_path(scenario, spec, model)
+    } else {
+        for (name, given) in [
+            ("waypoints", p.waypoints.is_some()),
+            ("knots", p.knots.is_some()),
+            ("spline", p.spline.is_some()),
+        ] {
+            if given {
+                return Err(scenario.error_at(
+                    spec,
+                    format!(
+                        "path.{name} belongs to joint paths, but this path has kind = \"cartesian\""
+                    ),
+                ));
+            }
+        }
+        cartesian_path(scenario, spec, model, grid_hint)
+    }
+}
+
+fn joint_path(
+    scenario: &Scenario,
+    spec: &Spanned<PathSpec>,
+    model: &Model,
+) -> Result<BuiltPath, CliError> {
+    let p = spec.get_ref();
+    let n = model.dof();
+    let Some(wp) = &p.waypoints else {
+        return Err(scenario.error_at(spec, "[path]: a joint path needs `waypoints`"));
+    };
+    let rows = wp.get_ref();
+    if rows.len() < 2 {
+        return Err(scenario.error_at(
+            wp,
+            format!(
+                "path.waypoints: {} waypoint(s) given, at least 2 needed",
+                rows.len()
+            ),
+        ));
+    }
+    for (k, row) in rows.iter().enumerate() {
+        if row.len() != n {
+            return Err(scenario.error_at(
+                wp,
+                format!(
+                    "path.waypoints[{k}] has {} entries, the robot '{}' has {n} joints ({})",
+                    row.len(),
+                    model.name(),
+                    model.joint_names().join(", ")
+                ),
+            ));
+        }
+        check_finite(scenario, wp, &format!("path.waypoints[{k}]"), row)?;
+        for (j, q) in row.iter().enumerate() {
+            let l = model.joint(j).limits;
+            if *q < l.lower - 1e-12 || *q > l.upper + 1e-12 {
+                return Err(scenario.error_at(
+                    wp,
+                    format!(
+                        "path.waypoints[{k}][{j}] = {q} is outside the position limits [{}, {}] of joint '{}'",
+                        l.lower,
+                        l.upper,
+                        model.joint(j).name
+                    ),
+                ));
+            }
+        }
+    }
+    let knots = match &p.knots {
+        Some(k) => {
+            if k.get_ref().len() != rows.len() {
+                return Err(scenario.error_at(
+                    k,
+                    format!(
+                        "path.knots has {} entries, path.waypoints {}",
+                        k.get_ref().len(),
+                        rows.len()
+                    ),
+                ));
+            }
+            check_finite(scenario, k, "path.knots", k.get_ref())?;
+            k.get_ref().clone()
+        }
+        None => uniform_knots(rows.len()),
+    };
+    let spline = p
+        .spline
+        .as_ref()
+        .map(|s| s.get_ref().as_str())
+        .unwrap_or("not_a_knot");
+    let path_err = |e: tandem_path::PathError| {
+        let at: &Spanned<_> = p.knots.as_ref().map_or(wp, |_| wp);
+        scenario.error_at(at, format!("path: {e}"))
+    };
+    let path: Arc<dyn Path> = match spline {
+        "not_a_knot" | "cubic" => {
+            Arc::new(CubicSpline::not_a_knot(&knots, rows).map_err(path_err)?)
+        }
+        "natural" => Arc::new(CubicSpline::natural(&knots, rows).map_err(path_err)?),
+        "clamped" => {
+            let zero = vec![0.0; n];
+            Arc::new(CubicSpline::clamped(&knots, rows, &zero, &zero).map_err(path_err)?)
+        }
+        "linear" => {
+            let m = rows.len() - 1;
+            let mut slope = Vec::with_capacity(m);
+            let mut offset = Vec::with_capacity(m);
+            for i in 0..m {
+                let h = knots[i + 1] - knots[i];
+                slope.push(
+                    (0..n)
+                        .map(|j| (rows[i + 1][j] - rows[i][j]) / h)
+                        .collect::<Vec<f64>>(),
+                );
+                offset.push(rows[i].clone());
+            }
+            Arc::new(PiecewisePolynomial::from_scipy(&knots, &[slope, offset]).map_err(path_err)?)
+        }
+        other => {
+            let at = p.spline.as_ref().map_or(spec.span(), |s| s.span());
+            return Err(CliError::input(format!(
+                "{}: path.spline = '{other}': expected \"not_a_knot\", \"natural\", \"clamped\" or \"linear\"{}",
+                scenario.location(at.start),
+                crate::suggest::did_you_mean(
+                    other,
+                    &["not_a_knot", "natural", "clamped", "linear"]
+                )
+            )));
+        }
+    };
+    Ok(BuiltPath {
+        path,
+        tool_frame: None,
+        description: format!(
+            "joint path, {spline} spline through {} waypoints",
+            rows.len()
+        ),
+    })
+}
+
+fn cartesian_path(
+    scenario: &Scenario,
+    spec: &Spanned<PathSpec>,
+    model: &Model,
+    grid_hint: &[f64],
+) -> Result<BuiltPath, CliError> {
+    let p = spec.get_ref();
+    let n = model.dof();
+    let frame_name = match &p.frame {
+        Some(f) => f.get_ref().clone(),
+        None => model
+            .last_body_frame()
+            .and_then(|id| model.frame(id).ok())
+            .map(|f| f.name.clone())
+            .ok_or_else(|| {
+                scenario.error_at(
+                    spec,
+                    "path.frame: the model has no link to use as tool frame",
+                )
+            })?,
+    };
+    let frame = model.frame_id(&frame_name).map_err(|_| {
+        let names: Vec<String> = model.frames().iter().map(|f| f.name.clone()).collect();
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        let at = p.frame.as_ref().map_or(spec.span(), |f| f.span());
+        CliError::input(format!(
+            "{}: path.frame = '{frame_name}': the robot has no such frame{}; frames: {}",
+            scenario.location(at.start),
+            crate::suggest::did_you_mean(&frame_name, &refs),
+            names.join(", ")
+        ))
+    })?;
+    let Some(start) = &p.start else {
+        return Err(scenario.error_at(
+            spec,
+            format!("[path]: a Cartesian path needs `start`, the joint configuration the inverse kinematics starts from ({n} numbers)"),
+        ));
+    };
+    if start.get_ref().len() != n {
+        return Err(scenario.error_at(
+            start,
+            format!(
+                "path.start has {} entries, the robot '{}' has {n} joints",
+                start.get_ref().len(),
+                model.name()
+            ),
+        ));
+    }
+    check_finite(scenario, start, "path.start", start.get_ref())?;
+    let tool = p
+        .tool
+        .map(|t| Transform::from_xyz_rpy(t.xyz, t.rpy))
+        .unwrap_or_else(Transform::identity);
+    let mut data = model.create_data();
+    let placement = frame_placement(model, &mut data, start.get_ref(), frame)
+        .map_err(|e| scenario.error_at(start, format!("path.start: {e}")))?;
+    let tool_start = placement.compose(&tool);
+    let Some(points) = &p.points else {
+        return Err(scenario.error_at(spec, "[path]: a Cartesian path needs `points` (m)"));
+    };
+    let pts: Vec<Vector3<f64>> = points
+        .get_ref()
+        .iter()
+        .map(|q| {
+            let v = Vector3::from(*q);
+            if p.relative { tool_start.pos + v } else { v }
+        })
+        .collect();
+    for (i, q) in points.get_ref().iter().enumerate() {
+        check_finite(scenario, points, &format!("path.points[{i}]"), q)?;
+    }
+    let shape = p
+        .shape
+        .as_ref()
+        .map(|s| s.get_ref().as_str())
+        .unwrap_or(if pts.len() == 2 { "line" } else { "polyline" });
+    let need = |k: usize, what: &str| -> Result<(), CliError> {
+        if pts.len() != k {
+            return Err(scenario.error_at(
+                points,
+                format!(
+                    "path.points: a {what} needs {k} points, {} given",
+                    pts.len()
+                ),
+            ));
+        }
+        Ok(())
+    };
+    let geometry_err = |e: tandem_path::PathError| scenario.error_at(points, format!("path: {e}"));
+    let cart: Arc<dyn CartesianPath> = match shape {
+        "line" => {
+            need(2, "line")?;
+            Arc::new(Line::new(pts[0], pts[1]).map_err(geometry_err)?)
+        }
+        "arc" => {
+            need(3, "arc (start, a point on the arc, end)")?;
+            Arc::new(CircularArc::through(pts[0], pts[1], pts[2]).map_err(geometry_err)?)
+        }
+        "polyline" => {
+            if pts.len() < 2 {
+                return Err(
+                    scenario.error_at(points, "path.points: a polyline needs at least 2 points")
+                );
+            }
+            let blend = match &p.blend {
+                None => CornerBlend::Sharp,
+                Some(b) => {
+                    let bs = b.get_ref();
+                    match (bs.kind.as_str(), bs.radius, bs.sharpness) {
+                        ("sharp", None, None) => CornerBlend::Sharp,
+                        ("circular", Some(r), None) if r.is_finite() && r > 0.0 => {
+                            CornerBlend::Circular { radius: r }
+                        }
+                        ("clothoid", None, Some(k)) if k.is_finite() && k > 0.0 => {
+                            CornerBlend::Clothoid { sharpness: k }
+                        }
+                        _ => {
+                            return Err(scenario.error_at(
+                                b,
+                                "path.blend: write { kind = \"sharp\" }, { kind = \"circular\", radius = r } (m, > 0) or { kind = \"clothoid\", sharpness = k } (1/m^2, > 0)",
+                            ));
+                        }
+                    }
+                }
+            };
+            Arc::new(Polyline::new(&pts, blend).map_err(geometry_err)?)
+        }
+        other => {
+            let at = p.shape.as_ref().map_or(spec.span(), |s| s.span());
+            return Err(CliError::input(format!(
+                "{}: path.shape = '{other}': expected \"line\", \"polyline\" or \"arc\"{}",
+                scenario.location(at.start),
+                crate::suggest::did_you_mean(other, &["line", "polyline", "arc"])
+            )));
+        }
+    };
+    let orientation = match p.orientation.as_ref().map(|o| o.get_ref().as_str()) {
+        Some("fixed") => true,
+        Some("free") => false,
+        None => n >= 6,
+        Some(other) => {
+            let o = p.orientation.as_ref().map_or(spec.span(), |o| o.span());
+            return Err(CliError::input(format!(
+                "{}: path.orientation = '{other}': expected \"fixed\" or \"free\"{}",
+                scenario.location(o.start),
+                crate::suggest::did_you_mean(other, &["fixed", "free"])
+            )));
+        }
+    };
+    let task = if orientation {
+        let rot = Rotation3::from_matrix_unchecked(tool_start.rot);
+        IkTask::Pose(PosePath::new(cart.clone(), Orientation::Constant(rot)).map_err(geometry_err)?)
+    } else {
+        IkTask::Position(cart.clone())
+    };
+    let ik = &p.ik;
+    let defaults = NumericIkOptions::default();
+    let solver = NumericIk::new(model.clone(), frame, task)
+        .map_err(|e| scenario.error_at(spec, format!("path: {e}")))?
+        .with_tool(tool)
+        .with_options(NumericIkOptions {
+            check_joint_limits: ik.check_joint_limits.unwrap_or(defaults.check_joint_limits),
+            ..defaults
+        });
+    let lift_defaults = LiftOptions::default();
+    let mut extra: Vec<f64> = grid_hint.to_vec();
+    extra.extend(cart.breakpoints());
+    let options = LiftOptions {
+        samples: ik.samples.unwrap_or(lift_defaults.samples),
+        extra_knots: extra,
+        interpolation_tolerance: ik
+            .interpolation_tolerance
+            .unwrap_or(lift_defaults.interpolation_tolerance),
+        max_joint_step: ik.max_joint_step.unwrap_or(lift_defaults.max_joint_step),
+        singular_tolerance: ik
+            .singular_tolerance
+            .unwrap_or(lift_defaults.singular_tolerance),
+        ..lift_defaults
+    };
+    let lifted = lift(&solver, start.get_ref(), &options).map_err(|e| {
+        scenario.error_at(
+            spec,
+            format!("path: the tool cannot follow this Cartesian path: {e}"),
+        )
+    })?;
+    let length = cart.eval(0.5).dp.norm();
+    Ok(BuiltPath {
+        path: Arc::new(lifted),
+        tool_frame: Some(frame),
+        description: format!(
+            "Cartesian {shape} of frame '{frame_name}', {:.3} m, orientation {}, lifted by inverse kinematics",
+            length,
+            if orientation { "fixed" } else { "free" }
+        ),
+    })
+}

@@ -1,0 +1,556 @@
+//! The `tandem` program end to end: scenarios solve and write their results, the JSON contract
+//! of `tandem solve`, `tandem check` on good and bad trajectories, `tandem batch`, `tandem
+//! bench`, help texts, and a corpus of bad inputs (`tests/bad/*.toml`, each stating the exit
+//! code and the message parts it must produce). The terminal summary and the error messages
+//! are compared with snapshots in `tests/snapshots/` (regenerate with
+//! `TANDEM_UPDATE_SNAPSHOTS=1 cargo test -p tandem-cli`).
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tandem(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tandem-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn json(stdout: &str) -> Value {
+    serde_json::from_str(stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
+}
+
+/// Compares `text` with `tests/snapshots/<name>.txt`.
+fn snapshot(name: &str, text: &str) {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/snapshots/{name}.txt"));
+    if std::env::var_os("TANDEM_UPDATE_SNAPSHOTS").is_some() {
+        std::fs::write(&file, text).unwrap();
+        return;
+    }
+    let expected = std::fs::read_to_string(&file).unwrap_or_else(|_| {
+        panic!(
+            "no snapshot {}: run with TANDEM_UPDATE_SNAPSHOTS=1 to create it",
+            file.display()
+        )
+    });
+    assert_eq!(
+        text,
+        expected,
+        "the output differs from {} (TANDEM_UPDATE_SNAPSHOTS=1 updates it)",
+        file.display()
+    );
+}
+
+/// Replaces what changes from run to run: timings and the output folder.
+fn normalize(summary: &str, out: &Path) -> String {
+    summary
+        .lines()
+        .map(|l| {
+            let l = l.replace(&out.display().to_string(), "[out]");
+            if l.starts_with("  compute time") {
+                "  compute time    [ms]".to_string()
+            } else if l.starts_with("  compared") {
+                match l.rfind(", ") {
+                    Some(k) => format!("{}, [ms]", &l[..k]),
+                    None => l,
+                }
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
+#[test]
+fn quickstart_plans_checks_and_writes_results() {
+    let out = temp_dir("quickstart");
+    let o = out.to_str().unwrap();
+    let (code, stdout, stderr) = tandem(&["solve", "scenarios/panda_quickstart.toml", "--out", o]);
+    assert_eq!(code, 0, "{stderr}");
+    snapshot("quickstart_summary", &normalize(&stdout, &out));
+    for f in [
+        "trajectory.csv",
+        "profile.json",
+        "summary.json",
+        "phase_plane.png",
+        "phase_plane.svg",
+        "joint_velocity.png",
+        "joint_acceleration.png",
+        "joint_torque.png",
+        "joint_torque.svg",
+    ] {
+        let p = out.join(f);
+        assert!(p.is_file(), "{f} missing");
+        assert!(std::fs::metadata(&p).unwrap().len() > 500, "{f} is tiny");
+    }
+    let png = std::fs::read(out.join("phase_plane.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let svg = std::fs::read_to_string(out.join("phase_plane.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("maximum velocity curve"));
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,s,sdot,sddot,q_panda_joint1,"),
+        "{header}"
+    );
+    assert!(header.contains("qdot_panda_joint7") && header.contains("tau_panda_joint7"));
+    let summary = json(&std::fs::read_to_string(out.join("summary.json")).unwrap());
+    assert_eq!(summary["status"], "optimal");
+    let profile = json(&std::fs::read_to_string(out.join("profile.json")).unwrap());
+    let n = profile["stages"].as_u64().unwrap() as usize;
+    assert_eq!(profile["gridpoints"].as_array().unwrap().len(), n + 1);
+    assert_eq!(profile["binding"].as_array().unwrap().len(), n);
+    // The duration of the trajectory file matches the plan.
+    let last_t: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((last_t - summary["duration"].as_f64().unwrap()).abs() < 1e-9);
+}
+
+#[test]
+fn solve_json_has_the_issue_4_fields_for_scenarios_and_problem_files() {
+    let out = temp_dir("json");
+    let o = out.to_str().unwrap();
+    for input in [
+        "scenarios/ur5_torque.toml",
+        "bench/problems/b2_panda_vat_tight.json",
+    ] {
+        let (code, stdout, stderr) = tandem(&[
+            "solve",
+            input,
+            "--json",
+            "--gridpoints",
+            "200",
+            "--repeat",
+            "3",
+            "--out",
+            o,
+            "--no-plots",
+        ]);
+        assert_eq!(code, 0, "{input}: {stderr}");
+        let v = json(&stdout);
+        assert_eq!(v["status"], "optimal");
+        assert_eq!(v["method"], "ra");
+        let d = v["duration"].as_f64().unwrap();
+        assert!(d > 0.1 && d < 100.0, "{d}");
+        assert_eq!(v["gridpoints"].as_array().unwrap().len(), 201);
+        assert_eq!(v["sd_sq"].as_array().unwrap().len(), 201);
+        assert!(v["switch_points"].is_array());
+        assert_eq!(v["timing"]["repeats"], 3);
+        assert!(
+            v["timing"]["solve_ms_median"].as_f64().unwrap()
+                >= v["timing"]["solve_ms_min"].as_f64().unwrap()
+        );
+        for k in ["velocity", "acceleration", "torque"] {
+            // At the gridpoints every limit holds; between them, the constant-acceleration
+            // trajectory of a collocated torque limit can exceed it (b2 at N = 200: 16 %; it
+            // shrinks with N), which the checker reports.
+            let x = v["check"]["max_violation"][k].as_f64().unwrap();
+            assert!(x.is_finite() && x >= 0.0, "{input}: {k} violation {x}");
+            let g = v["check"]["at_gridpoints"]["max_violation"][k]
+                .as_f64()
+                .unwrap();
+            assert!(g <= 1e-6, "{input}: {k} violation at the gridpoints {g}");
+        }
+    }
+}
+
+#[test]
+fn planners_agree_in_the_comparison_scenario() {
+    let out = temp_dir("compare");
+    let (code, stdout, stderr) = tandem(&[
+        "solve",
+        "scenarios/planner_comparison.toml",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = json(&stdout);
+    let ra = v["duration"].as_f64().unwrap();
+    assert_eq!(v["compare"][0]["method"], "ni");
+    assert_eq!(v["compare"][1]["method"], "dp");
+    let ni = v["compare"][0]["duration"].as_f64().unwrap();
+    let dp = v["compare"][1]["duration"].as_f64().unwrap();
+    // DP never beats RA on the same grid (it plans the same discretized problem on a speed
+    // lattice); NI (continuous s) and DP agree with RA within 1 % on 200 stages.
+    assert!(
+        dp >= ra * (1.0 - 1e-9) && dp <= ra * 1.01,
+        "ra {ra} dp {dp}"
+    );
+    assert!((ni / ra - 1.0).abs() < 0.01, "ra {ra} ni {ni}");
+    assert!(out.join("phase_plane.png").is_file());
+}
+
+#[test]
+fn check_accepts_the_plan_and_rejects_a_faster_copy() {
+    let out = temp_dir("check");
+    let o = out.to_str().unwrap();
+    let (code, _, stderr) = tandem(&[
+        "solve",
+        "scenarios/ur5_torque.toml",
+        "--out",
+        o,
+        "--no-plots",
+        "--gridpoints",
+        "300",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let csv = out.join("trajectory.csv");
+    let (code, stdout, stderr) = tandem(&[
+        "check",
+        "scenarios/ur5_torque.toml",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
+    let v = json(&stdout);
+    // Between gridpoints a constant-acceleration trajectory may exceed a limit slightly; the
+    // checker says by how much, and it is small.
+    let worst = ["velocity", "acceleration", "torque"]
+        .iter()
+        .map(|k| v["check"]["max_violation"][k].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert!(worst < 2e-3, "{worst}");
+    assert_eq!(code, if worst <= 1e-6 { 0 } else { 2 }, "{stderr}");
+    assert!(v["path_deviation"].as_f64().unwrap() < 1e-9);
+    // The same motion 25 % faster: velocities grow by 1/0.8, accelerations by 1/0.64.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let cols: Vec<&str> = header.split(',').collect();
+    let mut fast = String::from(header) + "\n";
+    for l in lines {
+        let vals: Vec<String> = l
+            .split(',')
+            .zip(&cols)
+            .map(|(x, c)| {
+                let x: f64 = x.parse().unwrap();
+                let f = if *c == "t" {
+                    0.8
+                } else if c.starts_with("qdot_") || *c == "sdot" {
+                    1.0 / 0.8
+                } else if c.starts_with("qddot_") || *c == "sddot" {
+                    1.0 / 0.64
+                } else {
+                    1.0
+                };
+                (x * f).to_string()
+            })
+            .collect();
+        fast += &(vals.join(",") + "\n");
+    }
+    let fast_file = out.join("fast.csv");
+    std::fs::write(&fast_file, fast).unwrap();
+    let (code, stdout, stderr) = tandem(&[
+        "check",
+        "scenarios/ur5_torque.toml",
+        fast_file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{stdout}{stderr}");
+    assert!(
+        stdout.contains("EXCEEDED") && stderr.contains("limit is exceeded"),
+        "{stdout}{stderr}"
+    );
+    // Only t and q columns: velocities and accelerations by finite differences.
+    let q_only: String = text
+        .lines()
+        .map(|l| {
+            l.split(',')
+                .zip(&cols)
+                .filter(|(_, c)| **c == "t" || c.starts_with("q_"))
+                .map(|(x, _)| x)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let q_file = out.join("q_only.csv");
+    std::fs::write(&q_file, q_only).unwrap();
+    let (_, stdout, _) = tandem(&[
+        "check",
+        "scenarios/ur5_torque.toml",
+        q_file.to_str().unwrap(),
+        "--json",
+    ]);
+    let v = json(&stdout);
+    assert_ne!(v["check"]["derivatives"]["qdot"], "given");
+    assert_ne!(v["check"]["derivatives"]["qddot"], "given");
+    assert!(v["check"]["max_violation"]["velocity"].as_f64().unwrap() < 1e-2);
+}
+
+#[test]
+fn check_reports_bad_csv_files() {
+    let dir = temp_dir("badcsv");
+    let cases = [
+        ("no_t.csv", "x,q_shoulder_pan_joint\n0,0\n", "no column 't'"),
+        (
+            "missing_joint.csv",
+            "t,q_shoulder_pan_joint\n0,0\n1,0\n2,0\n",
+            "no column 'q_shoulder_lift_joint'",
+        ),
+        (
+            "text.csv",
+            "t,q_shoulder_pan_joint,q_shoulder_lift_joint,q_elbow_joint,q_wrist_1_joint,q_wrist_2_joint,q_wrist_3_joint\n0,0,0,0,0,0,abc\n",
+            "line 2, column 'q_wrist_3_joint': 'abc' is not a number",
+        ),
+        (
+            "time.csv",
+            "t,q_shoulder_pan_joint,q_shoulder_lift_joint,q_elbow_joint,q_wrist_1_joint,q_wrist_2_joint,q_wrist_3_joint\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n",
+            "line 3: t = 0 does not increase",
+        ),
+    ];
+    for (name, text, expect) in cases {
+        let f = dir.join(name);
+        std::fs::write(&f, text).unwrap();
+        let (code, stdout, stderr) = tandem(&[
+            "check",
+            "scenarios/ur5_torque.toml",
+            f.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(code, 1, "{name}: {stderr}");
+        assert!(stderr.contains(expect), "{name}: {stderr}");
+        assert_eq!(json(&stdout)["status"], "error");
+    }
+}
+
+#[test]
+fn bad_inputs_give_exit_codes_and_messages_never_panics() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 15);
+    let out = temp_dir("bad");
+    let mut messages = String::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let expected_code: i32 = text
+            .lines()
+            .find_map(|l| l.strip_prefix("# exit: "))
+            .map(|c| c.trim().parse().unwrap())
+            .unwrap_or(1);
+        let expects: Vec<&str> = text
+            .lines()
+            .filter_map(|l| l.strip_prefix("# expect: "))
+            .collect();
+        assert!(
+            !expects.is_empty(),
+            "{} states no expected message",
+            f.display()
+        );
+        let (code, stdout, stderr) = tandem(&[
+            "solve",
+            f.to_str().unwrap(),
+            "--json",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let name = f.file_name().unwrap().to_string_lossy();
+        assert_eq!(code, expected_code, "{name}: {stderr}");
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("internal error"),
+            "{name}: {stderr}"
+        );
+        for e in &expects {
+            assert!(stderr.contains(e), "{name}: expected '{e}' in: {stderr}");
+        }
+        let v = json(&stdout);
+        let status = v["status"].as_str().unwrap();
+        assert_eq!(
+            status,
+            if expected_code == 2 {
+                "infeasible"
+            } else {
+                "error"
+            },
+            "{name}"
+        );
+        assert!(
+            v["message"].as_str().is_some_and(|m| !m.is_empty()),
+            "{name}"
+        );
+        let line = stderr
+            .trim()
+            .replace(&dir.display().to_string(), "tests/bad");
+        messages += &format!("{name} (exit {code}):\n  {line}\n");
+    }
+    snapshot("bad_inputs", &messages);
+}
+
+#[test]
+fn missing_files_and_wrong_kinds_are_input_errors() {
+    for (args, expect) in [
+        (
+            vec!["solve", "no/such/scenario.toml"],
+            "cannot read the scenario",
+        ),
+        (
+            vec!["solve", "README.md"],
+            "expected a scenario (.toml) or a benchmark problem (.json)",
+        ),
+        (
+            vec!["solve", "scenarios/ur5_torque.toml", "--method", "rq"],
+            "unknown planner 'rq'",
+        ),
+        (vec!["batch", "no/such/folder"], "no such folder or file"),
+    ] {
+        let (code, _, stderr) = tandem(&args);
+        assert_eq!(code, 1, "{args:?}: {stderr}");
+        assert!(stderr.contains(expect), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn batch_plans_a_folder_in_parallel_and_tabulates() {
+    let dir = temp_dir("batch");
+    let out = dir.join("out");
+    let base = std::fs::read_to_string(root().join("scenarios/ur5_torque.toml")).unwrap();
+    let robots = root().join("robots");
+    let base = base.replace("../robots", robots.to_str().unwrap());
+    for (k, n) in [60, 80, 100, 120].iter().enumerate() {
+        let text = base.replace("gridpoints = 1000", &format!("gridpoints = {n}"));
+        std::fs::write(dir.join(format!("case{k}.toml")), text).unwrap();
+    }
+    let (code, stdout, stderr) = tandem(&[
+        "batch",
+        dir.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("4 of 4 planned") && stdout.contains("2 thread(s)"),
+        "{stdout}"
+    );
+    for k in 0..4 {
+        assert!(out.join(format!("case{k}/trajectory.csv")).is_file());
+    }
+    std::fs::write(dir.join("zbroken.toml"), "[robot\n").unwrap();
+    let pattern = format!("{}/*.toml", dir.display());
+    let (code, stdout, _) = tandem(&[
+        "batch",
+        &pattern,
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 1);
+    let v = json(&stdout);
+    assert_eq!(v["files"], 5);
+    assert_eq!(v["solved"], 4);
+    assert_eq!(v["results"][4]["status"], "error");
+}
+
+#[test]
+fn bench_runs_the_bundled_problems() {
+    let (code, stdout, stderr) = tandem(&[
+        "bench",
+        "--sizes",
+        "100",
+        "--methods",
+        "ra",
+        "--repeat",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = json(&stdout);
+    let rows = v["results"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in rows {
+        assert_eq!(r["status"], "optimal");
+        assert!(r["duration"].as_f64().unwrap() > 0.0);
+    }
+}
+
+#[test]
+fn every_command_has_help_with_an_example() {
+    for cmd in ["solve", "check", "batch", "bench", "dynamics"] {
+        let (code, stdout, _) = tandem(&[cmd, "--help"]);
+        assert_eq!(code, 0);
+        assert!(stdout.contains("Examples:"), "{cmd}: {stdout}");
+        assert!(stdout.contains(&format!("tandem {cmd}")), "{cmd}");
+    }
+}
+
+#[test]
+fn every_bundled_scenario_solves() {
+    // scenarios/ also holds model files of other systems: the single-arm scenarios by name.
+    let files: Vec<PathBuf> = [
+        "panda_quickstart",
+        "ur5_torque",
+        "panda_torque_speed",
+        "panda_cartesian_line",
+        "planner_comparison",
+    ]
+    .iter()
+    .map(|n| root().join(format!("scenarios/{n}.toml")))
+    .collect();
+    let out = temp_dir("bundled");
+    for f in files {
+        let (code, stdout, stderr) = tandem(&[
+            "solve",
+            f.to_str().unwrap(),
+            "--json",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{}: {stderr}", f.display());
+        let v = json(&stdout);
+        assert_eq!(v["status"], "optimal", "{}", f.display());
+        let worst = ["velocity", "acceleration", "torque"]
+            .iter()
+            .map(|k| v["check"]["max_violation"][k].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        // Bundled scenarios are planned finely enough (and with interpolated torque limits)
+        // that what happens between gridpoints stays below 0.1 % of any limit.
+        assert!(worst < 1e-3, "{}: {worst}", f.display());
+        let grid = v["check"]["at_gridpoints"]["max_violation"]
+            .as_object()
+            .unwrap();
+        for (k, x) in grid {
+            assert!(
+                x.as_f64().unwrap() <= 1e-6,
+                "{}: {k} at the gridpoints {x}",
+                f.display()
+            );
+        }
+    }
+}
