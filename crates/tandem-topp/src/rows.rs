@@ -185,11 +185,10 @@ impl PointRows {
     /// The admissible `u` interval at squared path speed `x` (the oracle of NI and DP), or why
     /// there is none. Exact for speed-dependent rows.
     pub fn u_bounds(&self, x: Real) -> Result<UBounds, Inadmissible> {
-        let xt = ROW_TOLERANCE * self.x_hi.abs().max(1.0);
-        if x < self.x_lo - xt
-            || x < -xt
-            || x > self.x_hi + ROW_TOLERANCE * self.x_hi.abs().max(1e-12)
-        {
+        // Tolerances relative to each bound (an infinite upper bound must not widen the lower).
+        let lo_tol = ROW_TOLERANCE * self.x_lo.abs().max(1.0);
+        let hi_tol = ROW_TOLERANCE * self.x_hi.abs().max(1e-12);
+        if x < self.x_lo - lo_tol || x < -lo_tol || x > self.x_hi + hi_tol {
             let row = if x > self.x_hi {
                 self.x_hi_row
             } else {
@@ -323,6 +322,24 @@ mod tests {
         }];
         assert!(u_bounds_of_rows(&rows, &[id(0)], &[None], 0.5, 0.5f64.sqrt()).is_ok());
         assert!(u_bounds_of_rows(&rows, &[id(0)], &[None], 2.0, 2.0f64.sqrt()).is_err());
+    }
+
+    #[test]
+    fn an_infinite_upper_bound_does_not_widen_the_lower_one() {
+        let mut p = PointRows::default();
+        p.clear(0.0);
+        p.add_first_order(
+            &Row {
+                a: 0.0,
+                b: 1.0,
+                c: 0.0,
+                lo: 1.0,
+                hi: Real::INFINITY,
+            },
+            id(0),
+        );
+        assert!(p.u_bounds(0.5).is_err());
+        assert!(p.u_bounds(1.0).is_ok());
     }
 
     #[test]

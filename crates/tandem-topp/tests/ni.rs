@@ -639,12 +639,10 @@ fn path_speed_through_zero() {
         let speed = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(speed < 1e-9, "q' = {dq:?} at s = {s_stop}");
         let problem = problem_on_path(model, Arc::new(spline), 1.6);
-        // RA fails on seed 4 ("numerical failure in the forward pass" at N = 400, reported);
-        // NI is compared with RA where RA solves.
-        if seed != 4 {
-            let d = compare_with_ra(&format!("zero path speed, seed {seed}"), &problem);
-            assert!(d[2] < d[0], "{d:?}");
-        }
+        // Seed 4 once made RA's forward pass fail at N = 400 (a numerically empty stage just
+        // before the stop); RA now backs off to the exact vertex.
+        let d = compare_with_ra(&format!("zero path speed, seed {seed}"), &problem);
+        assert!(d[2] < d[0], "{d:?}");
         let r = ni(&problem, 400, &NiSettings::default());
         let c = curve(&r);
         let (vx, vu) = curve_violations(&problem, c);

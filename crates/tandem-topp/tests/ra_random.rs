@@ -110,3 +110,42 @@ fn nonzero_boundary_speeds_are_honoured() {
         Outcome::Solved(_) => panic!("a start speed of 1000 must be infeasible"),
     }
 }
+
+/// On coarse grids the greedy forward pass can get stuck at rest for a whole stage (starting a
+/// stage faster can lower the best reachable next speed); RA then re-plans a window of stages.
+/// Its profiles must keep moving, stay feasible, and be close to DP's optimum of the same grid.
+#[test]
+fn coarse_grids_never_stop_for_a_whole_stage() {
+    use tandem_fixtures::fixture;
+    use tandem_topp::planners::{DpSettings, solve_dp};
+    use tandem_topp::problem_file::load_problem_file;
+    for name in ["b2_panda_vat_tight", "c_ur5_vt"] {
+        let loaded = load_problem_file(fixture(&format!("topp/problems/{name}.json"))).unwrap();
+        for n in [20usize, 30, 40, 60] {
+            let grid = Grid::uniform((0.0, 1.0), n).unwrap();
+            let ra = solve_ra(&loaded.problem, &grid, &RaSettings::default()).unwrap();
+            let p = ra.outcome.profile().unwrap().clone();
+            assert!(p.duration().is_finite(), "{name} N={n}: infinite duration");
+            let rows = GridRows::build(&loaded.problem, &grid).unwrap();
+            let mut point = PointRows::default();
+            for i in 0..n {
+                rows.point(i, &mut point);
+                let b = point.u_bounds(p.x[i]).unwrap();
+                let tol = 1e-7 * b.hi.abs().max(b.lo.abs()).max(1.0);
+                assert!(
+                    p.u[i] <= b.hi + tol && p.u[i] >= b.lo - tol,
+                    "{name} N={n} stage {i}"
+                );
+            }
+            // On such coarse grids RA's greedy pass (toppra's too) may be slower than the
+            // discretized optimum; DP measures by how much (printed, not asserted).
+            let dp = solve_dp(&loaded.problem, &grid, &DpSettings::default()).unwrap();
+            let t_dp = dp.outcome.profile().unwrap().duration();
+            eprintln!(
+                "{name} N={n}: RA {:.6} s, DP {t_dp:.6} s ({:+.2} %)",
+                p.duration(),
+                100.0 * (p.duration() / t_dp - 1.0)
+            );
+        }
+    }
+}

@@ -141,9 +141,20 @@ pub fn solve_ra_rows(
     let mut u = vec![0.0; n];
     let mut binding = Vec::with_capacity(n);
     x[0] = x0.clamp(k0[0], k0[1]);
+    let k_max = k.iter().flatten().fold(0.0, |m: Real, s| m.max(s[1]));
+    let stop_tol = 1e-12 * k_max.max(1e-300);
     for i in 0..n {
         let next = k[i + 1].unwrap_or([x_end, x_end]);
-        let (ui, bind) = match ra.greedy(i, x[i], next) {
+        let mut attempt = ra.greedy(i, x[i], next);
+        if attempt.is_err()
+            && let Some(backed) = ra.back_off(i, x[i], next)
+        {
+            // x_i sits above the exact vertex by the LP's tolerance, where the admissible u
+            // interval is a sliver: step down to the vertex itself (as toppra backs off).
+            x[i] = backed;
+            attempt = ra.greedy(i, x[i], next);
+        }
+        let (ui, bind) = match attempt {
             Ok(v) => v,
             Err(culprit) => {
                 let constraint = culprit.map(|id| problem.row_name(id));
@@ -164,6 +175,15 @@ pub fn solve_ra_rows(
         u[i] = ui;
         let delta = rows.grid.delta(i);
         x[i + 1] = (x[i] + 2.0 * delta * ui).clamp(next[0].max(0.0), next[1]);
+        if x[i] <= stop_tol && x[i + 1] <= stop_tol && k_hi(&k, i).max(k_hi(&k, i + 1)) > stop_tol {
+            // The greedy pass is stuck at rest for a whole stage (infinite time) although slower
+            // earlier speeds would keep it moving: re-plan a window of stages before it.
+            if let Some(j0) = ra.repair(&k, &mut x, i + 1, stop_tol) {
+                for b in binding.iter_mut().skip(j0) {
+                    *b = Binding::Controllability;
+                }
+            }
+        }
         binding.push(match bind {
             Bound::Row(id) => Binding::Row { id },
             Bound::Next => {
@@ -200,6 +220,18 @@ pub fn solve_ra_rows(
         controllable_sets: k,
     })
 }
+
+/// The upper end of `K_i` (0 when unknown).
+fn k_hi(k: &[Option<[Real; 2]>], i: usize) -> Real {
+    k.get(i).copied().flatten().map_or(0.0, |s| s[1])
+}
+
+/// Largest relative step down of a gridpoint speed that the forward pass takes to recover from
+/// a numerically empty stage (toppra backs off by up to 1e-4 at every stage).
+const BACK_OFF: Real = 1e-6;
+
+/// Stages a repair window reaches back, tried in order.
+const REPAIR_WINDOWS: [usize; 3] = [4, 16, 64];
 
 /// What gives the largest admissible `u` of a stage.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -337,6 +369,108 @@ impl<'r> Stage<'r> {
             Lp2Status::Infeasible => return Ok(Err(None)),
         }
         Ok(Ok(hi.y[1].max(x_min)))
+    }
+
+    /// Re-plans `x_(j0+1) ..= x_j1` (j0 = j1 - w for growing windows w) by an LP that maximizes
+    /// their sum with `x_j0` fixed, every stage row, `x_i <= K_i` and `x_j1 in K_j1`, so that the
+    /// profile keeps moving through gridpoint `j1`. Returns `j0` when the window moved. The
+    /// stage rows are linear in the gridpoint speeds once `u_i = (x_(i+1) - x_i) / (2 Delta_i)`
+    /// is substituted.
+    fn repair(
+        &mut self,
+        k: &[Option<[Real; 2]>],
+        x: &mut [Real],
+        j1: usize,
+        stop_tol: Real,
+    ) -> Option<usize> {
+        for w in REPAIR_WINDOWS {
+            let j0 = j1.saturating_sub(w);
+            let nv = j1 - j0;
+            if nv == 0 {
+                return None;
+            }
+            let (mut a, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
+            for stage in j0..j1 {
+                let next = k[stage + 1]?;
+                self.assemble(stage, next);
+                let two_delta = 2.0 * self.rows.grid.delta(stage);
+                for r in &self.lp_rows {
+                    // alpha u + beta x_k = (alpha / 2D) x_(k+1) + (beta - alpha / 2D) x_k
+                    let (c_next, c_here) =
+                        (r.coef[0] / two_delta, r.coef[1] - r.coef[0] / two_delta);
+                    let mut row = vec![0.0; nv];
+                    let (mut l, mut h) = (r.lo, r.hi);
+                    row[stage - j0] += c_next;
+                    if stage == j0 {
+                        l -= c_here * x[j0];
+                        h -= c_here * x[j0];
+                    } else {
+                        row[stage - j0 - 1] += c_here;
+                    }
+                    a.extend_from_slice(&row);
+                    lo.push(l);
+                    hi.push(h);
+                }
+            }
+            let var_lo: Vec<Real> = (j0 + 1..=j1)
+                .map(|i| self.rows.x_lo[i].max(k[i].map_or(0.0, |s| s[0])))
+                .collect();
+            let var_hi: Vec<Real> = (j0 + 1..=j1).map(|i| k_hi(k, i)).collect();
+            let c = vec![-1.0; nv];
+            let problem = tandem_lp::DenseProblem {
+                c: &c,
+                a: &a,
+                row_lo: &lo,
+                row_hi: &hi,
+                var_lo: &var_lo,
+                var_hi: &var_hi,
+            };
+            let mut lp = tandem_lp::DenseLp::new(nv, lo.len());
+            let Ok(sol) = lp.solve(&problem, &tandem_lp::DenseSettings::default()) else {
+                continue;
+            };
+            if sol.status != tandem_lp::DenseStatus::Optimal {
+                continue;
+            }
+            let y = sol.y.to_vec();
+            // Accept when the patch keeps every stage moving.
+            let moving = (0..nv).all(|m| {
+                let before = if m == 0 { x[j0] } else { y[m - 1] };
+                before.max(y[m]) > stop_tol
+            });
+            if moving {
+                for (m, v) in y.iter().enumerate() {
+                    x[j0 + 1 + m] = v.clamp(var_lo[m], var_hi[m]);
+                }
+                return Some(j0);
+            }
+        }
+        None
+    }
+
+    /// The largest admissible `x <= x_i` of stage `i` by the full LP, if it is within
+    /// [`BACK_OFF`] of `x_i` (a numerical, not a real, infeasibility).
+    fn back_off(&mut self, i: usize, x_i: Real, next: [Real; 2]) -> Option<Real> {
+        self.assemble(i, next);
+        let g = self.rows;
+        let bounds = [
+            [Real::NEG_INFINITY, Real::INFINITY],
+            [g.x_lo[i], x_i.min(g.x_hi[i])],
+        ];
+        let sol = solve_lp2_warm(
+            [0.0, -1.0],
+            &self.lp_rows,
+            bounds,
+            [Active::None; 2],
+            &self.settings.lp,
+        )
+        .ok()?;
+        if sol.status != Lp2Status::Optimal {
+            return None;
+        }
+        // Shave the LP's own feasibility tolerance off as well.
+        let x = sol.y[1] * (1.0 - 10.0 * self.settings.lp.feas_tol);
+        (x >= x_i * (1.0 - BACK_OFF) && x <= x_i).then_some(x.max(0.0))
     }
 
     /// Whether some `u` satisfies every assembled row at `x` (exact comparisons).
