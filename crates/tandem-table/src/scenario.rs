@@ -402,7 +402,7 @@ fn keyword<'a>(what: &str, v: &str, allowed: &[&'a str]) -> Result<&'a str> {
 }
 
 /// What a scenario asks for, resolved: the study and the searches to run.
-#[derive(Clone)]
+#[derive(Clone, Debug)]
 pub struct ScenarioPlan {
     /// Scenario name.
     pub name: String,

@@ -234,7 +234,7 @@ pub struct CornerEntry {
 
 /// A robot-and-table study: the system, the relative tool path (relative to the table, m, in
 /// the robot's base frame) and the planner settings. Every method plans with [`plan_motion`].
-#[derive(Clone)]
+#[derive(Clone, Debug)]
 pub struct Study {
     /// The devices.
     pub system: RobotTable,
