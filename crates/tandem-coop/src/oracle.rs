@@ -8,7 +8,8 @@ use crate::error::{CoopError, Result};
 use crate::lpp::LpEngine;
 use crate::rows::{LimitId, PointRows, build_rows};
 use crate::shares::{
-    OldAlgorithm, ShareBound, ShareRow, ShareSettings, line_search_max, share_rows_at, simplex_max,
+    LineScratch, OldAlgorithm, ShareBound, ShareRow, ShareSettings, line_search_max_with,
+    share_rows_at, simplex_max,
 };
 use crate::system::{CoopSystem, SystemPoint, Workspace};
 use tandem_topp::{Inadmissible, PhaseOracle, RowId, Side, UBounds};
@@ -87,6 +88,7 @@ pub struct Bounder {
     pub n_arms: usize,
     lp: LpEngine,
     share_rows: Vec<ShareRow>,
+    line: LineScratch,
     warm_hi: Vec<Real>,
     warm_lo: Vec<Real>,
     /// Settings of the share searches.
@@ -107,6 +109,7 @@ impl Bounder {
             n_arms,
             lp: LpEngine::new(16, 3),
             share_rows: Vec::new(),
+            line: LineScratch::default(),
             warm_hi: Vec::new(),
             warm_lo: Vec::new(),
             share_settings: ShareSettings::default(),
@@ -152,7 +155,7 @@ impl Bounder {
                 let n = rows.n_arms;
                 let b = match self.engine {
                     Engine::LineSearch(alg) if n == 2 => {
-                        line_search_max(&self.share_rows, sign, alg)
+                        line_search_max_with(&mut self.line, &self.share_rows, sign, alg)
                     }
                     _ => {
                         let warm = if upper {

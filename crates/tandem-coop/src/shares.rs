@@ -571,7 +571,14 @@ pub fn minimum_curve(funs: &[BoundFunction], a: Real, b: Real) -> Vec<CurvePiece
 }
 
 /// `max_alpha min_j f_j(alpha)` on `[a, b]` for functions continuous there: `(alpha*, value)`.
-fn max_min(funs: &[BoundFunction], a: Real, b: Real, alg: OldAlgorithm) -> (Real, Real) {
+fn max_min(
+    funs: &[BoundFunction],
+    slopes: &mut Vec<Real>,
+    warm: &mut Option<(usize, usize)>,
+    a: Real,
+    b: Real,
+    alg: OldAlgorithm,
+) -> (Real, Real) {
     if funs.is_empty() {
         return (a, Real::INFINITY);
     }
@@ -593,14 +600,43 @@ fn max_min(funs: &[BoundFunction], a: Real, b: Real, alg: OldAlgorithm) -> (Real
             (b, fmin(b))
         }
         OldAlgorithm::CandidatePoints => {
+            slopes.clear();
+            slopes.extend(funs.iter().map(BoundFunction::slope));
+            // The candidate point of the last query's optimum first: if it is on the minimum
+            // curve it is the optimum (the increasing and the decreasing part of the curve meet
+            // there), which the full search of step 1 would find as its lowest candidate.
+            if let Some((rk, rl)) = *warm {
+                let pk = funs.iter().position(|f| f.row == rk);
+                let pl = funs.iter().position(|f| f.row == rl);
+                if let (Some(i), Some(j)) = (pk, pl)
+                    && slopes[i] >= 0.0
+                    && slopes[j] < 0.0
+                {
+                    for r in funs[i].intersections(&funs[j], a, b).into_iter().flatten() {
+                        let v = funs[i].at(r);
+                        let m = fmin(r);
+                        if v <= m + 1e-10 * v.abs().max(1.0) {
+                            return (r, m);
+                        }
+                    }
+                }
+            }
             // Step 1: candidate points (increasing meets decreasing).
             let mut lowest: Option<(Real, Real)> = None;
-            for f in funs.iter().filter(|f| f.slope() >= 0.0) {
-                for g in funs.iter().filter(|g| g.slope() < 0.0) {
+            let mut pair = None;
+            for (i, f) in funs.iter().enumerate() {
+                if slopes[i] < 0.0 {
+                    continue;
+                }
+                for (j, g) in funs.iter().enumerate() {
+                    if slopes[j] >= 0.0 {
+                        continue;
+                    }
                     for r in f.intersections(g, a, b).into_iter().flatten() {
                         let v = f.at(r);
                         if lowest.is_none_or(|l| v < l.1) {
                             lowest = Some((r, v));
+                            pair = Some((f.row, g.row));
                         }
                     }
                 }
@@ -609,21 +645,22 @@ fn max_min(funs: &[BoundFunction], a: Real, b: Real, alg: OldAlgorithm) -> (Real
             if let Some((r, v)) = lowest {
                 let m = fmin(r);
                 if v <= m + 1e-10 * v.abs().max(1.0) {
+                    *warm = pair;
                     return (r, m);
                 }
             }
             // Step 4: the function lowest at the left end decides the end.
             let eps = 1e-9 * (b - a).max(1e-300);
             let probe = (a + eps).min(b);
-            let mut best = &funs[0];
-            for f in funs {
-                let (v, w) = (f.at(a), best.at(a));
+            let mut best = 0;
+            for (i, f) in funs.iter().enumerate() {
+                let (v, w) = (f.at(a), funs[best].at(a));
                 let tie = (v - w).abs() <= 1e-12 * v.abs().max(w.abs()).max(1.0);
-                if (!tie && v < w) || (tie && f.at(probe) < best.at(probe)) {
-                    best = f;
+                if (!tie && v < w) || (tie && f.at(probe) < funs[best].at(probe)) {
+                    best = i;
                 }
             }
-            if best.slope() < 0.0 {
+            if slopes[best] < 0.0 {
                 (a, fmin(a))
             } else {
                 (b, fmin(b))
@@ -643,24 +680,46 @@ fn two_arm_form(r: &ShareRow, sign: Real) -> (Real, Real, Real, Real) {
     (sign * d0, sign * d1, n0, n1)
 }
 
+/// Reusable buffers of [`line_search_max_with`].
+#[derive(Clone, Debug, Default)]
+pub struct LineScratch {
+    forms: Vec<(Real, Real, Real, Real)>,
+    poles: Vec<Real>,
+    ends: Vec<Real>,
+    funs: Vec<BoundFunction>,
+    slopes: Vec<Real>,
+    warm: [Option<(usize, usize)>; 2],
+}
+
 /// The largest admissible `u` (`sign = 1`, Algorithm 4.3 / 4.2) or the largest `-u`
 /// (`sign = -1`, Algorithm 4.4) of the two-arm share model at one phase-plane point.
 pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> ShareBound {
+    line_search_max_with(&mut LineScratch::default(), rows, sign, alg)
+}
+
+/// [`line_search_max`] with reusable buffers (no allocation after the first call but the
+/// returned share vector).
+pub fn line_search_max_with(
+    sc: &mut LineScratch,
+    rows: &[ShareRow],
+    sign: Real,
+    alg: OldAlgorithm,
+) -> ShareBound {
     let tol = 1e-9;
+    sc.forms.clear();
+    sc.forms.extend(rows.iter().map(|r| two_arm_form(r, sign)));
     // Rows that never involve u restrict the domain of alpha.
-    let dscale = rows
+    let dscale = sc
+        .forms
         .iter()
-        .map(|r| {
-            let (d0, d1, _, _) = two_arm_form(r, sign);
-            d0.abs() + d1.abs()
-        })
+        .map(|f| f.0.abs() + f.1.abs())
         .fold(0.0, Real::max)
         .max(1e-300);
     let (mut dlo, mut dhi) = (0.0, 1.0);
     let mut dom_row = None;
-    let mut poles: Vec<Real> = Vec::new();
+    sc.poles.clear();
     for (k, r) in rows.iter().enumerate() {
-        let (d0, d1, n0, n1) = two_arm_form(r, sign);
+        let (d0, d1, n0, n1) = sc.forms[k];
         if d0.abs() + d1.abs() <= 1e-13 * dscale {
             let scale = row_scale(r);
             if n1.abs() <= 1e-15 * (n0.abs() + scale) {
@@ -684,7 +743,7 @@ pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> Shar
         if d1 != 0.0 {
             let p = -d0 / d1;
             if p > 0.0 && p < 1.0 {
-                poles.push(p);
+                sc.poles.push(p);
             }
         }
     }
@@ -694,30 +753,32 @@ pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> Shar
         };
     }
     let dhi = dhi.max(dlo);
-    poles.retain(|&p| p > dlo && p < dhi);
-    poles.sort_by(|a, b| a.total_cmp(b));
-    let mut ends = vec![dlo];
-    ends.extend(poles.iter().copied());
-    ends.push(dhi);
+    sc.poles.retain(|&p| p > dlo && p < dhi);
+    sc.poles.sort_by(|a, b| a.total_cmp(b));
+    sc.ends.clear();
+    sc.ends.push(dlo);
+    sc.ends.extend(sc.poles.iter().copied());
+    sc.ends.push(dhi);
     let mut best: Option<(Real, Real)> = None;
-    let mut funs: Vec<BoundFunction> = Vec::with_capacity(rows.len());
     let mut unbounded = false;
-    for w in ends.windows(2) {
-        let (mut a, mut b) = (w[0], w[1]);
+    for w in 0..sc.ends.len() - 1 {
+        let (w0, w1) = (sc.ends[w], sc.ends[w + 1]);
+        let (mut a, mut b) = (w0, w1);
         let eps = 1e-12 * (b - a).max(1e-300);
-        if poles.contains(&a) {
+        let (pole_a, pole_b) = (w > 0, w + 2 < sc.ends.len());
+        if pole_a {
             a += eps;
         }
-        if poles.contains(&b) {
+        if pole_b {
             b -= eps;
         }
         if b < a {
             continue;
         }
         let mid = 0.5 * (a + b);
-        funs.clear();
+        sc.funs.clear();
         for (k, r) in rows.iter().enumerate() {
-            let (d0, d1, n0, n1) = two_arm_form(r, sign);
+            let (d0, d1, n0, n1) = sc.forms[k];
             if d0.abs() + d1.abs() <= 1e-13 * dscale {
                 continue;
             }
@@ -726,7 +787,7 @@ pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> Shar
             if !h.is_finite() {
                 continue;
             }
-            funs.push(BoundFunction {
+            sc.funs.push(BoundFunction {
                 h,
                 d0,
                 d1,
@@ -735,16 +796,20 @@ pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> Shar
                 row: k,
             });
         }
-        if funs.is_empty() {
+        if sc.funs.is_empty() {
             unbounded = true;
             continue;
         }
-        let (alpha, v) = max_min(&funs, a, b, alg);
+        let wi = usize::from(sign < 0.0);
+        let (alpha, v) = max_min(&sc.funs, &mut sc.slopes, &mut sc.warm[wi], a, b, alg);
         if best.is_none_or(|bst| v > bst.1) {
             best = Some((alpha, v));
         }
         // The poles themselves: evaluate exactly there.
-        for &p in [w[0], w[1]].iter().filter(|p| poles.contains(p)) {
+        for (p, is_pole) in [(w0, pole_a), (w1, pole_b)] {
+            if !is_pole {
+                continue;
+            }
             let (lo, hi, _, _, worst, _) = u_interval(rows, &alpha_vec(p), sign, tol);
             if admissible(lo, hi, worst, tol) && best.is_none_or(|bst| hi > bst.1) {
                 best = Some((p, hi));
@@ -768,6 +833,7 @@ pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> Shar
             row: hi_row,
         };
     }
+    let poles = sc.poles.clone();
     exhaustive(rows, sign, dlo, dhi, &poles, tol)
 }
 
