@@ -24,6 +24,8 @@ mod progress;
 mod scenario;
 mod solve;
 mod solve_cmd;
+mod solve_coop;
+mod solve_table;
 mod study;
 mod suggest;
 

@@ -2,9 +2,9 @@
 //! write the results and print a summary.
 
 use crate::exit::CliError;
-use crate::scenario::load_scenario;
+use crate::scenario::{ScenarioKind, load_scenario};
 use crate::solve::{SolveOptions, Solved, Status, solve_study};
-use crate::study::{Overrides, Study, build_study, parse_method, study_from_problem_file};
+use crate::study::{Overrides, Study, build_study, study_from_problem_file};
 use std::path::{Path, PathBuf};
 use tandem_topp::problem_file::load_problem_file;
 
@@ -14,6 +14,8 @@ use tandem_topp::problem_file::load_problem_file;
   tandem solve scenarios/panda_quickstart.toml
   tandem solve scenarios/planner_comparison.toml --out /tmp/cmp --json
   tandem solve bench/problems/b2_panda_vat_tight.json --method ra --gridpoints 1000 --repeat 20 --json
+  tandem solve scenarios/moon_ahmad_5_1.toml --method old --json     (cooperating arms)
+  tandem solve scenarios/jouaneh_line_constant.toml                  (robot and table)
 
 A scenario's results go to its output folder (default tandem-out/<name>/): trajectory.csv,
 profile.json, summary.json and the plots. Benchmark problems write results only with --out.
@@ -22,7 +24,7 @@ pub struct SolveArgs {
     /// A scenario file (.toml, docs/scenarios.md) or a benchmark problem file (.json).
     pub input: PathBuf,
     /// Planner: ra (reachability), ni (phase-plane integration) or dp (dynamic programming);
-    /// replaces the scenario's planner.method.
+    /// for cooperating arms lpp-ni, lpp-ra or old. Replaces the scenario's planner.method.
     #[arg(long)]
     pub method: Option<String>,
     /// Number of stages N (N + 1 gridpoints, uniform); replaces planner.gridpoints.
@@ -70,24 +72,29 @@ pub fn load_study(input: &Path, over: &Overrides) -> Result<Study, CliError> {
     }
 }
 
-/// Solves one file with the given overrides (shared with `tandem batch`).
+/// Solves one file with the given overrides (shared with `tandem batch`): a benchmark problem,
+/// or a scenario of the kind its sections say ([`crate::scenario::kind_of`]).
 pub fn solve_file(input: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
+    if !is_problem_file(input)
+        && let Ok(text) = std::fs::read_to_string(input)
+    {
+        match crate::scenario::kind_of(&text) {
+            ScenarioKind::SingleArm => {}
+            ScenarioKind::Cooperative => return crate::solve_coop::solve(input, over, opts),
+            ScenarioKind::RobotAndTable => return crate::solve_table::solve(input, over, opts),
+        }
+    }
     let study = load_study(input, over)?;
     solve_study(&study, opts)
 }
 
 /// Runs `tandem solve`.
 pub fn run(args: &SolveArgs) -> Result<serde_json::Value, CliError> {
-    let method = args
-        .method
-        .as_deref()
-        .map(|m| parse_method(m).map_err(|e| CliError::input(format!("--method: {e}"))))
-        .transpose()?;
     if args.repeat == 0 {
         return Err(CliError::input("--repeat: must be at least 1"));
     }
     let over = Overrides {
-        method,
+        method: args.method.clone(),
         gridpoints: args.gridpoints,
         out: args.out.clone(),
         no_plots: args.no_plots,

@@ -554,3 +554,38 @@ fn every_bundled_scenario_solves() {
         }
     }
 }
+
+#[test]
+fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
+    let out = temp_dir("systems");
+    let o = out.to_str().unwrap();
+    let (code, stdout, stderr) = tandem(&[
+        "solve",
+        "scenarios/moon_ahmad_5_1.toml",
+        "--method",
+        "old",
+        "--json",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = json(&stdout);
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["method"], "old");
+    assert_eq!(v["load_shares"].as_array().unwrap().len(), 2);
+    assert!(out.join("summary.json").is_file());
+    let (code, _, stderr) = tandem(&["solve", "scenarios/moon_ahmad_5_1.toml", "--method", "rra"]);
+    assert_eq!(code, 1, "{stderr}");
+    let (code, stdout, stderr) = tandem(&[
+        "solve",
+        "scenarios/jouaneh_line_constant.toml",
+        "--json",
+        "--no-plots",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = json(&stdout);
+    assert_eq!(v["splits"].as_array().unwrap().len(), 121);
+    assert!(v["best"]["duration"].as_f64().unwrap() > 0.0);
+}

@@ -271,6 +271,36 @@ pub struct OutputSpec {
     pub parameterization: Option<String>,
 }
 
+/// The kinds of system a scenario file describes, told apart by their sections.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScenarioKind {
+    /// `[robot]` + `[path]`: one arm (this module).
+    SingleArm,
+    /// `[object]` / `[[arm]]` / `[[grasp]]`: several arms carrying an object (tandem-coop's
+    /// scenario format).
+    Cooperative,
+    /// `[table]` / `[split]`: a robot and a positioning table (tandem-table's format).
+    RobotAndTable,
+}
+
+/// The kind of a scenario from its top-level sections (single arm when the text does not
+/// parse: the single-arm reader then reports the error with its position).
+pub fn kind_of(text: &str) -> ScenarioKind {
+    match toml::from_str::<toml::Table>(text) {
+        Ok(t)
+            if ["object", "arm", "grasp"]
+                .iter()
+                .any(|k| t.contains_key(*k)) =>
+        {
+            ScenarioKind::Cooperative
+        }
+        Ok(t) if ["table", "split"].iter().any(|k| t.contains_key(*k)) => {
+            ScenarioKind::RobotAndTable
+        }
+        _ => ScenarioKind::SingleArm,
+    }
+}
+
 /// A scenario as read: the spec, its file and text (for line numbers in later errors).
 #[derive(Clone, Debug)]
 pub struct Scenario {

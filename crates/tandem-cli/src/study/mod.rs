@@ -31,8 +31,8 @@ pub const MAX_DEFAULT_SAMPLES: usize = 20_000;
 /// Command-line settings that replace the scenario's.
 #[derive(Clone, Debug, Default)]
 pub struct Overrides {
-    /// `--method`.
-    pub method: Option<Method>,
+    /// `--method`, as given (each kind of system parses its own planner names).
+    pub method: Option<String>,
     /// `--gridpoints`.
     pub gridpoints: Option<usize>,
     /// `--out`.
@@ -171,7 +171,7 @@ pub fn build_study(scenario: &Scenario, over: &Overrides) -> Result<Study, CliEr
     let system = single_arm(scenario, stages_hint)?;
     let speed_dependent = system.problem.is_speed_dependent();
     let method = match (&over.method, &spec.planner.method) {
-        (Some(m), _) => *m,
+        (Some(m), _) => parse_method(m).map_err(|e| CliError::input(format!("--method: {e}")))?,
         (None, Some(m)) => parse_method(m.get_ref())
             .map_err(|e| scenario.error_at(m, format!("planner.method: {e}")))?,
         // DP's profile is exactly feasible for the discretized problem; NI's is exact in
@@ -407,7 +407,13 @@ pub fn study_from_problem_file(
             name: loaded.model.name().to_string(),
         })),
         planner: PlannerChoice {
-            method: over.method.unwrap_or(Method::Ra),
+            method: over
+                .method
+                .as_deref()
+                .map(parse_method)
+                .transpose()
+                .map_err(|e| CliError::input(format!("--method: {e}")))?
+                .unwrap_or(Method::Ra),
             compare: Vec::new(),
             grid: GridChoice::UniformExact(n),
             dp: tandem_topp::planners::dp::DpSettings::default(),

@@ -1,0 +1,156 @@
+//! `tandem solve` for cooperating arms carrying an object (tandem-coop's scenario format:
+//! `[object]`, `[[arm]]`, `[[grasp]]`): plans with LPP-NI, LPP-RA or OLD, prints the JSON of
+//! `tandem_coop::solve_json` (the single-arm fields plus `load_shares`) and writes
+//! `summary.json` and `figures.json` (the data of the paper's figures) to the output folder.
+
+use crate::exit::CliError;
+use crate::solve::{SolveOptions, Solved, Status};
+use crate::study::Overrides;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use tandem_coop::{
+    CoopPlan, ReportSettings, Timing, figure_data, load_scenario, plan, report, solve_json,
+};
+
+fn input(e: impl std::fmt::Display) -> CliError {
+    CliError::input(e.to_string())
+}
+
+/// Plans a cooperative scenario.
+pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
+    let loaded = load_scenario(file).map_err(input)?;
+    let sys = loaded.spec.build(&loaded.dir).map_err(input)?;
+    let (method, mut settings) = loaded
+        .spec
+        .plan_settings(over.method.as_deref())
+        .map_err(|e| CliError::input(format!("{}: {e}", file.display())))?;
+    if let Some(n) = over.gridpoints {
+        settings.stages = n;
+    }
+    let spinner = crate::progress::spinner(
+        opts.progress,
+        &format!("planning {} with {}", loaded.name, method.name()),
+    );
+    let plans: Vec<CoopPlan> = (0..opts.repeats.max(1))
+        .map(|_| plan(&sys, method, &settings))
+        .collect::<Result<_, _>>()
+        .map_err(input)?;
+    spinner.finish_and_clear();
+    let timing = Timing::from_plans(&plans.iter().collect::<Vec<_>>());
+    let last = plans
+        .last()
+        .ok_or_else(|| CliError::internal("no plan was run"))?;
+    let rep = last
+        .profile()
+        .map(|_| report(&sys, last, &ReportSettings::default()))
+        .transpose()
+        .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
+    let mut value = solve_json(&loaded.name, &sys, last, rep.as_ref(), timing)
+        .map_err(|e| CliError::internal(e.to_string()))?;
+    let folder: PathBuf = over
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("tandem-out").join(&loaded.name));
+    std::fs::create_dir_all(&folder).map_err(|e| {
+        CliError::input(format!(
+            "cannot create the output folder '{}': {e}",
+            folder.display()
+        ))
+    })?;
+    let write = |name: &str, v: &serde_json::Value| -> Result<(), CliError> {
+        let f = folder.join(name);
+        let text =
+            serde_json::to_string_pretty(v).map_err(|e| CliError::internal(e.to_string()))?;
+        std::fs::write(&f, text + "\n")
+            .map_err(|e| CliError::input(format!("cannot write '{}': {e}", f.display())))
+    };
+    write("summary.json", &value)?;
+    if let Some(rep) = &rep {
+        let fig = figure_data(
+            &format!("{} ({})", loaded.name, method.name()),
+            &sys,
+            last,
+            rep,
+        )
+        .map_err(|e| CliError::internal(e.to_string()))?;
+        let fig = serde_json::to_value(&fig).map_err(|e| CliError::internal(e.to_string()))?;
+        write("figures.json", &fig)?;
+    }
+    if let Some(obj) = value.as_object_mut() {
+        obj.insert("output_folder".into(), serde_json::json!(folder));
+    }
+    let mut summary = String::new();
+    let arms: Vec<&str> = sys.arms.iter().map(|a| a.name.as_str()).collect();
+    let solved = last.profile().is_some();
+    if solved {
+        let _ = writeln!(
+            summary,
+            "{}: {} planned on {} stages: {} arms ({}) carrying an object",
+            loaded.name,
+            method.name(),
+            settings.stages,
+            arms.len(),
+            arms.join(", ")
+        );
+        let _ = writeln!(summary, "  duration        {:.4} s", last.duration);
+        if let Some(sw) = value["switch_points"].as_array() {
+            let s: Vec<String> = sw
+                .iter()
+                .filter_map(|v| v.as_f64())
+                .map(|v| format!("s = {v:.4}"))
+                .collect();
+            let _ = writeln!(
+                summary,
+                "  switch points   {}",
+                if s.is_empty() {
+                    "none".into()
+                } else {
+                    s.join(", ")
+                }
+            );
+        }
+        if let Some(rep) = &rep {
+            let c = &rep.check;
+            let _ = writeln!(
+                summary,
+                "  checker         torque violation {:.3e} (utilization {:.3}), force-limit violation {:.3e}, object equation residual {:.1e}",
+                c.torque_violation,
+                c.torque_utilization,
+                c.force_limit_violation,
+                c.object_equation_residual
+            );
+        }
+    } else {
+        let _ = writeln!(
+            summary,
+            "{}: no plan with {}: {}",
+            loaded.name,
+            method.name(),
+            value["message"].as_str().unwrap_or("infeasible")
+        );
+    }
+    let _ = writeln!(
+        summary,
+        "  compute time    {:.3} ms (median of {})",
+        timing.solve_ms_median, timing.repeats
+    );
+    let _ = writeln!(
+        summary,
+        "  results         {}/ (summary.json{})",
+        folder.display(),
+        if rep.is_some() { ", figures.json" } else { "" }
+    );
+    Ok(Solved {
+        status: if solved {
+            Status::Optimal
+        } else {
+            Status::Infeasible
+        },
+        message: value["message"].as_str().unwrap_or_default().to_string(),
+        duration: if solved { last.duration } else { f64::INFINITY },
+        check: rep.as_ref().map(|r| r.check.torque_violation),
+        solve_ms: timing.solve_ms_median,
+        json: value,
+        summary,
+    })
+}

@@ -1,0 +1,129 @@
+//! `tandem solve` for a robot with a positioning table (tandem-table's scenario format:
+//! `[robot]`, `[table]`, `[split]`): the search over motion splits with one progress bar, the
+//! report as JSON (`splits`, `best`, `timing`, ...) in `summary.json` and on `--json`, and
+//! tandem-table's plots (heat maps of time and energy over the split, joint histories) drawn
+//! with the bundled font.
+
+use crate::exit::CliError;
+use crate::solve::{SolveOptions, Solved, Status};
+use crate::study::Overrides;
+use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::Mutex;
+use tandem_table::{load_table_scenario, plots, run_scenario};
+
+static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+fn input(e: impl std::fmt::Display) -> CliError {
+    CliError::input(e.to_string())
+}
+
+/// Plans a robot-and-table scenario.
+pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
+    if over.method.is_some() || over.gridpoints.is_some() {
+        return Err(CliError::input(format!(
+            "{}: --method and --gridpoints do not apply to robot-and-table scenarios: set [planner] in the file",
+            file.display()
+        )));
+    }
+    let scenario = load_table_scenario(file).map_err(input)?;
+    let mut plan = scenario.build().map_err(input)?;
+    if let Some(out) = &over.out {
+        plan.folder = out.clone();
+    }
+    if over.no_plots {
+        plan.plots.clear();
+    }
+    let bar = Mutex::new(None::<(String, indicatif::ProgressBar)>);
+    let progress = |p: tandem_table::Progress| {
+        if !opts.progress {
+            return;
+        }
+        if let Ok(mut b) = bar.lock() {
+            let phase = format!("{:?}", p.phase).to_lowercase();
+            let fresh = b.as_ref().is_none_or(|(ph, _)| *ph != phase);
+            if fresh {
+                if let Some((_, old)) = b.take() {
+                    old.finish_and_clear();
+                }
+                *b = Some((
+                    phase.clone(),
+                    crate::progress::bar(true, p.total as u64, &phase),
+                ));
+            }
+            if let Some((_, pb)) = b.as_ref() {
+                pb.set_position(p.done as u64);
+            }
+        }
+    };
+    let report = run_scenario(&plan, &progress).map_err(input)?;
+    if let Ok(mut b) = bar.lock()
+        && let Some((_, pb)) = b.take()
+    {
+        pb.finish_and_clear();
+    }
+    plots::register_font(FONT).map_err(CliError::internal)?;
+    let written = plots::write_report_plots(&report, &plan.folder, &plan.plots)
+        .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
+    let mut value = serde_json::to_value(&report).map_err(|e| CliError::internal(e.to_string()))?;
+    let summary_file = plan.folder.join("summary.json");
+    let text =
+        serde_json::to_string_pretty(&value).map_err(|e| CliError::internal(e.to_string()))?;
+    std::fs::write(&summary_file, text + "\n")
+        .map_err(|e| CliError::input(format!("cannot write '{}': {e}", summary_file.display())))?;
+    if let Some(obj) = value.as_object_mut() {
+        obj.insert("output_folder".into(), serde_json::json!(plan.folder));
+    }
+    let mut summary = String::new();
+    let solved = report.best.is_some();
+    let _ = writeln!(
+        summary,
+        "{}: {} splits on {} stages (torque-speed law {})",
+        report.scenario,
+        report.splits.len(),
+        report.stages,
+        report.torque_speed
+    );
+    for (what, b) in [
+        ("best split", &report.best),
+        ("refined", &report.refined),
+        ("robot alone", &report.robot_alone),
+        ("table alone", &report.table_alone),
+    ] {
+        if let Some(b) = b {
+            let energy = b
+                .energy
+                .map(|e| format!(", energy {e:.3} J"))
+                .unwrap_or_default();
+            let _ = writeln!(
+                summary,
+                "  {what:<15} a = {:.3}, b = {:.3}: {:.4} s{energy}",
+                b.a, b.b, b.duration
+            );
+        }
+    }
+    let _ = writeln!(
+        summary,
+        "  results         {}/ (summary.json, {} plots)",
+        plan.folder.display(),
+        written.len()
+    );
+    let best = report.refined.as_ref().or(report.best.as_ref());
+    Ok(Solved {
+        status: if solved {
+            Status::Optimal
+        } else {
+            Status::Infeasible
+        },
+        message: if solved {
+            String::new()
+        } else {
+            "no split of the grid is feasible".into()
+        },
+        duration: best.map_or(f64::INFINITY, |b| b.duration),
+        check: None,
+        solve_ms: value["timing"]["total_ms"].as_f64().unwrap_or(f64::NAN),
+        json: value,
+        summary,
+    })
+}
