@@ -534,7 +534,7 @@ fn pareto_plot(entries: &[ParetoEntry]) -> LinePlot {
     }
 }
 
-fn corner_plot(entries: &[CornerEntry]) -> LinePlot {
+fn corner_plot(entries: &[CornerEntry], sharp: Option<Real>) -> LinePlot {
     let pick = |f: &dyn Fn(&CornerEntry) -> Option<Real>| -> Vec<(Real, Real)> {
         entries
             .iter()
@@ -555,6 +555,7 @@ fn corner_plot(entries: &[CornerEntry]) -> LinePlot {
                 "robot alone on the smoothed corner".into(),
                 pick(&|e| e.robot_alone.duration),
             ),
+            ("robot alone on the sharp corner".into(), pick(&|_| sharp)),
         ],
     }
 }
@@ -664,7 +665,10 @@ pub fn write_report_plots(
             dir,
             "sharpness",
             formats,
-            &corner_plot(&report.corner),
+            &corner_plot(
+                &report.corner,
+                report.corner_robot_alone.as_ref().map(|b| b.duration),
+            ),
         )?);
     }
     Ok(out)

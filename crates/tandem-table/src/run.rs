@@ -165,6 +165,10 @@ pub struct Report {
     pub pareto: Vec<ParetoEntry>,
     /// The sharp-corner strategy per sharpness.
     pub corner: Vec<CornerEntry>,
+    /// Stages of the sharp-corner strategy's plans.
+    pub corner_stages: usize,
+    /// The robot alone on the original (sharp) corner, on the strategy's grid.
+    pub corner_robot_alone: Option<Best>,
     /// Wall-clock times.
     pub timing: Timing,
     /// Histories of the profile splits (for the plots; not serialized).
@@ -245,9 +249,15 @@ pub fn run_scenario(plan: &ScenarioPlan, progress: ProgressFn) -> Result<Report>
     };
     timing.pareto_ms = ms(t);
     let t = Instant::now();
-    let corner = match &plan.sharp_corner {
-        Some((v, ks)) => study.sharp_corner(*v, ks, progress)?,
-        None => Vec::new(),
+    let (corner, corner_robot_alone) = match &plan.sharp_corner {
+        Some((v, ks)) => {
+            let fine = study.with_stages(plan.corner_stages);
+            (
+                fine.sharp_corner(*v, ks, progress)?,
+                Best::of(&fine.evaluate(&Split::constant(1.0, 1.0))?),
+            )
+        }
+        None => (Vec::new(), None),
     };
     timing.corner_ms = ms(t);
     let t = Instant::now();
@@ -298,6 +308,8 @@ pub fn run_scenario(plan: &ScenarioPlan, progress: ProgressFn) -> Result<Report>
         cross_check,
         pareto,
         corner,
+        corner_stages: plan.corner_stages,
+        corner_robot_alone,
         timing,
         profiles,
         grid_a: plan.grid.a.clone(),

@@ -251,6 +251,9 @@ pub struct SplitSpec {
     /// corner). Default none.
     #[serde(default)]
     pub sharpness: Vec<Real>,
+    /// Stages of the sharp-corner strategy's plans (the clothoid pair is a few centimetres
+    /// long, so it needs a finer grid than the split search). Default: `[planner] gridpoints`.
+    pub corner_stages: Option<usize>,
 }
 
 impl Default for SplitSpec {
@@ -265,6 +268,7 @@ impl Default for SplitSpec {
             profiles: Vec::new(),
             pareto: Vec::new(),
             sharpness: Vec::new(),
+            corner_stages: None,
         }
     }
 }
@@ -422,6 +426,8 @@ pub struct ScenarioPlan {
     pub pareto: Vec<Real>,
     /// The sharp corner `[S, V, E]` and the sharpness values of the strategy, if any.
     pub sharp_corner: Option<([Vector3<Real>; 3], Vec<Real>)>,
+    /// Stages of the sharp-corner strategy's plans.
+    pub corner_stages: usize,
     /// Exact optima to compare with: `"ra"` / `"ni"`.
     pub compare: Vec<String>,
     /// The output folder.
@@ -477,6 +483,10 @@ impl TableScenario {
         let settings = self.plan_settings()?;
         let study = Study::new(system, relative, settings)?;
         let sp = &s.split;
+        let corner_stages = sp.corner_stages.unwrap_or(study.settings.stages);
+        if corner_stages == 0 {
+            return Err(bad("split.corner_stages", 0.0, "needs at least one stage"));
+        }
         let default_values = || Values((0..=10).map(|k| k as Real / 10.0).collect());
         let grid = SplitGrid {
             a: sp.a.clone().unwrap_or_else(default_values).0,
@@ -548,6 +558,7 @@ impl TableScenario {
             profiles: sp.profiles.iter().map(|p| (p[0], p[1])).collect(),
             pareto: sp.pareto.clone(),
             sharp_corner,
+            corner_stages,
             compare: s.planner.compare.clone(),
             folder,
             plots,
@@ -716,5 +727,35 @@ impl TableScenario {
                 Ok((Arc::new(Polyline::new(&v, blend)?), corner))
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Deserialize)]
+    struct V {
+        v: Values,
+    }
+
+    fn values(text: &str) -> std::result::Result<Vec<Real>, String> {
+        toml::from_str::<V>(text)
+            .map(|v| v.v.0)
+            .map_err(|e| e.message().to_string())
+    }
+
+    #[test]
+    fn split_values_from_lists_and_ranges() {
+        let v = values("v = { from = 0.0, to = 1.0, step = 0.1 }").unwrap();
+        assert_eq!(v.len(), 11);
+        assert_eq!(v[3], 0.3);
+        assert_eq!(v[10], 1.0);
+        assert_eq!(values("v = [0.2, 0.5]").unwrap(), vec![0.2, 0.5]);
+        assert_eq!(values("v = 0.5").unwrap(), vec![0.5]);
+        assert!(values("v = { from = 0.0, to = 1.0, step = 0.0 }").is_err());
+        assert!(values("v = { from = 1.0, to = 0.0, step = 0.1 }").is_err());
+        let e = values("v = { from = 0.0, to = 1.0, stpe = 0.1 }").unwrap_err();
+        assert!(e.contains("stpe"), "{e}");
     }
 }

@@ -360,7 +360,10 @@ impl Study {
                 (1.0, -1.0),
                 (-1.0, 1.0),
             ] {
-                let c = (clip(best.a + da * step), clip(best.b + db * step));
+                let c = (
+                    round12(clip(best.a + da * step)),
+                    round12(clip(best.b + db * step)),
+                );
                 let same =
                     |p: &(Real, Real)| (p.0 - c.0).abs() < 1e-12 && (p.1 - c.1).abs() < 1e-12;
                 if !same(&(best.a, best.b)) && !cand.iter().any(same) {
@@ -441,7 +444,7 @@ impl Study {
             let mut cand: Vec<Vec<Real>> = Vec::with_capacity(4 * k);
             for i in 0..2 * k {
                 for sign in [1.0, -1.0] {
-                    let v = (x[i] + sign * step).clamp(settings.lower, settings.upper);
+                    let v = round12((x[i] + sign * step).clamp(settings.lower, settings.upper));
                     if (v - x[i]).abs() > 1e-12 {
                         let mut c = x.clone();
                         c[i] = v;
@@ -644,6 +647,12 @@ pub fn best_index(splits: &[SplitOutcome]) -> Option<usize> {
     best
 }
 
+/// `v` rounded to 12 decimals (search steps are binary fractions of decimal steps: this keeps
+/// 0.1 + 0.05 at 0.15 in reports).
+fn round12(v: Real) -> Real {
+    (v * 1e12).round() / 1e12
+}
+
 fn check_box(lower: Real, upper: Real, step: Real, min_step: Real) -> Result<()> {
     if !(lower.is_finite() && upper.is_finite() && lower <= upper) {
         return Err(TableError::BadValue {
@@ -667,4 +676,47 @@ fn check_box(lower: Real, upper: Real, step: Real, min_step: Real) -> Result<()>
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_pairs_are_a_outer_b_inner() {
+        let g = SplitGrid::uniform(11);
+        let p = g.pairs();
+        assert_eq!(p.len(), 121);
+        assert_eq!(p[3 * 11 + 7], (3.0 / 10.0, 7.0 / 10.0));
+        assert!(g.validate().is_ok());
+        assert!(
+            SplitGrid {
+                a: vec![],
+                b: vec![0.0]
+            }
+            .validate()
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn best_index_skips_unsolved_splits() {
+        let o = |cost: Option<Real>, status| SplitOutcome {
+            a: 0.0,
+            b: 0.0,
+            status,
+            duration: cost,
+            energy: None,
+            cost,
+            message: None,
+        };
+        let v = vec![
+            o(None, SplitStatus::Infeasible),
+            o(Some(2.0), SplitStatus::Solved),
+            o(Some(1.0), SplitStatus::Solved),
+            o(None, SplitStatus::Error),
+        ];
+        assert_eq!(best_index(&v), Some(2));
+        assert_eq!(best_index(&v[..1]), None);
+    }
 }

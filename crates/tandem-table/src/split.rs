@@ -167,3 +167,38 @@ impl Path for AtRest {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use tandem_path::Line;
+
+    #[test]
+    fn a_varying_split_with_equal_knots_is_the_constant_split() {
+        let line: Arc<dyn CartesianPath> = Arc::new(
+            Line::new(Vector3::new(0.6, -0.15, 0.8), Vector3::new(0.9, 0.15, 0.8)).unwrap(),
+        );
+        let c = DeviceMotion::split(line.clone(), &Split::constant(0.7, 0.4)).unwrap();
+        let v = DeviceMotion::split(
+            line,
+            &Split::Varying {
+                a: vec![0.7; 4],
+                b: vec![0.4; 4],
+            },
+        )
+        .unwrap();
+        for k in 0..=20 {
+            let s = k as Real / 20.0;
+            let (p, q) = (c.robot.eval(s), v.robot.eval(s));
+            assert!((p.p - q.p).norm() < 1e-12 && (p.dp - q.dp).norm() < 1e-12);
+            assert!((p.ddp - q.ddp).norm() < 1e-9);
+        }
+        let (ma, mb) = Split::Varying {
+            a: vec![0.2, 0.4],
+            b: vec![1.0, 0.0],
+        }
+        .mean();
+        assert!((ma - 0.3).abs() < 1e-15 && mb == 0.5);
+    }
+}

@@ -129,17 +129,20 @@ fn corner_paths_robot_alone_and_both_devices() {
 
 #[test]
 fn sharp_corner_strategy_times_against_sharpness() {
-    // The paper's Table IV (90 degrees) and Table III: robot on the smoothed corner, table on
-    // the tangent, variable torque limits; the robot alone along its smoothed corner is a lower
-    // bound (the coordinated system has all of its limits and more).
+    // The paper's Tables III and IV: robot on the smoothed corner, table on the tangent,
+    // variable torque limits, on a grid fine enough for pairs of a few centimetres (300
+    // stages). The robot alone along its smoothed corner is a lower bound (the coordinated
+    // system has all of its limits and the table's).
+    let mut table_iv = Vec::new();
     for angle in [30.0, 60.0, 90.0] {
         let v = paths::paper_corner_vertices(angle).unwrap();
         let study = study_on(
             Arc::new(paths::paper_corner(angle).unwrap()),
             TorqueLaw::Model,
-        );
+        )
+        .with_stages(300);
         let deflection = (180.0f64 - angle).to_radians();
-        let ks: Vec<f64> = [0.024, 0.048, 0.08, 0.144]
+        let ks: Vec<f64> = [0.024, 0.048, 0.08, 0.256]
             .iter()
             .map(|&l| clothoid_sharpness(deflection, l))
             .collect();
@@ -155,7 +158,7 @@ fn sharp_corner_strategy_times_against_sharpness() {
                 e.robot_alone.duration.unwrap(),
             );
             eprintln!(
-                "{angle} deg, k = {:7.0}: coordinated {t:.4} s, robot alone on its smoothed corner {r:.4} s (robot {:.4} m, table {:.4} m); robot alone on the sharp corner {alone_sharp:.4} s",
+                "{angle} deg, k = {:7.0}: coordinated {t:.4} s, robot alone on its smoothed corner {r:.4} s (robot path {:.4} m, table {:.4} m); robot alone on the sharp corner {alone_sharp:.4} s",
                 e.sharpness,
                 e.robot_length.unwrap(),
                 e.table_travel.unwrap()
@@ -165,5 +168,16 @@ fn sharp_corner_strategy_times_against_sharpness() {
                 "the robot alone is a lower bound: {t} < {r}"
             );
         }
+        if angle == 90.0 {
+            table_iv = entries;
+        }
     }
+    // 90 degrees, as in the paper's Table IV and text: the gentlest pair (k = 96, paper 0.608 s
+    // coordinated) is slower in coordinated motion than a sharp one (k = 2727, 0.593 s), while
+    // the robot alone on its smoothed path is a little faster with the gentle pair (0.586 s
+    // against 0.591 s).
+    let (sharp, gentle) = (&table_iv[1], &table_iv[3]);
+    assert!((sharp.sharpness - 2727.0).abs() < 1.0 && (gentle.sharpness - 96.0).abs() < 1.0);
+    assert!(gentle.coordinated.duration.unwrap() > sharp.coordinated.duration.unwrap());
+    assert!(gentle.robot_alone.duration.unwrap() < sharp.robot_alone.duration.unwrap());
 }
