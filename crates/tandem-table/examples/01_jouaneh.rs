@@ -106,9 +106,15 @@ fn summary(r: &tandem_table::Report) {
             p.energy.unwrap_or(f64::NAN)
         );
     }
+    if let Some(b) = &r.corner_robot_alone {
+        println!(
+            "robot alone on the sharp corner ({} stages): {:.4} s",
+            r.corner_stages, b.duration
+        );
+    }
     for c in &r.corner {
         println!(
-            "sharpness {:>8.0}: coordinated {:.4} s, robot alone on its path {:.4} s",
+            "sharpness {:>8.0}: coordinated {:.4} s, robot alone on its smoothed path {:.4} s",
             c.sharpness,
             c.coordinated.duration.unwrap_or(f64::NAN),
             c.robot_alone.duration.unwrap_or(f64::NAN)
