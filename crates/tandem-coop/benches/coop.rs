@@ -25,6 +25,8 @@ fn bench(c: &mut Criterion) {
     let s51 = system("moon_ahmad_5_1.toml");
     let s52 = system("moon_ahmad_5_2.toml");
     let sfree = system("moon_ahmad_free_internal.toml");
+    let s53 = system("moon_ahmad_5_3.toml");
+    let g53 = CoopGrid::build(&s53, &grid, true).unwrap();
     let g51 = CoopGrid::build(&s51, &grid, true).unwrap();
     let g52 = CoopGrid::build(&s52, &grid, false).unwrap();
     let gfree = CoopGrid::build(&sfree, &grid, false).unwrap();
@@ -39,6 +41,12 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let mut bd = Bounder::new(Engine::LineSearch(OldAlgorithm::MinimumCurve), 2);
             black_box(solve_ra_bounds(&s51, &g51, &mut bd, &ra).unwrap())
+        })
+    });
+    group.bench_function("5.3 old (line search 4.3/4.4, planner)", |b| {
+        b.iter(|| {
+            let mut bd = Bounder::new(Engine::LineSearch(OldAlgorithm::CandidatePoints), 2);
+            black_box(solve_ra_bounds(&s53, &g53, &mut bd, &ra).unwrap())
         })
     });
     group.bench_function("5.1 lpp-ra (simplex of shares, planner)", |b| {
@@ -68,6 +76,12 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("5.1 lpp-ni (1000 RK4 steps)", |b| {
         b.iter(|| black_box(plan(&s51, CoopMethod::LppNi, &PlanSettings::default()).unwrap()))
+    });
+    group.bench_function("5.1 old-ni (1000 RK4 steps)", |b| {
+        b.iter(|| black_box(plan(&s51, CoopMethod::OldNi, &PlanSettings::default()).unwrap()))
+    });
+    group.bench_function("5.2 lpp-ni (1000 RK4 steps)", |b| {
+        b.iter(|| black_box(plan(&s52, CoopMethod::LppNi, &PlanSettings::default()).unwrap()))
     });
     group.finish();
     // One phase-plane query.

@@ -168,10 +168,16 @@ impl Bounder {
                 };
                 Ok(match b {
                     ShareBound::Bounded { u, alpha, row } => {
-                        if upper {
-                            self.last_alpha_hi = alpha;
+                        let target = if upper {
+                            &mut self.last_alpha_hi
                         } else {
-                            self.last_alpha_lo = alpha;
+                            &mut self.last_alpha_lo
+                        };
+                        if alpha.is_empty() {
+                            target.clear();
+                            target.extend_from_slice(&self.line.alpha());
+                        } else {
+                            *target = alpha;
                         }
                         OneBound::Bounded {
                             u: sign * u,
@@ -189,6 +195,28 @@ impl Bounder {
                 })
             }
         }
+    }
+
+    /// A cheap sufficient test: whether some `u` in `[need_lo, need_hi]` is admissible at `x`
+    /// with the shares of the last lower bound found (share engines; always `false` for the
+    /// LP engine or before any bound was found). `true` proves feasibility; `false` proves
+    /// nothing.
+    pub fn quick_feasible(
+        &mut self,
+        rows: &PointRows,
+        x: Real,
+        need_lo: Real,
+        need_hi: Real,
+    ) -> bool {
+        if matches!(self.engine, Engine::Lp) || self.last_alpha_lo.len() != rows.n_arms {
+            return false;
+        }
+        if x < 0.0 || x > rows.x_hi {
+            return false;
+        }
+        share_rows_at(rows, x, &mut self.share_rows);
+        let (lo, hi, ok) = crate::shares::interval_at(&self.share_rows, &self.last_alpha_lo);
+        ok && lo <= hi && lo.max(need_lo) <= hi.min(need_hi)
     }
 
     /// The admissible `u` interval of `rows` at squared path speed `x`.

@@ -472,8 +472,18 @@ pub fn solve_ra_bounds(
         let next = k[i + 1];
         let cap = rows.x_hi;
         let margin = |x: Real, b: &mut Bounder| stage_margin(b, rows, x, delta, next);
-        // Smallest x: 0 in the usual case.
-        let (m0, r0) = margin(0.0, bounder)?;
+        // Smallest x: 0 in the usual case (a cheap sufficient test first).
+        let quick = bounder.quick_feasible(
+            rows,
+            0.0,
+            (next[0] - 0.0) / (2.0 * delta),
+            (next[1] - 0.0) / (2.0 * delta),
+        );
+        let (m0, r0) = if quick {
+            (Some(0.0), None)
+        } else {
+            margin(0.0, bounder)?
+        };
         let mut lo = 0.0;
         let mut feasible: Option<(Real, Real)> = m0.filter(|m| *m >= 0.0).map(|m| (0.0, m));
         if feasible.is_none() {

@@ -137,17 +137,16 @@ fn u_interval(
         let al = alpha[r.arm];
         let den = sign * (r.d0 + r.d1 * al);
         let num = r.n0 + r.n1 * al;
-        let scale = row_scale(r);
-        let dscale = (r.d0.abs() + r.d1.abs()).max(1e-300);
-        if den.abs() <= 1e-13 * dscale || den == 0.0 {
-            let v = ((r.lo - num).max(num - r.hi)) / scale;
+        if den == 0.0 || den.abs() <= 1e-13 * (r.d0.abs() + r.d1.abs()) {
+            let v = ((r.lo - num).max(num - r.hi)) / row_scale(r);
             if v > worst {
                 worst = v;
                 worst_row = Some(k);
             }
             continue;
         }
-        let (a, b) = ((r.lo - num) / den, (r.hi - num) / den);
+        let inv = 1.0 / den;
+        let (a, b) = ((r.lo - num) * inv, (r.hi - num) * inv);
         let (l, h) = if den > 0.0 { (a, b) } else { (b, a) };
         if l > lo {
             lo = l;
@@ -184,6 +183,13 @@ pub fn culprit(rows: &[ShareRow], n: usize, sign: Real) -> Option<usize> {
     best.and_then(|b| b.1)
 }
 
+/// The `u` interval `[lo, hi]` of the rows at fixed shares `alpha` (length n), and whether the
+/// rows without `u` hold there (exactly).
+pub fn interval_at(rows: &[ShareRow], alpha: &[Real]) -> (Real, Real, bool) {
+    let (lo, hi, _, _, worst, _) = u_interval(rows, alpha, 1.0, 0.0);
+    (lo, hi, worst <= 0.0)
+}
+
 /// Whether a `u` interval at fixed shares is admissible.
 fn admissible(lo: Real, hi: Real, worst: Real, tol: Real) -> bool {
     worst <= tol && lo <= hi + tol * lo.abs().max(hi.abs()).max(1.0)
@@ -216,7 +222,8 @@ fn margin(
             }
             continue;
         }
-        let (a, b) = ((r.lo - m0) / m1, (r.hi - m0) / m1);
+        let inv = 1.0 / m1;
+        let (a, b) = ((r.lo - m0) * inv, (r.hi - m0) * inv);
         let (l, h) = if m1 > 0.0 { (a, b) } else { (b, a) };
         let e = &mut iv[r.arm];
         if l > e.0 {
@@ -621,6 +628,31 @@ fn max_min(
                     }
                 }
             }
+            // No candidate point can be on the minimum curve when the decreasing part is already
+            // lowest at the left end (then it is lowest everywhere: the optimum is the left end)
+            // or the increasing part is lowest at the right end (the optimum is the right end).
+            let (mut ia, mut da, mut ib, mut db) = (
+                Real::INFINITY,
+                Real::INFINITY,
+                Real::INFINITY,
+                Real::INFINITY,
+            );
+            for (i, f) in funs.iter().enumerate() {
+                let (va, vb) = (f.at(a), f.at(b));
+                if slopes[i] >= 0.0 {
+                    ia = ia.min(va);
+                    ib = ib.min(vb);
+                } else {
+                    da = da.min(va);
+                    db = db.min(vb);
+                }
+            }
+            if da <= ia {
+                return (a, da.min(ia));
+            }
+            if ib <= db {
+                return (b, ib.min(db));
+            }
             // Step 1: candidate points (increasing meets decreasing).
             let mut lowest: Option<(Real, Real)> = None;
             let mut pair = None;
@@ -689,16 +721,33 @@ pub struct LineScratch {
     funs: Vec<BoundFunction>,
     slopes: Vec<Real>,
     warm: [Option<(usize, usize)>; 2],
+    alpha: [Real; 2],
+}
+
+impl LineScratch {
+    /// The shares `(alpha_1, alpha_2)` of the last bound found.
+    pub fn alpha(&self) -> [Real; 2] {
+        self.alpha
+    }
 }
 
 /// The largest admissible `u` (`sign = 1`, Algorithm 4.3 / 4.2) or the largest `-u`
 /// (`sign = -1`, Algorithm 4.4) of the two-arm share model at one phase-plane point.
 pub fn line_search_max(rows: &[ShareRow], sign: Real, alg: OldAlgorithm) -> ShareBound {
-    line_search_max_with(&mut LineScratch::default(), rows, sign, alg)
+    let mut sc = LineScratch::default();
+    match line_search_max_with(&mut sc, rows, sign, alg) {
+        ShareBound::Bounded { u, row, .. } => ShareBound::Bounded {
+            u,
+            alpha: sc.alpha.to_vec(),
+            row,
+        },
+        other => other,
+    }
 }
 
-/// [`line_search_max`] with reusable buffers (no allocation after the first call but the
-/// returned share vector).
+/// [`line_search_max`] with reusable buffers and without allocation (after the first calls):
+/// the shares of a bounded result are left in the scratch ([`LineScratch::alpha`]), its
+/// `alpha` field is empty.
 pub fn line_search_max_with(
     sc: &mut LineScratch,
     rows: &[ShareRow],
@@ -827,14 +876,24 @@ pub fn line_search_max_with(
     let av = alpha_vec(alpha);
     let (lo, hi, _, hi_row, worst, _) = u_interval(rows, &av, sign, tol);
     if admissible(lo, hi, worst, tol) {
+        sc.alpha = av;
         return ShareBound::Bounded {
             u: hi,
-            alpha: av.to_vec(),
+            alpha: Vec::new(),
             row: hi_row,
         };
     }
     let poles = sc.poles.clone();
-    exhaustive(rows, sign, dlo, dhi, &poles, tol)
+    let b = exhaustive(rows, sign, dlo, dhi, &poles, tol);
+    if let ShareBound::Bounded { alpha, u, row } = b {
+        sc.alpha = [alpha[0], alpha[1]];
+        return ShareBound::Bounded {
+            u,
+            alpha: Vec::new(),
+            row,
+        };
+    }
+    b
 }
 
 fn alpha_vec(a: Real) -> [Real; 2] {
