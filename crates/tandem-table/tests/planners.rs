@@ -232,6 +232,23 @@ fn energy_falls_and_time_rises_as_the_energy_weight_grows() {
         last.duration.unwrap() > 1.2 * first.duration.unwrap(),
         "{first:?} {last:?}"
     );
+    // Energy only (a1 = 0): the least energy of all, the longest time (the DP's levels and
+    // the no-standstill rule of seed 002's constraint (9) keep the motion going).
+    let energy_only = s
+        .with_dp(tandem_topp::planners::dp::DpSettings {
+            time_weight: 0.0,
+            energy_weight: 1.0,
+            ..Default::default()
+        })
+        .evaluate(&Split::constant(0.8, 0.7))
+        .unwrap();
+    eprintln!(
+        "energy only: T = {:.4} s, E = {:.2} J",
+        energy_only.duration.unwrap(),
+        energy_only.energy.unwrap()
+    );
+    assert!(energy_only.energy.unwrap() < last.energy.unwrap());
+    assert!(energy_only.duration.unwrap() > last.duration.unwrap());
     // a2 = 0 is the time optimum of the study's own DP.
     let t = s
         .evaluate(&Split::constant(0.8, 0.7))
