@@ -81,7 +81,27 @@ fn main() {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("tandem: internal error (this is a bug, please report it): {info}");
     }));
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                std::process::exit(0);
+            }
+            // Bad arguments are bad input: exit code 1 (clap's own is 2, which means
+            // infeasible here), and a JSON object when --json was asked for.
+            if std::env::args().any(|a| a == "--json") {
+                let message = e.kind().as_str().unwrap_or("invalid arguments").to_string();
+                println!(
+                    "{}",
+                    serde_json::json!({"status": "error", "message": format!("{message}: {}", e.to_string().lines().next().unwrap_or(""))})
+                );
+            }
+            let _ = e.print();
+            std::process::exit(1);
+        }
+    };
     let json = cli.command.json();
     let outcome = std::panic::catch_unwind(|| match &cli.command {
         Command::Dynamics(args) => dynamics_cmd::run(args),

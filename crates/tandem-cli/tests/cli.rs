@@ -425,11 +425,23 @@ fn missing_files_and_wrong_kinds_are_input_errors() {
             "unknown planner 'rq'",
         ),
         (vec!["batch", "no/such/folder"], "no such folder or file"),
+        (
+            vec!["solve", "--gridpoints", "many", "scenarios/ur5_torque.toml"],
+            "invalid value 'many'",
+        ),
+        (vec!["solve"], "required"),
     ] {
         let (code, _, stderr) = tandem(&args);
         assert_eq!(code, 1, "{args:?}: {stderr}");
         assert!(stderr.contains(expect), "{args:?}: {stderr}");
     }
+}
+
+#[test]
+fn bad_arguments_exit_1_with_json_when_asked() {
+    let (code, stdout, _) = tandem(&["solve", "--json", "--repeat", "-3", "x.toml"]);
+    assert_eq!(code, 1);
+    assert_eq!(json(&stdout)["status"], "error");
 }
 
 #[test]
