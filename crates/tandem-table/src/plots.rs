@@ -132,6 +132,9 @@ pub struct HeatMap<'a> {
 }
 
 fn draw_heat<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &HeatMap) -> DrawResult {
+    if h.a.is_empty() || h.b.is_empty() {
+        return Err("a heat map needs at least one value of a and of b".into());
+    }
     let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 as i32 - 150);
     let (wa, wb) = (cell_width(h.a), cell_width(h.b));
     let (a0, a1) = range(h.a.iter().copied());
