@@ -17,7 +17,8 @@ use std::time::Instant;
   tandem batch 'studies/**/*.toml' --out /tmp/batch --no-plots
   RAYON_NUM_THREADS=1 tandem batch studies/ --quiet      (one core)
 
-A folder means every .toml and .json file in it (not in subfolders); a glob pattern is
+A folder means every .toml and .json file in it (not in subfolders), except model files
+(with [[joint]] sections); a glob pattern is
 expanded by Tandem (quote it). Each scenario writes its results to its own output folder, or
 to <out>/<file name>/ with --out. Exit code 0 when every plan is found, 2 when some problem is
 infeasible, 1 when some file is bad, 3 on an internal error.")]
@@ -49,10 +50,14 @@ fn collect(inputs: &[String]) -> Result<Vec<PathBuf>, CliError> {
         if p.is_dir() {
             let rd = std::fs::read_dir(&p)
                 .map_err(|e| CliError::input(format!("{input}: cannot list: {e}")))?;
+            // Model files (`[[joint]]`) next to the scenarios that use them are not plans.
             let mut found: Vec<PathBuf> = rd
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| {
-                    f.is_file() && f.extension().is_some_and(|e| e == "toml" || e == "json")
+                    f.is_file()
+                        && f.extension().is_some_and(|e| e == "toml" || e == "json")
+                        && !std::fs::read_to_string(f)
+                            .is_ok_and(|t| crate::scenario::is_model_file(&t))
                 })
                 .collect();
             found.sort();

@@ -145,6 +145,14 @@ pub fn read_csv(file: &Path, names: &[String]) -> Result<CsvTrajectory, CliError
 
 /// Runs `tandem check`.
 pub fn run(args: &CheckArgs) -> Result<serde_json::Value, CliError> {
+    if let Ok(text) = std::fs::read_to_string(&args.scenario)
+        && crate::scenario::kind_of(&text) != crate::scenario::ScenarioKind::SingleArm
+    {
+        return Err(CliError::input(format!(
+            "{}: tandem check takes single-arm scenarios ([robot] and [path]); cooperative and robot-and-table plans are checked by tandem solve",
+            args.scenario.display()
+        )));
+    }
     let scenario = load_scenario(&args.scenario)?;
     let study = build_study(&scenario, &Overrides::default())?;
     let System::SingleArm(arm) = &study.system;

@@ -586,6 +586,17 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert_eq!(v["method"], "old");
     assert_eq!(v["load_shares"].as_array().unwrap().len(), 2);
     assert!(out.join("summary.json").is_file());
+    // Every scenario of the bundled folder plans (model files in it are skipped).
+    let (code, stdout, stderr) = tandem(&[
+        "batch",
+        "scenarios",
+        "--no-plots",
+        "--out",
+        out.join("all").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(json(&stdout)["solved"].as_u64().unwrap() >= 16);
     let (code, _, stderr) = tandem(&["solve", "scenarios/moon_ahmad_5_1.toml", "--method", "rra"]);
     assert_eq!(code, 1, "{stderr}");
     let (code, stdout, stderr) = tandem(&[

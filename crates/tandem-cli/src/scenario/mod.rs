@@ -301,6 +301,12 @@ pub fn kind_of(text: &str) -> ScenarioKind {
     }
 }
 
+/// Whether a TOML text is a Tandem model file (`[[joint]]` at the top level, docs/models.md)
+/// rather than a scenario: folders of scenarios often hold the model files they use.
+pub fn is_model_file(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("joint"))
+}
+
 /// A scenario as read: the spec, its file and text (for line numbers in later errors).
 #[derive(Clone, Debug)]
 pub struct Scenario {
