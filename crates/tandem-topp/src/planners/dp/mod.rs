@@ -329,6 +329,29 @@ pub fn solve_dp_rows(
     rows: &GridRows,
     settings: &DpSettings,
 ) -> Result<DpResult> {
+    let first = solve_dp_rows_once(problem, rows, settings)?;
+    // A coarse start that runs out of refinement passes has not converged (its band can be
+    // far from the optimum where the fine grid's limits differ); the plain start may do
+    // better: keep the cheaper of the two.
+    let capped = first.coarse_passes > 0 && first.passes.len() > settings.max_refinements;
+    if capped {
+        let plain = DpSettings {
+            coarse_stages: 0,
+            ..settings.clone()
+        };
+        let second = solve_dp_rows_once(problem, rows, &plain)?;
+        if second.outcome.profile().is_some() && second.cost < first.cost {
+            return Ok(second);
+        }
+    }
+    Ok(first)
+}
+
+fn solve_dp_rows_once(
+    problem: &Problem,
+    rows: &GridRows,
+    settings: &DpSettings,
+) -> Result<DpResult> {
     settings.validate()?;
     problem.validate()?;
     if rows.grid.points().len() < 2 {
