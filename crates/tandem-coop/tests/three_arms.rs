@@ -59,3 +59,39 @@ fn three_arms_lpp_and_old() {
         }
     }
 }
+
+#[test]
+fn three_arms_with_a_turning_plate() {
+    let l = load_scenario(scenarios().join("coop_three_arms_plate.toml")).unwrap();
+    let mut spec = l.spec.clone();
+    spec.object.path.orientation.kind = "planar".into();
+    spec.object.path.orientation.from = Some(0.0);
+    spec.object.path.orientation.to = Some(0.3);
+    spec.object.inertia.izz = 0.3;
+    spec.object.inertia.iyy = 0.3;
+    let zero = spec.build(&l.dir).unwrap();
+    spec.internal_forces.model = "free".into();
+    let free = spec.build(&l.dir).unwrap();
+    let old = solve(&zero, CoopMethod::Old);
+    let old_ni = solve(&zero, CoopMethod::OldNi);
+    let lpp_zero = solve(&zero, CoopMethod::LppRa);
+    let lpp_free = solve(&free, CoopMethod::LppRa);
+    let lpp_free_ni = solve(&free, CoopMethod::LppNi);
+    println!(
+        "turning plate: OLD {:.3} / {:.3} ms (ra / ni), LPP zero internal {:.3} ms, LPP free {:.3} / {:.3} ms",
+        old.duration * 1e3,
+        old_ni.duration * 1e3,
+        lpp_zero.duration * 1e3,
+        lpp_free.duration * 1e3,
+        lpp_free_ni.duration * 1e3
+    );
+    let rel = |a: f64, b: f64| (a - b).abs() / b;
+    assert!(rel(old.duration, old_ni.duration) < 3e-3);
+    assert!(rel(lpp_free.duration, lpp_free_ni.duration) < 3e-3);
+    assert!(old.duration >= lpp_free.duration);
+    assert!(rel(lpp_zero.duration, old.duration) < 1e-9);
+    for (sys, p) in [(&zero, &old), (&zero, &old_ni), (&free, &lpp_free)] {
+        let rep = report(sys, p, &ReportSettings::default()).unwrap();
+        assert!(rep.check.ok, "{:?}", rep.check);
+    }
+}
