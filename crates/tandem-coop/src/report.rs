@@ -131,6 +131,8 @@ pub struct ForceChoice {
     pub wrenches: Vec<Vector6<Real>>,
     /// Shares (exact for the share model, empty otherwise).
     pub alpha: Vec<Real>,
+    /// The LP variables (shares, or internal-force variables of the free model).
+    pub variables: Vec<Real>,
     /// Value of every row (same order as the rows).
     pub values: Vec<Real>,
     /// The slack margin (relative).
@@ -145,7 +147,15 @@ fn scale_of(lo: Real, hi: Real) -> Real {
 
 /// Chooses the forces at `(u, x)` that keep every row farthest inside its bounds (a small LP:
 /// maximize `t` subject to `lo + t w <= row <= hi - t w`, `t <= 1`, `w` the row's bound size).
-pub fn choose_forces(rows: &PointRows, u: Real, x: Real) -> Result<ForceChoice> {
+/// Where several force distributions give that margin, a second LP picks the one closest (sum
+/// of absolute differences) to `reference` (the variables of a neighbouring point: shares, or
+/// internal-force variables), so that shares do not jump between gridpoints.
+pub fn choose_forces(
+    rows: &PointRows,
+    u: Real,
+    x: Real,
+    reference: Option<&[Real]>,
+) -> Result<ForceChoice> {
     let n_arms = rows.n_arms;
     let nv = if rows.shares { n_arms } else { rows.nz };
     let n = nv + 1;
@@ -208,8 +218,51 @@ pub fn choose_forces(rows: &PointRows, u: Real, x: Real) -> Result<ForceChoice> 
             rows.s, sol.status
         )));
     }
-    let v = sol.y[..nv].to_vec();
+    let mut v = sol.y[..nv].to_vec();
     let margin = sol.y[nv];
+    if let Some(rf) = reference.filter(|r| r.len() == nv && nv > 0) {
+        // Variables (v, t, d): min sum d, d >= |v - ref|, t >= margin - tol.
+        let n2 = 2 * nv + 1;
+        let m1 = lo.len();
+        let mut a2 = Vec::with_capacity((m1 + 2 * nv) * n2);
+        for k in 0..m1 {
+            a2.extend_from_slice(&a[k * n..(k + 1) * n]);
+            a2.extend(std::iter::repeat_n(0.0, nv));
+        }
+        let (mut lo2, mut hi2) = (lo.clone(), hi.clone());
+        for i in 0..nv {
+            for sgn in [1.0, -1.0] {
+                let mut row = vec![0.0; n2];
+                row[i] = -sgn;
+                row[n + i] = 1.0;
+                a2.extend_from_slice(&row);
+                lo2.push(-sgn * rf[i]);
+                hi2.push(Real::INFINITY);
+            }
+        }
+        let mut vlo2 = vlo.clone();
+        let mut vhi2 = vhi.clone();
+        vlo2[nv] = margin - 1e-9 * margin.abs().max(1e-3);
+        vlo2.extend(std::iter::repeat_n(0.0, nv));
+        vhi2.extend(std::iter::repeat_n(Real::INFINITY, nv));
+        let mut c2 = vec![0.0; n2];
+        for i in 0..nv {
+            c2[n + i] = 1.0;
+        }
+        let mut lp2 = DenseLp::new(n2, lo2.len());
+        let p2 = DenseProblem {
+            c: &c2,
+            a: &a2,
+            row_lo: &lo2,
+            row_hi: &hi2,
+            var_lo: &vlo2,
+            var_hi: &vhi2,
+        };
+        let sol2 = lp2.solve(&p2, &DenseSettings::default())?;
+        if sol2.status == DenseStatus::Optimal {
+            v.copy_from_slice(&sol2.y[..nv]);
+        }
+    }
     let map = &rows.map;
     let reduced = if rows.shares {
         map.wrenches_shares(u, x, &v)
@@ -235,6 +288,7 @@ pub fn choose_forces(rows: &PointRows, u: Real, x: Real) -> Result<ForceChoice> 
         })
         .collect();
     Ok(ForceChoice {
+        variables: v.clone(),
         wrenches: reduced.iter().map(|w| map.full(w)).collect(),
         alpha: if rows.shares { v } else { Vec::new() },
         values,
@@ -275,6 +329,7 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
         ok: true,
     };
     let mut shares_out = vec![Vec::with_capacity(n_pts); sys.n_arms()];
+    let mut reference: Option<Vec<Real>> = None;
     let merr = |arm: &str, source| CoopError::Model {
         arm: arm.to_string(),
         source,
@@ -286,7 +341,8 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
         let sd = sdot[k];
         sys.eval_point(s, k + 1 == n_pts, &mut ws, &mut pt)?;
         build_rows(sys, &pt, shares, &mut rows)?;
-        let choice = choose_forces(&rows, u, x)?;
+        let choice = choose_forces(&rows, u, x, reference.as_deref())?;
+        reference = Some(choice.variables.clone());
         let p_req = pt.wrench.at(u, x);
         let fp = p_req.fixed_rows::<3>(0).into_owned();
         let mut arms = Vec::with_capacity(sys.n_arms());
