@@ -1,5 +1,5 @@
 //! The error type of `tandem-coop`: bad input. An infeasible plan is not an error but an
-//! [`crate::CoopOutcome::Infeasible`] that says where and which limit.
+//! `tandem_topp::Outcome::Infeasible` that says where and which limit.
 
 use crate::Real;
 use thiserror::Error;

@@ -29,12 +29,12 @@
 //!   `tandem_topp::PhaseOracle`): [`Engine::Lp`] (LPP: two dense LPs over `(u, z)`),
 //!   [`Engine::LineSearch`] (OLD for two arms, Algorithms 4.1-4.4 in [`shares`]),
 //!   [`Engine::Simplex`] (load shares for any number of arms, exact on the simplex).
-//! * **Planners** ([`plan`], [`CoopMethod`]): `lpp-ni` / `old-ni` integrate the phase plane
+//! * **Planners** ([`plan()`], [`CoopMethod`]): `lpp-ni` / `old-ni` integrate the phase plane
 //!   ([`ni`]); `lpp-ra` is reachability with the forces as stage variables ([`ra::solve_ra_lp`]:
 //!   one small LP over `(u, x, z)` per stage, warm-started) or, for load shares, whose stage set
 //!   is not a polyhedron, the stage bounds by root finding ([`ra::solve_ra_bounds`]); `old` is
 //!   the latter with OLD's line search.
-//! * **Outputs** ([`report`] -> [`CoopReport`], [`solve_json`], [`figure_data`]): joint states,
+//! * **Outputs** ([`report()`] -> [`CoopReport`], [`solve_json`], [`figure_data`]): joint states,
 //!   torques against limits (recomputed independently with `rnea_with_wrenches`), end-effector
 //!   and internal forces, load shares, binding limits, and a [`CheckReport`] (the object's
 //!   Newton-Euler equation from the arms' own forward kinematics, torque and force limits).

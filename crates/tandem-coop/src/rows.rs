@@ -3,12 +3,12 @@
 //!
 //! Two forms, one per force model:
 //!
-//! * **Free internal forces** ([`ForceModel::Free`]): the object equation `G y = P(u, x)` (grasp
+//! * **Free internal forces** ([`crate::ForceModel::Free`]): the object equation `G y = P(u, x)` (grasp
 //!   matrix `G`, force variables `y` of all arms) is solved for `k` pivot variables, so that
 //!   `y = Yp P(u, x) + Yz z` with `z` the remaining (internal-force) variables. Every torque and
 //!   force-limit row becomes `lo <= a u + b x + c + e . z <= hi`: an LP in `(u, z)` at a phase-plane
 //!   point, in `(u, x, z)` on a reachability stage.
-//! * **Load shares** ([`ForceModel::Shares`]): `F_i = alpha_i P + F_Ii`; a row of arm `i` reads
+//! * **Load shares** ([`crate::ForceModel::Shares`]): `F_i = alpha_i P + F_Ii`; a row of arm `i` reads
 //!   `lo <= a u + b x + c + alpha_i (p u + q x + r) <= hi`, linear in `alpha` at fixed `(u, x)` and
 //!   in `(u, x)` at fixed `alpha`, but not jointly: the OLD search of `shares.rs` handles it.
 //!
