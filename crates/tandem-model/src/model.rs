@@ -192,6 +192,36 @@ impl Model {
         self
     }
 
+    /// The same model with other actuators (length `dof`, joint order) and optionally other
+    /// limits; the actuator data is validated like at build time.
+    pub fn with_actuators(mut self, actuators: &[Actuator]) -> Result<Self> {
+        check_len("actuators", self.dof(), actuators.len())?;
+        for (b, a) in self.bodies.iter_mut().zip(actuators) {
+            let mut joint = b.joint.clone();
+            joint.actuator = *a;
+            validate_joint(&mut joint)?;
+            b.joint = joint;
+        }
+        self.armature = self
+            .bodies
+            .iter()
+            .map(|b| b.joint.actuator.armature())
+            .collect();
+        Ok(self)
+    }
+
+    /// The same model with other joint limits (length `dof`, joint order), validated.
+    pub fn with_limits(mut self, limits: &[JointLimits]) -> Result<Self> {
+        check_len("limits", self.dof(), limits.len())?;
+        for (b, l) in self.bodies.iter_mut().zip(limits) {
+            let mut joint = b.joint.clone();
+            joint.limits = *l;
+            validate_joint(&mut joint)?;
+            b.joint = joint;
+        }
+        Ok(self)
+    }
+
     /// Reflected rotor inertia per joint (`gear_ratio^2 * rotor_inertia`), length `dof`.
     pub fn armature(&self) -> &[Real] {
         &self.armature

@@ -248,3 +248,32 @@ fn unknown_model_file_extension_is_an_error() {
     let e = model_from_file("robot.stl").unwrap_err();
     assert!(message(e).contains("unknown model file type"));
 }
+
+#[test]
+fn actuators_and_limits_can_be_replaced() {
+    let m = model_from_urdf_str(&urdf_with("revolute", GOOD_INERTIA, "1")).unwrap();
+    let mut act = m.joint(0).actuator;
+    act.gear_ratio = 10.0;
+    act.rotor_inertia = 0.01;
+    let m2 = m.clone().with_actuators(&[act]).unwrap();
+    let (mut d, mut d2) = (m.create_data(), m2.create_data());
+    let mm = crba(&m, &mut d, &[0.3]).unwrap()[(0, 0)];
+    let mm2 = crba(&m2, &mut d2, &[0.3]).unwrap()[(0, 0)];
+    assert!((mm2 - mm - 1.0).abs() < 1e-12);
+    act.viscous_friction = -1.0;
+    assert!(m.clone().with_actuators(&[act]).is_err());
+    assert!(m.clone().with_actuators(&[]).is_err());
+    let mut limits = m.joint(0).limits;
+    limits.velocity = 0.5;
+    assert_eq!(
+        m.clone()
+            .with_limits(&[limits])
+            .unwrap()
+            .joint(0)
+            .limits
+            .velocity,
+        0.5
+    );
+    limits.velocity = -0.5;
+    assert!(m.with_limits(&[limits]).is_err());
+}

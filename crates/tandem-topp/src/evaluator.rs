@@ -210,8 +210,9 @@ fn check_path_values(s: Real, q: &[Real], dq: &[Real], ddq: &[Real]) -> Result<(
 ///
 /// Second-order rows: `m` per gridpoint, row `k` of gridpoint `i` at index `i * m + k`.
 /// First-order constraints are folded into bounds `x_lo[i] <= x_i <= x_hi[i]`. At path corners
-/// (breakpoints where `q'` jumps) `x_hi` is 0 and the rows of the left side are kept in
-/// [`GridRows::left`] for the interpolation rows of the stage that ends there.
+/// (breakpoints where `q'` jumps) `x_hi` is 0; at every breakpoint where `q'` or `q''` jumps
+/// the rows of the left side are kept in [`GridRows::left`] for the interpolation rows of the
+/// stage that ends there.
 #[derive(Clone, Debug)]
 pub struct GridRows {
     /// The grid.
@@ -244,7 +245,7 @@ pub struct GridRows {
     pub x_lo_row: Vec<Option<RowId>>,
     /// Gridpoints that are path corners (`x` must be 0 there).
     pub corners: Vec<usize>,
-    /// Left-limit rows at corners: `(gridpoint, rows)` with `m` rows each.
+    /// Left-limit rows at breakpoints: `(gridpoint, rows)` with `m` rows each, sorted.
     pub left: Vec<(usize, Vec<Row>)>,
 }
 
@@ -307,35 +308,48 @@ impl GridRows {
             return Ok(());
         }
         let n = problem.dof();
-        let (mut q, mut dl, mut dr, mut dd) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut q, mut dl, mut dr, mut ddl, mut ddr) = (
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+        );
         let points = self.grid.points().to_vec();
         let (a, b) = self.grid.domain();
         let tol = 1e-12 * (b - a);
         let mut left_point = PointRows::default();
+        let jump = |l: &[Real], r: &[Real]| {
+            let scale = l
+                .iter()
+                .chain(r)
+                .fold(0.0, |m: Real, v| m.max(v.abs()))
+                .max(1.0);
+            let d = l
+                .iter()
+                .zip(r)
+                .fold(0.0, |m: Real, (x, y)| m.max((x - y).abs()));
+            d > CORNER_TOLERANCE * scale
+        };
         for s in bps {
             let i = points.partition_point(|&p| p < s - tol);
             if i == 0 || i >= points.len() - 1 || (points[i] - s).abs() > tol {
                 continue;
             }
-            problem.path.eval_left(s, &mut q, &mut dl, &mut dd);
-            problem.path.eval(s, &mut q, &mut dr, &mut dd);
-            let scale = dl
-                .iter()
-                .chain(&dr)
-                .fold(0.0, |m: Real, v| m.max(v.abs()))
-                .max(1.0);
-            let jump = dl
-                .iter()
-                .zip(&dr)
-                .fold(0.0, |m: Real, (l, r)| m.max((l - r).abs()));
-            if jump <= CORNER_TOLERANCE * scale {
+            problem.path.eval_left(s, &mut q, &mut dl, &mut ddl);
+            problem.path.eval(s, &mut q, &mut dr, &mut ddr);
+            let corner = jump(&dl, &dr);
+            if !corner && !jump(&ddl, &ddr) {
                 continue;
             }
-            // Velocity-type bounds must hold on both sides; at a corner x is zero anyway.
-            self.x_hi[i] = 0.0;
-            self.x_hi_row[i] = None;
-            self.corners.push(i);
+            if corner {
+                // Velocity-type bounds must hold on both sides; at a corner x is zero anyway.
+                self.x_hi[i] = 0.0;
+                self.x_hi_row[i] = None;
+                self.corners.push(i);
+            }
+            // The stage that ends here sees the left limits (q' at corners, q'' at the joints
+            // of a line and an arc).
             ev.eval_point_left(points[i], &mut left_point)?;
             self.left.push((i, left_point.rows.clone()));
         }

@@ -149,3 +149,59 @@ fn coarse_grids_never_stop_for_a_whole_stage() {
         }
     }
 }
+
+/// Where only q'' jumps (a line meeting an arc), the stage that ends at the breakpoint must see
+/// the left-side q'': the interpolated acceleration rows there use it, and the plan keeps the
+/// acceleration limit on both sides of the joint.
+#[test]
+fn stages_ending_at_a_curvature_jump_use_the_left_rows() {
+    use std::sync::Arc;
+    use tandem_path::PiecewisePolynomial;
+    use tandem_topp::Problem;
+    use tandem_topp::constraints::{JointAcceleration, JointVelocity};
+    // q = s^2 on [0, 0.5] (q'' = 2), then a straight continuation (q'' = 0) with q and q'
+    // continuous: the arc limits the speed at its end, the line does not.
+    let pp = PiecewisePolynomial::from_scipy(
+        &[0.0, 0.5, 1.0],
+        &[
+            vec![vec![1.0], vec![0.0]],
+            vec![vec![0.0], vec![1.0]],
+            vec![vec![0.0], vec![0.25]],
+        ],
+    )
+    .unwrap();
+    assert_eq!(tandem_path::Path::breakpoints(&pp), vec![0.5]);
+    let names = vec!["j".to_string()];
+    let problem = Problem::new(Arc::new(pp))
+        .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &[1.0])))
+        .with_constraint(Arc::new(JointAcceleration::symmetric(names, &[1.0])));
+    for n in [10usize, 50, 200] {
+        let grid = Grid::uniform((0.0, 1.0), n).unwrap();
+        let rows = GridRows::build(&problem, &grid).unwrap();
+        let (left, right) = (rows.row_from_left(n / 2, 0), rows.row(n / 2, 0));
+        assert_eq!(
+            (left.a, left.b, right.a, right.b),
+            (1.0, 2.0, 1.0, 0.0),
+            "N={n}"
+        );
+        let p = solve_ra(&problem, &grid, &RaSettings::default())
+            .unwrap()
+            .outcome
+            .profile()
+            .unwrap()
+            .clone();
+        let i = n / 2;
+        // Joint acceleration at the end of stage i - 1 (left side: q' = 1, q'' = 2).
+        let acc = p.u[i - 1] * 1.0 + 2.0 * p.x[i];
+        assert!(
+            acc.abs() <= 1.0 + 1e-9,
+            "N={n}: qddot at s = 0.5 from the left is {acc}"
+        );
+        // And at the start of stage i (right side: q'' = 0).
+        let acc = p.u[i] * 1.0;
+        assert!(
+            acc.abs() <= 1.0 + 1e-9,
+            "N={n}: qddot at s = 0.5 from the right is {acc}"
+        );
+    }
+}
