@@ -38,23 +38,112 @@ pub struct BenchArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Skip the papers' examples (Moon & Ahmad 5.1 with LPP and OLD, Jouaneh et al.'s 11 x 11
+    /// split grid).
+    #[arg(long)]
+    pub no_papers: bool,
 }
 
 fn problems_dir(arg: &Option<PathBuf>) -> Result<PathBuf, CliError> {
     if let Some(p) = arg {
         return Ok(p.clone());
     }
-    let here = PathBuf::from("bench/problems");
+    checkout_dir("bench/problems").ok_or_else(|| {
+        CliError::input(
+            "no bench/problems folder here: run from the Tandem checkout or give --problems DIR",
+        )
+    })
+}
+
+/// A folder of the checkout: relative to the working directory, else to the sources.
+fn checkout_dir(rel: &str) -> Option<PathBuf> {
+    let here = PathBuf::from(rel);
     if here.is_dir() {
-        return Ok(here);
+        return Some(here);
     }
-    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/problems");
-    if built.is_dir() {
-        return Ok(built);
+    let built = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel);
+    built.is_dir().then_some(built)
+}
+
+/// Median and minimum (ms) of `repeat` runs of `f`, and its last result.
+fn time<T>(
+    repeat: usize,
+    mut f: impl FnMut() -> Result<T, CliError>,
+) -> Result<(T, f64, f64), CliError> {
+    let mut times = Vec::with_capacity(repeat);
+    let mut last = None;
+    for _ in 0..repeat.max(1) {
+        let start = std::time::Instant::now();
+        last = Some(f()?);
+        times.push(start.elapsed().as_secs_f64() * 1e3);
     }
-    Err(CliError::input(
-        "no bench/problems folder here: run from the Tandem checkout or give --problems DIR",
-    ))
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    let last = last.ok_or_else(|| CliError::internal("no run"))?;
+    Ok((last, median, times[0]))
+}
+
+/// The papers' examples, timed next to what the papers report.
+fn papers(repeat: usize) -> Result<Vec<serde_json::Value>, CliError> {
+    let Some(dir) = checkout_dir("scenarios") else {
+        return Ok(Vec::new());
+    };
+    let input = |e: &dyn std::fmt::Display| CliError::input(e.to_string());
+    let mut out = Vec::new();
+    // Moon & Ahmad 5.1: LPP (the paper: 5.78 s for 108 phase-plane steps on a Gould NP1) and
+    // OLD (0.8 s for 79 steps), here on the scenario's 100 stages.
+    let loaded =
+        tandem_coop::load_scenario(dir.join("moon_ahmad_5_1.toml")).map_err(|e| input(&e))?;
+    let sys = loaded.spec.build(&loaded.dir).map_err(|e| input(&e))?;
+    for (method, paper_s, paper_what) in [
+        ("lpp-ra", 5.78, "LPP, 108 steps"),
+        ("lpp-ni", 5.78, "LPP, 108 steps"),
+        ("old", 0.8, "OLD, 79 steps"),
+    ] {
+        let (m, settings) = loaded
+            .spec
+            .plan_settings(Some(method))
+            .map_err(|e| input(&e))?;
+        let (plan, median, min) = time(repeat, || {
+            tandem_coop::plan(&sys, m, &settings).map_err(|e| input(&e))
+        })?;
+        out.push(json!({
+            "example": "moon_ahmad_5_1",
+            "method": method,
+            "stages": settings.stages,
+            "duration": plan.duration,
+            "paper_duration": 0.339,
+            "timing": {"solve_ms_median": median, "solve_ms_min": min},
+            "paper_compute_s": paper_s,
+            "paper_compute": format!("{paper_what}, Gould NP1, 1990"),
+        }));
+    }
+    // Jouaneh et al.: the 11 x 11 split grid of the straight line, about 30 stages per path
+    // (the paper gives no computation time; the goal is well under 1 s).
+    for name in ["jouaneh_line_constant", "jouaneh_line_variable"] {
+        let scenario = tandem_table::load_table_scenario(dir.join(format!("{name}.toml")))
+            .map_err(|e| input(&e))?;
+        let plan = scenario.build().map_err(|e| input(&e))?;
+        let (search, median, min) = time(repeat, || {
+            plan.study
+                .search(&plan.grid, &tandem_table::no_progress)
+                .map_err(|e| input(&e))
+        })?;
+        let best = search.best();
+        out.push(json!({
+            "example": name,
+            "method": "dp over 11 x 11 splits",
+            "stages": plan.study.settings.stages,
+            "duration": best.and_then(|b| b.duration),
+            "best_split": best.map(|b| [b.a, b.b]),
+            "timing": {"solve_ms_median": median, "solve_ms_min": min},
+            "paper_compute_s": null,
+            "paper_compute": "not reported; goal: well under 1 s for the grid",
+        }));
+    }
+    Ok(out)
 }
 
 /// Planners of this build.
@@ -131,6 +220,11 @@ pub fn run(args: &BenchArgs) -> Result<serde_json::Value, CliError> {
         pb.inc(1);
     }
     pb.finish_and_clear();
+    let examples = if args.no_papers {
+        Vec::new()
+    } else {
+        papers(args.repeat)?
+    };
     if !args.json && !args.quiet {
         println!(
             "{:<22} {:>7} {:<6} {:>13} {:>12} {:>12}",
@@ -159,11 +253,37 @@ pub fn run(args: &BenchArgs) -> Result<serde_json::Value, CliError> {
                 ""
             }
         );
+        if !examples.is_empty() {
+            println!();
+            println!(
+                "{:<24} {:<24} {:>7} {:>13} {:>12} {:>12}   the paper",
+                "example", "method", "stages", "duration (s)", "median (ms)", "min (ms)"
+            );
+            for r in &examples {
+                let paper = match r["paper_compute_s"].as_f64() {
+                    Some(t) => format!("{t} s ({})", r["paper_compute"].as_str().unwrap_or("")),
+                    None => r["paper_compute"].as_str().unwrap_or("").to_string(),
+                };
+                println!(
+                    "{:<24} {:<24} {:>7} {:>13} {:>12.3} {:>12.3}   {paper}",
+                    r["example"].as_str().unwrap_or(""),
+                    r["method"].as_str().unwrap_or(""),
+                    r["stages"],
+                    r["duration"]
+                        .as_f64()
+                        .map(|d| format!("{d:.6}"))
+                        .unwrap_or_else(|| "-".into()),
+                    r["timing"]["solve_ms_median"].as_f64().unwrap_or(f64::NAN),
+                    r["timing"]["solve_ms_min"].as_f64().unwrap_or(f64::NAN),
+                );
+            }
+        }
     }
     Ok(json!({
         "status": "ok",
         "repeats": args.repeat,
         "release_build": !cfg!(debug_assertions),
         "results": rows,
+        "papers": examples,
     }))
 }

@@ -14,7 +14,8 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+/// The bundled DejaVu Sans (see `assets/fonts/LICENSE`), for every plot the program draws.
+pub(crate) static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 /// Registers the bundled font as plotters' "sans-serif" (once per process).

@@ -65,6 +65,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
             .map_err(|e| CliError::input(format!("cannot write '{}': {e}", f.display())))
     };
     write("summary.json", &value)?;
+    let mut plot_count = 0;
     if let Some(rep) = &rep {
         let fig = figure_data(
             &format!("{} ({})", loaded.name, method.name()),
@@ -73,6 +74,16 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
             rep,
         )
         .map_err(|e| CliError::internal(e.to_string()))?;
+        let csv = folder.join("trajectory.csv");
+        std::fs::write(&csv, trajectory_csv(&sys, rep))
+            .map_err(|e| CliError::input(format!("cannot write '{}': {e}", csv.display())))?;
+        if !over.no_plots {
+            tandem_coop::plots::register_font(crate::plots::FONT).map_err(CliError::internal)?;
+            let formats = vec!["png".to_string(), "svg".to_string()];
+            plot_count = tandem_coop::plots::write_figures(&fig, &folder, &loaded.name, &formats)
+                .map_err(|e| CliError::internal(format!("plotting: {e}")))?
+                .len();
+        }
         let fig = serde_json::to_value(&fig).map_err(|e| CliError::internal(e.to_string()))?;
         write("figures.json", &fig)?;
     }
@@ -138,7 +149,11 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         summary,
         "  results         {}/ (summary.json{})",
         folder.display(),
-        if rep.is_some() { ", figures.json" } else { "" }
+        if rep.is_some() {
+            format!(", trajectory.csv, figures.json, {plot_count} plots")
+        } else {
+            String::new()
+        }
     );
     Ok(Solved {
         status: if solved {
@@ -153,4 +168,40 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         json: value,
         summary,
     })
+}
+
+/// The plan at its gridpoints as CSV: `t, s, sdot, sddot`, then per arm and joint `q`, `qdot`,
+/// `qddot`, `tau`, then per arm its wrench on the object (world axes, at the centre of mass:
+/// `fx, fy, fz` in N, `mx, my, mz` in N m) and its load share.
+fn trajectory_csv(sys: &tandem_coop::CoopSystem, rep: &tandem_coop::CoopReport) -> String {
+    let mut header = vec!["t".to_string(), "s".into(), "sdot".into(), "sddot".into()];
+    for arm in &sys.arms {
+        let joints = arm.model.joint_names();
+        for what in ["q", "qdot", "qddot", "tau"] {
+            for j in &joints {
+                header.push(format!("{what}_{}_{j}", arm.name));
+            }
+        }
+    }
+    for arm in &sys.arms {
+        for c in ["fx", "fy", "fz", "mx", "my", "mz", "share"] {
+            header.push(format!("{c}_{}", arm.name));
+        }
+    }
+    let mut out = header.join(",") + "\n";
+    for g in &rep.gridpoints {
+        let mut row: Vec<f64> = vec![g.t, g.s, g.sdot, g.sddot];
+        for a in &g.arms {
+            for v in [&a.q, &a.qdot, &a.qddot, &a.torque] {
+                row.extend(v.iter().copied());
+            }
+        }
+        for a in &g.arms {
+            row.extend(a.wrench);
+            row.push(a.share);
+        }
+        let cells: Vec<String> = row.iter().map(|v| format!("{v:.12e}")).collect();
+        out += &(cells.join(",") + "\n");
+    }
+    out
 }

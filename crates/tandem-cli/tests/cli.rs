@@ -509,6 +509,25 @@ fn bench_runs_the_bundled_problems() {
         assert_eq!(r["status"], "optimal");
         assert!(r["duration"].as_f64().unwrap() > 0.0);
     }
+    // The papers' examples, timed next to the papers' figures.
+    let papers = v["papers"].as_array().unwrap();
+    let moon: Vec<&Value> = papers
+        .iter()
+        .filter(|r| r["example"] == "moon_ahmad_5_1")
+        .collect();
+    assert_eq!(moon.len(), 3);
+    for r in moon {
+        assert!(
+            (r["duration"].as_f64().unwrap() - 0.339).abs() < 0.339e-2,
+            "{r}"
+        );
+        assert!(r["paper_compute_s"].as_f64().unwrap() > 0.0);
+    }
+    assert!(
+        papers
+            .iter()
+            .any(|r| r["example"] == "jouaneh_line_constant")
+    );
 }
 
 #[test]
@@ -586,6 +605,15 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert_eq!(v["method"], "old");
     assert_eq!(v["load_shares"].as_array().unwrap().len(), 2);
     assert!(out.join("summary.json").is_file());
+    // The trajectory with the grasp wrenches and load shares, and the paper-style figures.
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,s,sdot,sddot,q_robot1_") && header.ends_with("share_robot2"),
+        "{header}"
+    );
+    assert_eq!(csv.lines().count(), 1 + 101);
+    assert!(out.join("moon_ahmad_5_1_1_load_shares.png").is_file());
     // Every scenario of the bundled folder plans (model files in it are skipped).
     let (code, stdout, stderr) = tandem(&[
         "batch",

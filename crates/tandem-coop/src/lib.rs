@@ -82,6 +82,8 @@ pub mod ni;
 mod object;
 pub mod oracle;
 pub mod plan;
+#[cfg(feature = "plots")]
+pub mod plots;
 pub mod ra;
 pub mod report;
 pub mod roots;
