@@ -2,7 +2,7 @@
 //!
 //! Time-optimal motion of several arms carrying one object along a given object path (Moon &
 //! Ahmad, seed 000), for any number of arms and any arm model. User-level overview:
-//! `docs/coop.md`; scenario files: `docs/scenarios_coop.md`.
+//! `docs/coop.md`; scenario files: `docs/scenarios.md (section "Scenario files: cooperating arms")`.
 //!
 //! ## The pipeline
 //!

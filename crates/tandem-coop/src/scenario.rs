@@ -1,5 +1,5 @@
 //! The cooperative part of a scenario file (TOML): `[object]`, `[[arm]]`, `[[grasp]]`,
-//! `[internal_forces]`, `[boundary]`, `[planner]`. Field by field in `docs/scenarios_coop.md`.
+//! `[internal_forces]`, `[boundary]`, `[planner]`. Field by field in `docs/scenarios.md (section "Scenario files: cooperating arms")`.
 //!
 //! [`CoopScenario`] is the serde form (unknown fields are errors); [`CoopScenario::build`]
 //! turns it into a [`CoopSystem`], resolving model files relative to the scenario's folder.

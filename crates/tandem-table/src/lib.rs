@@ -7,7 +7,7 @@
 //! it (a *split*), the DP of `tandem-topp` finds the near time- and/or energy-optimal motion
 //! under both devices' joint speed and torque limits (constant or falling with motor speed); a
 //! search over splits finds the best one. User-level docs: `docs/table.md` (the paper's
-//! example, figures) and `docs/scenarios_table.md` (scenario sections).
+//! example, figures) and `docs/scenarios.md (section "Scenario files: a robot with a positioning table")` (scenario sections).
 //!
 //! ## The pieces, in pipeline order
 //!

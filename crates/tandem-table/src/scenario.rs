@@ -1,4 +1,4 @@
-//! Robot-and-table scenario files (TOML), documented in `docs/scenarios_table.md`.
+//! Robot-and-table scenario files (TOML), documented in `docs/scenarios.md (section "Scenario files: a robot with a positioning table")`.
 //!
 //! The sections `[table]` ([`TableSpec`]) and `[split]` ([`SplitSpec`]) are this crate's; the
 //! CLI embeds them in its scenario format. The other sections ([`RobotSection`],
