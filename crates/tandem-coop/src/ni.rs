@@ -3,8 +3,14 @@
 //! maximum-deceleration curve into the end, and switching points on the maximum velocity curve
 //! (MVC) where the forward curve runs into it.
 //!
-//! This is the integrator the cooperative planners use until `tandem-topp`'s NI planner accepts
-//! a `PhaseOracle`. Curves are integrated with the classical Runge-Kutta method on a uniform
+//! tandem-topp's NI is exact for problems written as canonical rows (it reads the rows'
+//! structure); the cooperative oracle has no such rows (with zero internal forces the shares
+//! make the admissible set of `(u, x)` bilinear, not a polygon), so the cooperative planners
+//! integrate through the oracle alone with this simpler integrator. It handles what these
+//! problems show (switching points on a smooth maximum velocity curve, joint speed limit arcs)
+//! and is cross-checked against LPP-RA; on single-arm problems with interpolated acceleration
+//! limits it can fail to find a switching point, which it reports as an infeasibility (use
+//! tandem-topp's NI there). Curves are integrated with the classical Runge-Kutta method on a uniform
 //! node grid of step `h` in `s` (`dx/ds = 2 u(s, x)`); where the forward curve crosses a
 //! deceleration curve, the switching point is located by linear interpolation between nodes.
 //! At an MVC contact the next switching point is the first node beyond it from which a
