@@ -1,4 +1,4 @@
-//! Plots as SVG and PNG, drawn with `plotters` and the bundled DejaVu Sans font (no system
+//! Plots as SVG and PNG, drawn with `plotters` and tandem-plot's bundled font (no system
 //! library or font is needed).
 //!
 //! * [`phase_plane`]: path speed `sdot` against `s`: the maximum velocity curve, the profiles of
@@ -12,34 +12,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
-
-/// The bundled DejaVu Sans (see `assets/fonts/LICENSE`), for every plot the program draws.
-pub(crate) static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
-static REGISTER: Once = Once::new();
-
-/// Registers the bundled font as plotters' "sans-serif" (once per process).
-fn register_font() {
-    REGISTER.call_once(|| {
-        // The font is bundled and valid; should registration fail, plotting reports an error
-        // (font unavailable) instead of panicking.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
-}
-
-/// Line colours for planners and joints (colour-blind-safe, Tableau 10).
-pub const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
+pub use tandem_plot::COLORS;
+use tandem_plot::{DrawResult, err, finite_range, runs, write_formats};
 
 const LIMIT_COLOR: RGBColor = RGBColor(200, 30, 30);
 const MVC_COLOR: RGBColor = RGBColor(60, 60, 60);
@@ -87,77 +61,6 @@ pub struct JointPanels {
     pub t: Vec<f64>,
     /// One per joint.
     pub joints: Vec<JointSeries>,
-}
-
-type DrawResult = Result<(), String>;
-
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
-}
-
-/// Writes `stem.png` and/or `stem.svg` in `dir` with `draw`; returns the files written.
-fn write_formats(
-    dir: &Path,
-    stem: &str,
-    formats: &[String],
-    size: (u32, u32),
-    draw: &dyn Fn(&DrawingArea<BitMapBackend, Shift>) -> DrawResult,
-    draw_svg: &dyn Fn(&DrawingArea<SVGBackend, Shift>) -> DrawResult,
-) -> Result<Vec<PathBuf>, String> {
-    register_font();
-    let mut out = Vec::new();
-    for f in formats {
-        let file = dir.join(format!("{stem}.{f}"));
-        match f.as_str() {
-            "png" => {
-                let root = BitMapBackend::new(&file, size).into_drawing_area();
-                root.fill(&WHITE).map_err(err)?;
-                draw(&root)?;
-                root.present().map_err(err)?;
-            }
-            "svg" => {
-                let root = SVGBackend::new(&file, size).into_drawing_area();
-                root.fill(&WHITE).map_err(err)?;
-                draw_svg(&root)?;
-                root.present().map_err(err)?;
-            }
-            other => return Err(format!("unknown plot format '{other}'")),
-        }
-        out.push(file);
-    }
-    Ok(out)
-}
-
-fn finite_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if hi - lo < 1e-12 * (1.0 + hi.abs()) {
-        return (lo - 0.5 - lo.abs() * 0.1, hi + 0.5 + hi.abs() * 0.1);
-    }
-    (lo, hi)
-}
-
-/// Splits a series at NaN values into drawable runs.
-fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
-    let mut out = Vec::new();
-    let mut cur = Vec::new();
-    for (a, b) in x.iter().zip(y) {
-        if a.is_finite() && b.is_finite() {
-            cur.push((*a, *b));
-        } else if !cur.is_empty() {
-            out.push(std::mem::take(&mut cur));
-        }
-    }
-    if !cur.is_empty() {
-        out.push(cur);
-    }
-    out
 }
 
 fn draw_phase<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &PhasePlane) -> DrawResult {

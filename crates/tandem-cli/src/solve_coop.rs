@@ -78,7 +78,6 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         std::fs::write(&csv, trajectory_csv(&sys, rep))
             .map_err(|e| CliError::input(format!("cannot write '{}': {e}", csv.display())))?;
         if !over.no_plots {
-            tandem_coop::plots::register_font(crate::plots::FONT).map_err(CliError::internal)?;
             let formats = vec!["png".to_string(), "svg".to_string()];
             plot_count = tandem_coop::plots::write_figures(&fig, &folder, &loaded.name, &formats)
                 .map_err(|e| CliError::internal(format!("plotting: {e}")))?

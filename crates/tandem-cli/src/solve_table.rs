@@ -60,7 +60,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     {
         pb.finish_and_clear();
     }
-    plots::register_font(crate::plots::FONT).map_err(CliError::internal)?;
+
     let written = plots::write_report_plots(&report, &plan.folder, &plan.plots)
         .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
     let mut value = serde_json::to_value(&report).map_err(|e| CliError::internal(e.to_string()))?;

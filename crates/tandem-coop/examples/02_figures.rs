@@ -11,8 +11,6 @@
 
 use tandem_coop::{ReportSettings, figure_data, load_scenario, plan, plots, report};
 
-static FONT: &[u8] = include_bytes!("../../tandem-cli/assets/fonts/DejaVuSans.ttf");
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let (mut file, mut method, mut out) = (None, None, String::from("tandem-out/figures"));
@@ -30,7 +28,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let p = plan(&sys, m, &st)?;
     let rep = report(&sys, &p, &ReportSettings::default())?;
     let fig = figure_data(&format!("{} ({})", l.name, m.name()), &sys, &p, &rep)?;
-    plots::register_font(FONT)?;
     let formats = vec!["png".to_string(), "svg".to_string()];
     for f in plots::write_figures(&fig, std::path::Path::new(&out), &l.name, &formats)? {
         println!("{}", f.display());

@@ -3,35 +3,14 @@
 //! and every arm's joint torques against their limits (Moon & Ahmad's Figures 5 to 7), drawn
 //! from [`FigureData`].
 //!
-//! `plotters`' bitmap and SVG backends need no system library. Text uses the font registered
-//! under the family `"sans-serif"`: register one first with [`register_font`] (the `tandem`
-//! binary and `examples/02_figures.rs` register the DejaVu Sans bundled in
-//! `crates/tandem-cli/assets/fonts`).
+//! `plotters`' bitmap and SVG backends and tandem-plot's bundled font need no system library.
 
 use crate::figures::{FigureData, Panel};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// Registers `font` (TrueType bytes) as the family `"sans-serif"` used by the figures.
-pub fn register_font(font: &'static [u8]) -> Result<(), String> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, font)
-        .map_err(|_| "the font could not be read".to_string())
-}
-
-/// Line colours (Tableau 10, the CLI's palette).
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
-
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
-}
+use tandem_plot::{COLORS, DrawResult, err};
 
 /// Writes every panel of `fig` as `<dir>/<name>_<k>_<slug>.{png,svg}` (for each format in
 /// `formats`: `"png"`, `"svg"`); returns the files written.
@@ -60,23 +39,15 @@ pub fn write_figures(
             .take(4)
             .collect::<Vec<_>>()
             .join("_");
-        for format in formats {
-            let path = dir.join(format!("{name}_{k}_{slug}.{format}"));
-            match format.as_str() {
-                "png" => {
-                    let root = BitMapBackend::new(&path, (900, 560)).into_drawing_area();
-                    draw_panel(&root, &fig.title, panel)?;
-                    root.present().map_err(err)?;
-                }
-                "svg" => {
-                    let root = SVGBackend::new(&path, (900, 560)).into_drawing_area();
-                    draw_panel(&root, &fig.title, panel)?;
-                    root.present().map_err(err)?;
-                }
-                other => return Err(format!("unknown plot format '{other}' (png or svg)")),
-            }
-            written.push(path);
-        }
+        let stem = format!("{name}_{k}_{slug}");
+        written.extend(tandem_plot::write_formats(
+            dir,
+            &stem,
+            formats,
+            (900, 560),
+            &|root| draw_panel(root, &fig.title, panel),
+            &|root| draw_panel(root, &fig.title, panel),
+        )?);
     }
     Ok(written)
 }
@@ -85,8 +56,7 @@ fn draw_panel<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     panel: &Panel,
-) -> Result<(), String> {
-    root.fill(&WHITE).map_err(err)?;
+) -> DrawResult {
     // Torque panels come in (torque, limit) pairs: one colour per joint, the limits +- thin.
     let paired = panel.title.starts_with("joint torques");
     let values = panel.series.iter().flat_map(|s| {

@@ -13,8 +13,6 @@ use std::io::Write;
 use std::sync::Mutex;
 use tandem_table::{Progress, load_table_scenario, plots, run_scenario};
 
-static FONT: &[u8] = include_bytes!("../../tandem-cli/assets/fonts/DejaVuSans.ttf");
-
 fn main() {
     if let Err(e) = run() {
         eprintln!("error: {e}");
@@ -45,7 +43,6 @@ fn run() -> Result<(), String> {
     };
     let report = run_scenario(&plan, &progress).map_err(|e| e.to_string())?;
     eprintln!();
-    plots::register_font(FONT)?;
     let written = plots::write_report_plots(&report, &plan.folder, &plan.plots)?;
     if json {
         println!(

@@ -3,10 +3,8 @@
 //! and 9), the relative speed (Figure 7), the time-energy trade-off and the sharp-corner
 //! strategy's times against sharpness (Tables III and IV).
 //!
-//! Drawn with `plotters`' bitmap and SVG backends; no system library is needed. Text uses the
-//! font registered under the family name `"sans-serif"`: register one first with
-//! [`register_font`] (the `tandem` binary and `examples/01_jouaneh.rs` register the bundled
-//! DejaVu Sans of `crates/tandem-cli/assets/fonts`).
+//! Drawn with `plotters`' bitmap and SVG backends and tandem-plot's bundled font; no system
+//! library is needed.
 
 use crate::Real;
 use crate::run::{ProfileEntry, Report};
@@ -15,31 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-type DrawResult = std::result::Result<(), String>;
-
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
-}
-
-/// Registers `font` (TrueType bytes) as the family `"sans-serif"` used by every plot here.
-pub fn register_font(font: &'static [u8]) -> std::result::Result<(), String> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, font)
-        .map_err(|_| "the font could not be read".to_string())
-}
-
-/// Line colours (Tableau 10, the CLI's palette).
-const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
+use tandem_plot::{COLORS, DrawResult, err, write_formats};
 
 const INFEASIBLE: RGBColor = RGBColor(200, 200, 200);
 
@@ -58,37 +32,6 @@ fn colormap(t: Real) -> RGBColor {
     let (a, b) = (ANCHORS[i], ANCHORS[i + 1]);
     let mix = |x: u8, y: u8| (x as Real + f * (y as Real - x as Real)).round() as u8;
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
-fn write_formats(
-    dir: &Path,
-    stem: &str,
-    formats: &[String],
-    size: (u32, u32),
-    png: &dyn Fn(&DrawingArea<BitMapBackend, Shift>) -> DrawResult,
-    svg: &dyn Fn(&DrawingArea<SVGBackend, Shift>) -> DrawResult,
-) -> std::result::Result<Vec<PathBuf>, String> {
-    let mut out = Vec::new();
-    for f in formats {
-        let file = dir.join(format!("{stem}.{f}"));
-        match f.as_str() {
-            "png" => {
-                let root = BitMapBackend::new(&file, size).into_drawing_area();
-                root.fill(&WHITE).map_err(err)?;
-                png(&root)?;
-                root.present().map_err(err)?;
-            }
-            "svg" => {
-                let root = SVGBackend::new(&file, size).into_drawing_area();
-                root.fill(&WHITE).map_err(err)?;
-                svg(&root)?;
-                root.present().map_err(err)?;
-            }
-            other => return Err(format!("unknown plot format '{other}'")),
-        }
-        out.push(file);
-    }
-    Ok(out)
 }
 
 fn range(values: impl Iterator<Item = Real>) -> (Real, Real) {

@@ -1,0 +1,169 @@
+//! # tandem-plot
+//!
+//! What every plot of Tandem shares: the bundled font (DejaVu Sans, `assets/fonts`, with its
+//! license), registered once as plotters' `"sans-serif"`; the colour palette; writing one figure
+//! as PNG and SVG; axis ranges that ignore non-finite values; series split at gaps.
+//!
+//! Plotters' bitmap and SVG backends are pure Rust, and with the font embedded no system
+//! library (fontconfig, freetype) is needed on any machine.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// The bundled DejaVu Sans (see `assets/fonts/LICENSE-DejaVu.txt`).
+pub static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// Registers the bundled font as plotters' `"sans-serif"` (once per process). Drawing text
+/// before this fails with a font error.
+pub fn register_font() {
+    REGISTER.call_once(|| {
+        // The font is bundled and valid; should registration fail, drawing reports an error
+        // (font unavailable) instead of panicking.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// Line colours for planners, joints and arms (colour-blind-safe, Tableau 10).
+pub const COLORS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// A drawing error as text.
+pub fn err<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// Result of drawing into an area.
+pub type DrawResult = Result<(), String>;
+
+/// Writes `<dir>/<stem>.png` and/or `<dir>/<stem>.svg` (for each of `formats`: `"png"`,
+/// `"svg"`) of `size` pixels, on a white background, with the two drawing closures (one per
+/// backend type); registers the font first. Returns the files written.
+pub fn write_formats(
+    dir: &Path,
+    stem: &str,
+    formats: &[String],
+    size: (u32, u32),
+    png: &dyn Fn(&DrawingArea<BitMapBackend, Shift>) -> DrawResult,
+    svg: &dyn Fn(&DrawingArea<SVGBackend, Shift>) -> DrawResult,
+) -> Result<Vec<PathBuf>, String> {
+    register_font();
+    let mut out = Vec::new();
+    for f in formats {
+        let file = dir.join(format!("{stem}.{f}"));
+        match f.as_str() {
+            "png" => {
+                let root = BitMapBackend::new(&file, size).into_drawing_area();
+                root.fill(&WHITE).map_err(err)?;
+                png(&root)?;
+                root.present().map_err(err)?;
+            }
+            "svg" => {
+                let root = SVGBackend::new(&file, size).into_drawing_area();
+                root.fill(&WHITE).map_err(err)?;
+                svg(&root)?;
+                root.present().map_err(err)?;
+            }
+            other => return Err(format!("unknown plot format '{other}' (png or svg)")),
+        }
+        out.push(file);
+    }
+    Ok(out)
+}
+
+/// The range of the finite `values` (`(0, 1)` when there are none; widened when they are all
+/// equal).
+pub fn finite_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 * (1.0 + hi.abs()) {
+        return (lo - 0.5 - lo.abs() * 0.1, hi + 0.5 + hi.abs() * 0.1);
+    }
+    (lo, hi)
+}
+
+/// The points `(x, y)` split at non-finite values into drawable runs.
+pub fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut cur = Vec::new();
+    for (a, b) in x.iter().zip(y) {
+        if a.is_finite() && b.is_finite() {
+            cur.push((*a, *b));
+        } else if !cur.is_empty() {
+            out.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_and_runs_skip_non_finite_values() {
+        assert_eq!(finite_range([1.0, f64::NAN, 3.0].into_iter()), (1.0, 3.0));
+        assert_eq!(finite_range([f64::NAN].into_iter()), (0.0, 1.0));
+        let (lo, hi) = finite_range([2.0, 2.0].into_iter());
+        assert!(lo < 2.0 && hi > 2.0);
+        let r = runs(&[0.0, 1.0, 2.0, 3.0], &[1.0, f64::NAN, 2.0, 3.0]);
+        assert_eq!(r, vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+    }
+
+    fn frame<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, caption: &str) -> DrawResult {
+        let mut chart = ChartBuilder::on(root)
+            .caption(caption, ("sans-serif", 20))
+            .x_label_area_size(30)
+            .y_label_area_size(30)
+            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .map_err(err)?;
+        chart.configure_mesh().draw().map_err(err)?;
+        Ok(())
+    }
+
+    #[test]
+    fn a_figure_is_written_in_both_formats() {
+        let dir = std::env::temp_dir().join(format!("tandem-plot-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let formats = vec!["png".to_string(), "svg".to_string()];
+        let files = write_formats(
+            &dir,
+            "t",
+            &formats,
+            (200, 150),
+            &|r| frame(r, "png"),
+            &|r| frame(r, "svg"),
+        )
+        .unwrap();
+        assert_eq!(files.len(), 2);
+        assert!(files.iter().all(|f| f.is_file()));
+        let gif = ["gif".to_string()];
+        assert!(
+            write_formats(&dir, "t", &gif, (10, 10), &|r| frame(r, "a"), &|r| frame(
+                r, "b"
+            ))
+            .is_err()
+        );
+    }
+}
