@@ -25,6 +25,8 @@ pub struct Evaluator<'p> {
     ddq: Vec<Real>,
     rows: Vec<Row>,
     speed: Vec<Option<SpeedDependence>>,
+    /// Per constraint: its order and whether it writes speed terms (asked once).
+    kinds: Vec<(Order, bool)>,
 }
 
 impl<'p> Evaluator<'p> {
@@ -50,6 +52,11 @@ impl<'p> Evaluator<'p> {
             ddq: vec![0.0; n],
             rows: vec![Row::default(); max_rows],
             speed: vec![None; max_rows],
+            kinds: problem
+                .constraints
+                .iter()
+                .map(|c| (c.order(), c.is_speed_dependent()))
+                .collect(),
         })
     }
 
@@ -112,13 +119,16 @@ impl<'p> Evaluator<'p> {
         for (ci, c) in self.problem.constraints.iter().enumerate() {
             let m = c.num_rows();
             let (rows, speed) = (&mut self.rows[..m], &mut self.speed[..m]);
-            speed.fill(None);
+            let (order, speed_dependent) = self.kinds[ci];
+            if speed_dependent {
+                speed.fill(None);
+            }
             c.eval(&point, &mut self.scratch[ci], rows, speed)?;
             let id = |row| RowId {
                 constraint: ci,
                 row,
             };
-            match c.order() {
+            match order {
                 Order::First => {
                     for (k, r) in rows.iter().enumerate() {
                         sink.first_order(r, id(k));
@@ -126,7 +136,8 @@ impl<'p> Evaluator<'p> {
                 }
                 Order::Second => {
                     for (k, r) in rows.iter().enumerate() {
-                        sink.second_order(r, id(k), speed[k]);
+                        let sp = if speed_dependent { speed[k] } else { None };
+                        sink.second_order(r, id(k), sp);
                     }
                 }
             }

@@ -57,7 +57,9 @@ impl JointVelocity {
     }
 }
 
-/// The first-order row of `lower <= dq * sdot <= upper` in terms of `x = sdot^2`.
+/// The first-order row of `lower <= dq * sdot <= upper` in terms of `x = sdot^2` (with
+/// `sdot >= 0`): `b = dq^2` and bounds `lo <= dq^2 x <= hi`, the squares of the bounds on the
+/// joint speed that the path direction meets (no division needed).
 pub(crate) fn speed_row(dq: Real, lower: Real, upper: Real) -> Row {
     if dq == 0.0 {
         // The joint does not move here: the limit holds iff it admits zero speed.
@@ -69,14 +71,14 @@ pub(crate) fn speed_row(dq: Real, lower: Real, upper: Real) -> Row {
             hi: upper,
         };
     }
-    // sdot in [lo_s, hi_s] with lo_s = min-side bound / dq, hi_s = max-side bound / dq.
-    let (lo_s, hi_s) = if dq > 0.0 {
-        (lower / dq, upper / dq)
+    // Moving forward along the path moves the joint towards `upper` (dq > 0) or `lower`.
+    let (toward, away) = if dq > 0.0 {
+        (upper, lower)
     } else {
-        (upper / dq, lower / dq)
+        (-lower, -upper)
     };
     let b = dq * dq;
-    if hi_s < 0.0 {
+    if toward < 0.0 {
         // No non-negative path speed satisfies the limit: an infeasible row.
         return Row {
             a: 0.0,
@@ -86,13 +88,13 @@ pub(crate) fn speed_row(dq: Real, lower: Real, upper: Real) -> Row {
             hi: Real::NEG_INFINITY,
         };
     }
-    let lo_x = if lo_s > 0.0 { lo_s * lo_s } else { 0.0 };
+    let lo = if away > 0.0 { away * away } else { 0.0 };
     Row {
         a: 0.0,
         b,
         c: 0.0,
-        lo: lo_x * b,
-        hi: hi_s * hi_s * b,
+        lo,
+        hi: toward * toward,
     }
 }
 
@@ -142,5 +144,32 @@ impl Constraint for JointVelocity {
             *row = speed_row(point.dq[j], lower[j], upper[j]);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rows::first_order_interval;
+
+    #[test]
+    fn speed_rows_bound_the_squared_path_speed() {
+        // qdot = 2 sdot in [-1, 3]: sdot <= 1.5.
+        let (lo, hi) = first_order_interval(&speed_row(2.0, -1.0, 3.0));
+        assert_eq!((lo, hi), (0.0, 2.25));
+        // qdot = -2 sdot in [-1, 3]: sdot <= 0.5.
+        let (lo, hi) = first_order_interval(&speed_row(-2.0, -1.0, 3.0));
+        assert_eq!((lo, hi), (0.0, 0.25));
+        // qdot = 2 sdot in [1, 3]: 0.5 <= sdot <= 1.5.
+        let (lo, hi) = first_order_interval(&speed_row(2.0, 1.0, 3.0));
+        assert_eq!((lo, hi), (0.25, 2.25));
+        // qdot = 2 sdot in [-3, -1]: impossible with sdot >= 0.
+        let (lo, hi) = first_order_interval(&speed_row(2.0, -3.0, -1.0));
+        assert!(lo > hi);
+        // A joint at rest: fine iff 0 is allowed.
+        let (lo, hi) = first_order_interval(&speed_row(0.0, -1.0, 1.0));
+        assert!(lo <= 0.0 && hi.is_infinite());
+        let (lo, hi) = first_order_interval(&speed_row(0.0, 0.5, 1.0));
+        assert!(lo > hi);
     }
 }

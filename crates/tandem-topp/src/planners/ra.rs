@@ -15,7 +15,7 @@ use crate::evaluator::GridRows;
 use crate::grid::Grid;
 use crate::problem::Problem;
 use crate::profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
-use crate::rows::{Row, RowId};
+use crate::rows::RowId;
 use tandem_lp::{Active, Lp2Settings, Lp2Status, Row2, solve_lp2_warm};
 
 /// Settings of the reachability planner.
@@ -254,38 +254,55 @@ struct Stage<'r> {
 
 impl<'r> Stage<'r> {
     fn new(rows: &'r GridRows, settings: &'r RaSettings) -> Self {
+        // The layout of a stage's LP is the same for every stage: each row, its interpolated
+        // copy at the stage's end when it has one, then the K row.
+        let mut origin = Vec::with_capacity(2 * rows.m + 1);
+        for k in 0..rows.m {
+            origin.push(Some(rows.ids[k]));
+            if rows.interpolated[k] {
+                origin.push(Some(rows.ids[k]));
+            }
+        }
+        origin.push(None);
         Self {
             rows,
             settings,
-            lp_rows: Vec::with_capacity(2 * rows.m + 1),
-            origin: Vec::with_capacity(2 * rows.m + 1),
+            lp_rows: Vec::with_capacity(origin.len()),
+            origin,
             hint_min: [Active::None; 2],
             hint_max: [Active::None; 2],
         }
     }
 
-    /// The rows of stage `i` as coefficients of `(u, x)`: `lo <= a u + b x <= hi`, and the K row.
+    /// The rows of stage `i` as coefficients of `(u, x)`: `lo <= a u + b x <= hi`, and the K row
+    /// (in the order of `origin`).
     fn assemble(&mut self, i: usize, next: [Real; 2]) {
         let g = self.rows;
-        let delta = g.grid.delta(i);
+        let m = g.m;
+        let two_delta = 2.0 * g.grid.delta(i);
+        let here = i * m..(i + 1) * m;
+        let (a, b, c) = (&g.a[here.clone()], &g.b[here.clone()], &g.c[here.clone()]);
+        let (lo, hi) = (&g.lo[here.clone()], &g.hi[here]);
+        let left = stage_end_is_left(g, i);
         self.lp_rows.clear();
-        self.origin.clear();
-        for k in 0..g.m {
-            let r = g.row(i, k);
-            self.push([r.a, r.b], &r, g.ids[k]);
+        for k in 0..m {
+            self.lp_rows
+                .push(Row2::new([a[k], b[k]], lo[k] - c[k], hi[k] - c[k]));
             if g.interpolated[k] {
-                let r = g.row_from_left(i + 1, k);
-                self.push([r.a + 2.0 * delta * r.b, r.b], &r, g.ids[k]);
+                let r = if left {
+                    g.row_from_left(i + 1, k)
+                } else {
+                    g.row(i + 1, k)
+                };
+                self.lp_rows.push(Row2::new(
+                    [r.a + two_delta * r.b, r.b],
+                    r.lo - r.c,
+                    r.hi - r.c,
+                ));
             }
         }
         self.lp_rows
-            .push(Row2::new([2.0 * delta, 1.0], next[0], next[1]));
-        self.origin.push(None);
-    }
-
-    fn push(&mut self, coef: [Real; 2], r: &Row, id: RowId) {
-        self.lp_rows.push(Row2::new(coef, r.lo - r.c, r.hi - r.c));
-        self.origin.push(Some(id));
+            .push(Row2::new([two_delta, 1.0], next[0], next[1]));
     }
 
     /// `K_i` from `K_(i+1) = next`, or the culprit row when the stage is infeasible.
@@ -575,13 +592,21 @@ impl<'r> Stage<'r> {
                 hi = UEnd { value: h, from };
             }
         };
-        let base = i * g.m;
-        for k in 0..g.m {
-            let j = base + k;
+        // The stage's rows in the layout of `assemble`, read from the table directly.
+        let m = g.m;
+        let here = i * m..(i + 1) * m;
+        let (ra, rb, rc) = (&g.a[here.clone()], &g.b[here.clone()], &g.c[here.clone()]);
+        let (rlo, rhi) = (&g.lo[here.clone()], &g.hi[here]);
+        let left = stage_end_is_left(g, i);
+        for k in 0..m {
             let from = Bound::Row(g.ids[k]);
-            add(g.a[j], g.b[j] * x + g.c[j], g.lo[j], g.hi[j], from);
+            add(ra[k], rb[k] * x + rc[k], rlo[k], rhi[k], from);
             if g.interpolated[k] {
-                let r = g.row_from_left(i + 1, k);
+                let r = if left {
+                    g.row_from_left(i + 1, k)
+                } else {
+                    g.row(i + 1, k)
+                };
                 add(r.a + 2.0 * delta * r.b, r.b * x + r.c, r.lo, r.hi, from);
             }
         }
@@ -601,6 +626,12 @@ impl<'r> Stage<'r> {
         }
         Ok((hi.value, hi.from))
     }
+}
+
+/// Whether the stage ending at gridpoint `i + 1` sees left-limit rows there (a breakpoint).
+#[inline]
+fn stage_end_is_left(g: &GridRows, i: usize) -> bool {
+    !g.left.is_empty() && g.left.binary_search_by_key(&(i + 1), |(p, _)| *p).is_ok()
 }
 
 /// One end of the forward pass's `u` interval and what sets it.
