@@ -80,42 +80,47 @@ pub struct Energy {
     pub positive_work: f64,
 }
 
-fn energy(s: &TrajectorySamples) -> Option<Energy> {
-    if !s.has_tau() || s.len() < 2 {
-        return None;
+/// Work of the drive torques over `count` uniform time steps (trapezoid rule), evaluated one
+/// sample at a time so that memory does not grow with the grid. `None` without a model.
+fn energy(traj: &Trajectory, count: usize) -> Result<Option<Energy>, CliError> {
+    if traj.model().is_none() || count < 1 {
+        return Ok(None);
     }
-    let n = s.dof;
-    let power = |k: usize| -> (f64, f64) {
+    let mut state = traj.new_state();
+    let mut power = |t: f64| -> Result<(f64, f64), CliError> {
+        traj.eval(t, &mut state)
+            .map_err(|e| CliError::internal(format!("sampling the trajectory: {e}")))?;
         let mut abs = 0.0;
         let mut pos = 0.0;
-        for j in 0..n {
-            let p = s.tau[k * n + j] * s.qdot[k * n + j];
+        for (tau, qdot) in state.tau.iter().zip(&state.qdot) {
+            let p = tau * qdot;
             abs += p.abs();
             pos += p.max(0.0);
         }
-        (abs, pos)
+        Ok((abs, pos))
     };
     let mut e = Energy {
         absolute_work: 0.0,
         positive_work: 0.0,
     };
-    let mut prev = power(0);
-    for k in 1..s.len() {
-        let cur = power(k);
-        let dt = s.t[k] - s.t[k - 1];
+    let t_end = traj.duration();
+    let dt = t_end / count as f64;
+    let mut prev = power(0.0)?;
+    for k in 1..=count {
+        let cur = power(t_end * k as f64 / count as f64)?;
         e.absolute_work += 0.5 * dt * (prev.0 + cur.0);
         e.positive_work += 0.5 * dt * (prev.1 + cur.1);
         prev = cur;
     }
-    Some(e)
+    Ok(Some(e))
 }
 
 /// Checks the trajectory with tandem-topp's independent checker (at the gridpoints and on a
-/// dense uniform time sampling between them) and samples it densely for the energy figures.
+/// dense uniform time sampling between them) and integrates the drives' work on that sampling.
 fn check_trajectory(
     arm: &SingleArm,
     traj: &Trajectory,
-) -> Result<(CheckReport, TrajectorySamples), CliError> {
+) -> Result<(CheckReport, Option<Energy>), CliError> {
     let stages = traj.stages();
     let count = (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES);
     let limits = arm
@@ -129,14 +134,7 @@ fn check_trajectory(
     };
     let report = check_trajectory_lib(traj, &limits, &settings)
         .map_err(|e| CliError::internal(format!("checking the trajectory: {e}")))?;
-    let t_end = traj.duration();
-    let times: Vec<f64> = (0..=count)
-        .map(|k| t_end * k as f64 / count as f64)
-        .collect();
-    let dense = traj
-        .sample_at(&times)
-        .map_err(|e| CliError::internal(format!("sampling the trajectory: {e}")))?;
-    Ok((report, dense))
+    Ok((report, energy(traj, count)?))
 }
 
 fn fmt_time(t: f64) -> String {
@@ -481,8 +479,7 @@ fn solve_single_arm(
         },
     )
     .map_err(|e| CliError::internal(format!("building the trajectory: {e}")))?;
-    let (report, dense) = check_trajectory(arm, &traj)?;
-    let en = energy(&dense);
+    let (report, en) = check_trajectory(arm, &traj)?;
     let duration = profile.duration();
     let (sw, kinds) = switch_json(profile);
     let binding = profile.binding_names(problem);
