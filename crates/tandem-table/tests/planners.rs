@@ -177,7 +177,9 @@ fn dp_converges_to_the_exact_optimum_of_the_table_alone() {
 fn dp_converges_to_ni_with_constant_limits_and_damping() {
     // The whole system at the paper's best split: with constant torque limits and the table's
     // damping (rows linear in sdot, so RA cannot take them), NI integrates the continuous
-    // problem and the DP approaches it from both sides.
+    // problem and the DP approaches it from both sides. NI's plan is its integrated curve lowered
+    // until it holds on its own grid (an error of the order of a stage), so the reference is
+    // NI on a fine grid.
     for discretization in [Discretization::Collocation, Discretization::Interpolation] {
         let limits = LimitSettings {
             torque_law: TorqueLaw::Constant,
@@ -185,7 +187,7 @@ fn dp_converges_to_ni_with_constant_limits_and_damping() {
             ..LimitSettings::default()
         };
         let split = Split::constant(0.7, 0.6);
-        let opt = study(limits, 30).time_optimum(&split).unwrap();
+        let opt = study(limits, 3000).time_optimum(&split).unwrap();
         assert_eq!(opt.method, "ni");
         let t_ni = opt.duration.unwrap();
         let gaps: Vec<f64> = [30, 90, 270]

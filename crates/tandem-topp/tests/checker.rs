@@ -1,4 +1,4 @@
-//! The checker on RA trajectories: no violation at the gridpoints, measured (and shrinking)
+//! The checker on RA trajectories (and on NI's and DP's): no violation at the gridpoints, measured (and shrinking)
 //! violations between them for both parameterizations, violations of scaled profiles caught at
 //! the right limit and joint, external samples with finite differences, the rows-based route,
 //! torque-speed laws, friction and Cartesian speed.
@@ -18,7 +18,7 @@ use tandem_topp::checker::{
 use tandem_topp::constraints::{
     CartesianSpeed, JointAcceleration, JointTorque, JointVelocity, TorqueOptions,
 };
-use tandem_topp::planners::{RaSettings, solve_ra};
+use tandem_topp::planners::{DpSettings, NiSettings, RaSettings, solve_dp, solve_ni, solve_ra};
 use tandem_topp::problem_file::load_problem_file;
 use tandem_topp::rows::Discretization;
 use tandem_topp::sample::{RandomProblemOptions, random_problem};
@@ -225,6 +225,53 @@ fn ra_trajectories_respect_the_limits_at_gridpoints_and_converge_between() {
                         "{name} {} limit kind #{lk}: between-gridpoint violation {:?} does not decrease with N",
                         kind.name(),
                         v
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn ni_and_dp_plans_respect_the_limits_at_gridpoints() {
+    // Every planner's profile, followed with constant acceleration per stage, must hold at the
+    // gridpoints: NI's after lowering its sampled curve, DP's by construction.
+    let mut cases_: Vec<(String, Problem, Limits)> = PROBLEMS
+        .iter()
+        .map(|name| {
+            let (p, l) = fixture_problem(name);
+            (name.to_string(), p, l)
+        })
+        .collect();
+    for seed in 0..cases().min(4) {
+        let (p, l) = random_case(seed);
+        cases_.push((format!("random seed {seed}"), p, l));
+    }
+    for (name, problem, limits) in &cases_ {
+        for n in [100usize, 1000] {
+            let grid = Grid::uniform(problem.path.domain(), n).unwrap();
+            let ni = solve_ni(problem, &grid, &NiSettings::default()).unwrap();
+            let dp = solve_dp(problem, &grid, &DpSettings::default())
+                .unwrap()
+                .outcome;
+            for (method, outcome) in [("ni", ni), ("dp", dp)] {
+                let profile = match outcome {
+                    Outcome::Solved(p) => p,
+                    Outcome::Infeasible(i) => panic!("{name} {method}: {}", i.message),
+                };
+                let traj = trajectory(problem, &profile, Parameterization::ConstantAcceleration);
+                let report = check_trajectory(&traj, limits, &CheckSettings::default()).unwrap();
+                for lk in &report.checked {
+                    let (vg, ug) = kind_row(&report, "at", *lk);
+                    eprintln!(
+                        "{name} {method} N={n} {}: at the gridpoints violation {vg:.1e}, utilization {ug:.6}",
+                        lk.name()
+                    );
+                    assert!(
+                        vg <= GRID_BOUND,
+                        "{name} {method} N={n} {}: {vg:e} at the gridpoints\n{}",
+                        lk.name(),
+                        report.summary()
                     );
                 }
             }

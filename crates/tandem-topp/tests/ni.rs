@@ -785,7 +785,9 @@ fn large_grids() {
         r.stats.steps
     );
     assert_eq!(p.x.len(), 10_001);
-    assert!((p.duration() - t_curve).abs() < 1e-5 * t_curve);
+    // The gap is the grid's discretization error (7.5e-5 of T measured at N = 10000).
+    assert!((p.duration() - t_curve).abs() < 2e-4 * t_curve);
+    assert_eq!(r.stats.unfit_stages, 0);
     assert!((t_curve - 6.63668).abs() < 1e-4 * 6.6367, "{t_curve}");
     let problem = random_problem(2, &RandomProblemOptions::default()).unwrap();
     let r = ni(&problem, 50_000, &NiSettings::default());
@@ -1006,34 +1008,110 @@ fn tangent_switch_points_touch_the_mvc_where_the_slopes_agree() {
     assert!(checked >= 2, "only {checked} tangent points found");
 }
 
+/// Worst excess of a profile's constant stage accelerations over the rows at both ends of
+/// their stages (rows from the right at a stage's start, from the left at its end, and the
+/// first-order bounds), as a fraction of the bound; at a stage's end only the rows with
+/// interpolation discretization, as the checker and the planners impose them.
+fn worst_end_excess(problem: &Problem, p: &tandem_topp::Profile) -> f64 {
+    let mut ev = Evaluator::new(problem).unwrap();
+    let mut pr = PointRows::default();
+    let mut w: f64 = 0.0;
+    let n = p.u.len();
+    for i in 0..n {
+        for (g, end) in [(i, false), (i + 1, true)] {
+            if end {
+                ev.eval_point_left(p.grid[g], &mut pr).unwrap();
+                let rows = std::mem::take(&mut pr.rows);
+                let ids = std::mem::take(&mut pr.ids);
+                let speed = std::mem::take(&mut pr.speed);
+                for ((r, id), sp) in rows.into_iter().zip(ids).zip(speed) {
+                    let d = problem.constraints[id.constraint].discretization();
+                    if d == Discretization::Interpolation {
+                        pr.rows.push(r);
+                        pr.ids.push(id);
+                        pr.speed.push(sp);
+                    }
+                }
+            } else {
+                ev.eval_point(p.grid[g], &mut pr).unwrap();
+            }
+            let x = p.x[g];
+            let xs = pr.x_hi.abs().max(1e-12);
+            w = w.max((x - pr.x_hi) / xs).max((pr.x_lo - x) / xs);
+            match pr.u_bounds(x) {
+                Ok(b) => {
+                    let scale = b.lo.abs().max(b.hi.abs()).max(1.0);
+                    let e = (b.lo - p.u[i]).max(p.u[i] - b.hi).max(0.0) / scale;
+                    if e > 1e-9 {
+                        eprintln!(
+                            "DBG stage {i} of {n} end {end} x {x} u {} bounds {:?}",
+                            p.u[i], b
+                        );
+                    }
+                    w = w.max(e);
+                }
+                Err(_) => w = w.max(1.0),
+            }
+        }
+    }
+    w
+}
+
 #[test]
 fn output_profile_at_the_gridpoints() {
-    // The output profile samples the continuous optimum at the gridpoints, with the constant
-    // acceleration u_i = (x_(i+1) - x_i) / (2 Delta_i) per stage. Against the collocation rows
-    // (the oracle at (s_i, x_i)) that u_i can exceed the bounds by O(Delta): shown and held to
-    // shrink with N (what the checker sees between gridpoints is its own report).
-    let loaded = load_problem_file(fixture("topp/problems/b2_panda_vat_tight.json")).unwrap();
-    let problem = &loaded.problem;
-    let mut worst = Vec::new();
-    for n in [100usize, 400, 1600] {
-        let r = ni(problem, n, &NiSettings::default());
-        let p = r.outcome.profile().unwrap();
-        let mut ev = Evaluator::new(problem).unwrap();
-        let mut pr = PointRows::default();
-        let mut w: f64 = 0.0;
-        for i in 0..n {
-            ev.eval_point(p.grid[i], &mut pr).unwrap();
-            let b = pr.u_bounds(p.x[i]).unwrap();
-            let scale = b.lo.abs().max(b.hi.abs()).max(1.0);
-            w = w.max((b.lo - p.u[i]).max(p.u[i] - b.hi).max(0.0) / scale);
-        }
-        eprintln!(
-            "b2_panda_vat_tight N={n}: worst excess of u_i over the oracle's bounds at (s_i, x_i): {w:.2e} of the bound"
-        );
-        worst.push(w);
+    // The output profile has one constant acceleration u_i per stage. The curve's own samples
+    // would give the stage mean of u, which breaks the bound at one end of the stage by
+    // O(Delta); the output is lowered until every stage holds at both ends (the checker's
+    // gridpoint test), and stays within the discretization error of the curve.
+    let mut cases: Vec<(String, Problem)> = Vec::new();
+    for name in ["b2_panda_vat_tight", "c_ur5_vt"] {
+        let file = format!("topp/problems/{name}.json");
+        cases.push((
+            name.into(),
+            load_problem_file(fixture(&file)).unwrap().problem,
+        ));
     }
-    assert!(worst[1] < worst[0] && worst[2] < worst[1], "{worst:?}");
-    assert!(worst[2] < 0.05, "{worst:?}");
+    for seed in 0..4u64 {
+        cases.push((
+            format!("random seed {seed}"),
+            random_problem(seed, &RandomProblemOptions::default()).unwrap(),
+        ));
+    }
+    for seed in 0..2u64 {
+        let opts = RandomProblemOptions {
+            speed_law: Some(1.5),
+            ..RandomProblemOptions::default()
+        };
+        cases.push((
+            format!("random seed {seed}, torque-speed law"),
+            random_problem(seed, &opts).unwrap(),
+        ));
+    }
+    for (name, problem) in &cases {
+        let mut gaps = Vec::new();
+        for n in [100usize, 400, 1600] {
+            let r = ni(problem, n, &NiSettings::default());
+            let p = r.outcome.profile().unwrap();
+            let w = worst_end_excess(problem, p);
+            let t_curve = curve(&r).duration();
+            let gap = (p.duration() - t_curve).abs() / t_curve;
+            eprintln!(
+                "{name} N={n}: worst excess at stage ends {w:.1e}, {} samples lowered, T {:.6} vs curve {t_curve:.6} ({gap:.1e})",
+                r.stats.gridpoints_lowered,
+                p.duration()
+            );
+            assert!(w < 1e-9, "{name} N={n}: {w:e}");
+            assert_eq!(r.stats.unfit_stages, 0, "{name} N={n}");
+            gaps.push(gap);
+        }
+        // First order in the stage length: N 16 times larger, gap at least 4 times smaller
+        // (measured 14 to 150 times).
+        assert!(gaps[2] < gaps[1] && gaps[1] < gaps[0], "{name}: {gaps:?}");
+        assert!(
+            gaps[2] < gaps[0] / 4.0 && gaps[2] < 5e-3,
+            "{name}: {gaps:?}"
+        );
+    }
 }
 
 #[test]

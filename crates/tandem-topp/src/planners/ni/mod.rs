@@ -62,7 +62,9 @@
 //! which some admissible `u` reaches the next set: RA's stage set on the integration step,
 //! first-order and unconditionally stable), in both passes. The output profile samples the
 //! integrated curve at the gridpoints and sets `u_i = (x_(i+1) - x_i) / (2 Delta_i)`, so it has
-//! the same form as RA's and DP's.
+//! the same form as RA's and DP's; the samples are first lowered where that constant `u_i`
+//! would break a row at either end of its stage (`gridfit.rs`), so that the profile, like RA's
+//! and DP's, satisfies every limit at every gridpoint.
 //!
 //! # What is not supported
 //!
@@ -77,12 +79,13 @@
 //!   problem; RA, like toppra, does not impose the last gridpoint's own rows).
 
 mod field;
+mod gridfit;
 mod passes;
 mod sets;
 
 use crate::Real;
 use crate::error::{Result, ToppError};
-use crate::evaluator::Evaluator;
+use crate::evaluator::{Evaluator, GridRows};
 use crate::grid::Grid;
 use crate::problem::Problem;
 use crate::profile::{Method, Outcome, Profile};
@@ -256,6 +259,12 @@ pub struct NiStats {
     pub midpoint_caps: usize,
     /// Steps searched for a kink of the maximum velocity curve between their ends.
     pub kink_searches: usize,
+    /// Gridpoint samples of the curve lowered so that each output stage's constant `u`
+    /// satisfies the rows at both of its ends.
+    pub gridpoints_lowered: usize,
+    /// Output stages that still break a row at an end after that (0 unless the fixed boundary
+    /// speeds are in the way; the checker then reports the violation).
+    pub unfit_stages: usize,
 }
 
 /// NI's full answer: the outcome, the integrated curve (when solved) and counters.
@@ -325,7 +334,11 @@ pub fn solve_ni_detailed(
     };
     let fg = &solver.fg;
     let n = grid.stages();
-    let x: Vec<Real> = fg.out.iter().map(|&k| fw.x[k]).collect();
+    let mut x: Vec<Real> = fg.out.iter().map(|&k| fw.x[k]).collect();
+    let fit = gridfit::fit_to_grid(&GridRows::build(problem, grid)?, &mut x);
+    let mut stats = solver.stats;
+    stats.gridpoints_lowered = fit.lowered;
+    stats.unfit_stages = fit.unresolved;
     let u: Vec<Real> = (0..n)
         .map(|i| (x[i + 1] - x[i]) / (2.0 * grid.delta(i)))
         .collect();
@@ -349,7 +362,7 @@ pub fn solve_ni_detailed(
     Ok(NiResult {
         outcome: Outcome::Solved(profile),
         curve: Some(curve),
-        stats: solver.stats,
+        stats,
     })
 }
 
