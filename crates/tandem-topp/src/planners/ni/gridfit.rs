@@ -275,19 +275,24 @@ pub(super) fn fit_to_grid(rows: &GridRows, x: &mut [Real]) -> FitStats {
     let delta: Vec<Real> = (0..n).map(|i| rows.grid.delta(i)).collect();
     let mut stats = FitStats::default();
     let mut lp = Vec::with_capacity(2 * rows.m + 1);
+    let ok_at = |x: &[Real], i: usize| ends.stage_ok(i, delta[i], x[i], x[i + 1]);
+    // Only the stages next to a changed value are checked again.
+    let mut ok: Vec<bool> = (0..n).map(|i| ok_at(x, i)).collect();
     for _ in 0..MAX_SWEEPS {
         let mut changed = false;
         for i in 0..n.saturating_sub(1) {
-            if !ends.stage_ok(i, delta[i], x[i], x[i + 1])
+            if !ok[i]
                 && let Some(y) = ends.lower_end(i, delta[i], x[i], x[i + 1])
             {
                 x[i + 1] = y;
                 stats.lowered += 1;
                 changed = true;
+                ok[i] = ok_at(x, i);
+                ok[i + 1] = ok_at(x, i + 1);
             }
         }
         for i in (1..n).rev() {
-            if !ends.stage_ok(i, delta[i], x[i], x[i + 1])
+            if !ok[i]
                 && let Some((v, y)) =
                     ends.lower_start(i, delta[i], x[i], x[i + 1], i + 1 == n, &mut lp)
             {
@@ -296,16 +301,19 @@ pub(super) fn fit_to_grid(rows: &GridRows, x: &mut [Real]) -> FitStats {
                 if y < x[i + 1] {
                     x[i + 1] = y;
                     stats.lowered += 1;
+                    if i + 1 < n {
+                        ok[i + 1] = ok_at(x, i + 1);
+                    }
                 }
                 changed = true;
+                ok[i] = ok_at(x, i);
+                ok[i - 1] = ok_at(x, i - 1);
             }
         }
         if !changed {
             break;
         }
     }
-    stats.unresolved = (0..n)
-        .filter(|&i| !ends.stage_ok(i, delta[i], x[i], x[i + 1]))
-        .count();
+    stats.unresolved = ok.iter().filter(|o| !**o).count();
     stats
 }
