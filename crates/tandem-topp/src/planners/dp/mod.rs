@@ -76,7 +76,8 @@
 //!    [`DpSettings::retry_factor`] times the levels.
 //!    On grids of more than `2 *` [`DpSettings::coarse_stages`] stages the first pass is instead a
 //!    band of +-5 % around the profile of the same DP on a coarse sub-grid (every
-//!    `N / coarse_stages`-th gridpoint and the corners; `x` carried over linearly in `s`, which
+//!    `N / max(coarse_stages, N / 16)`-th gridpoint and the corners, so coarse DPs cascade on
+//!    very fine grids; if no way leads through the band, once more from `N / 4` stages; `x` carried over linearly in `s`, which
 //!    is the coarse constant-acceleration motion): on a fine grid the levels of a lattice that
 //!    spans all speeds are further apart than one stage can accelerate (`2 Delta u`), so that
 //!    lattice's paths cannot change level and the first pass is poor. If the band holds no way
@@ -421,10 +422,13 @@ fn solve_dp_rows_once(
     // On a fine grid, start from the DP of a coarse grid: a band around its profile.
     let mut start = None;
     let mut coarse_passes = 0;
-    if settings.coarse_stages > 0
-        && n > 2 * settings.coarse_stages
-        && let Some((mut guess, used)) = coarse_guess(problem, rows, settings)?
-    {
+    for ratio in COARSE_RATIOS {
+        if start.is_some() || settings.coarse_stages == 0 || n <= 2 * settings.coarse_stages {
+            break;
+        }
+        let Some((mut guess, used)) = coarse_guess(problem, rows, settings, ratio)? else {
+            continue;
+        };
         for (g, s) in guess.iter_mut().zip(&smax) {
             *g = g.min(*s);
         }
@@ -614,6 +618,11 @@ pub fn solve_dp_pareto(
 const COARSE_BAND: Real = 0.05;
 /// ... but at least `COARSE_BAND` times this fraction of the coarse profile's peak speed.
 const COARSE_FLOOR: Real = 0.1;
+/// Most fine stages per stage of the coarse grid the fine DP starts from, tried in turn until
+/// a way leads through the band around the coarse profile (a_panda_va at N = 10000 from 64
+/// stages: 1.6 % slower than RA after 40 passes; from 625: 1.6e-5; b2_panda_vat_tight needs
+/// 2500).
+const COARSE_RATIOS: [usize; 2] = [16, 4];
 /// Refinement tolerance of the coarse DP (fixed, so that the fine run with a smaller tolerance
 /// repeats the passes of one with a larger one and goes on).
 const COARSE_TOLERANCE: Real = 1e-4;
@@ -626,10 +635,14 @@ fn coarse_guess(
     problem: &Problem,
     rows: &GridRows,
     settings: &DpSettings,
+    ratio: usize,
 ) -> Result<Option<(Vec<Real>, usize)>> {
     let pts = rows.grid.points();
     let n = pts.len() - 1;
-    let nc = settings.coarse_stages;
+    // At most `ratio` fine stages per coarse one: from much coarser grids the +-5 % band can
+    // miss the fine grid's feasible speeds, and the fine DP falls back to the envelope lattice.
+    // The coarse DP cascades the same way.
+    let nc = settings.coarse_stages.max(n.div_ceil(ratio));
     let mut idx: Vec<usize> = (0..=nc)
         .map(|j| ((j * n) as Real / nc as Real).round() as usize)
         .collect();
@@ -639,7 +652,6 @@ fn coarse_guess(
     let grid = Grid::from_points(idx.iter().map(|&i| pts[i]).collect())?;
     let coarse_rows = GridRows::build(problem, &grid)?;
     let coarse = DpSettings {
-        coarse_stages: 0,
         tolerance: COARSE_TOLERANCE,
         ..settings.clone()
     };
