@@ -943,3 +943,34 @@ fn bad_settings_are_errors_naming_the_field() {
         }
     }
 }
+
+#[test]
+fn fine_grids_start_from_a_cascade_of_coarse_dps() {
+    // On fine grids a lattice spanning all speeds cannot change level from one stage to the
+    // next, so the DP starts from a band around coarser DPs' profiles; it must get through and
+    // stay within the discretization error of RA (measured 5.8e-6 and 4.9e-5 at N = 5000 and
+    // 10000 on b2, 9.1e-6 and 1.6e-5 on a_panda).
+    for name in ["a_panda_va", "b2_panda_vat_tight"] {
+        let loaded = load_problem_file(fixture(&format!("topp/problems/{name}.json"))).unwrap();
+        let problem = &loaded.problem;
+        for n in [5000usize, 10_000] {
+            let grid = Grid::uniform((0.0, 1.0), n).unwrap();
+            let dp = solve_dp(problem, &grid, &DpSettings::default()).unwrap();
+            let t_ra = solve_ra(problem, &grid, &RaSettings::default())
+                .unwrap()
+                .outcome
+                .profile()
+                .unwrap()
+                .duration();
+            let gap = dp.time / t_ra - 1.0;
+            eprintln!(
+                "{name} N={n}: DP {:.6} s, RA {t_ra:.6} s, gap {gap:+.2e}, {} passes after {} coarse",
+                dp.time,
+                dp.passes.len(),
+                dp.coarse_passes
+            );
+            assert!(dp.coarse_passes > 0, "{name} N={n}: no coarse start");
+            assert!(gap.abs() < 2e-4, "{name} N={n}: gap {gap:e}");
+        }
+    }
+}
