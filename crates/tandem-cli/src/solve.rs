@@ -671,7 +671,7 @@ fn summary_text(
         "  binding limits  {}{more} (share of stages)",
         top.join(", ")
     );
-    let verdict = verdict_line(report, main.method);
+    let verdict = verdict_line(report);
     let _ = writeln!(s, "  checker         {verdict}");
     for line in report.summary().lines().skip(1) {
         let _ = writeln!(s, "                {line}");
@@ -712,7 +712,7 @@ fn summary_text(
 }
 
 /// One line: the checker's verdict and, when a limit is exceeded, the worst place.
-pub fn verdict_line(report: &CheckReport, method: tandem_topp::Method) -> String {
+pub fn verdict_line(report: &CheckReport) -> String {
     let evaluated = format!(
         "{} gridpoint states and {} samples between them",
         report.evaluated.gridpoint_states, report.evaluated.between_samples
@@ -733,18 +733,13 @@ pub fn verdict_line(report: &CheckReport, method: tandem_topp::Method) -> String
             pct(report.max_violation.max())
         )
     } else {
-        let hint = if method == tandem_topp::Method::Ni {
-            " (NI's profile is exact in continuous s; sampled on the grid it can exceed a limit: use more gridpoints, or ra / dp)"
-        } else {
-            ""
-        };
         let at_grid = report
             .at_gridpoints
             .as_ref()
             .map(|f| f.max_violation.max())
             .unwrap_or_else(|| report.max_violation.max());
         format!(
-            "LIMITS EXCEEDED at the gridpoints: by up to {} ({worst}){hint}",
+            "LIMITS EXCEEDED at the gridpoints: by up to {} ({worst})",
             pct(at_grid)
         )
     }
