@@ -312,10 +312,12 @@ pub fn build_rows(
     let c1 = pt.reduce(&pt.wrench.c1);
     let c0 = pt.reduce(&pt.wrench.c0);
     let map = &mut out.map;
-    map.comps = pt.comps.to_vec();
-    map.h = h.clone();
-    map.c1 = c1.clone();
-    map.c0 = c0.clone();
+    map.comps.clear();
+    map.comps.extend_from_slice(pt.comps);
+    map.h = h;
+    map.c1 = c1;
+    map.c0 = c0;
+    let (h, c1, c0) = (&map.h, &map.c1, &map.c0);
     map.internal.clear();
     map.gw.clear();
     map.yp.clear();
@@ -360,16 +362,20 @@ pub fn build_rows(
             let fi_w = nalgebra::Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
             let fi = pt.reduce(&fi_w);
             let dot = |w: &[Real], v: &[Real]| w.iter().zip(v).map(|(a, b)| a * b).sum::<Real>();
+            let mut row_buf = [0.0; 6];
             for j in 0..ap.tq.nrows() {
-                let w: Vec<Real> = (0..k).map(|c| ap.tq[(j, c)]).collect();
+                let w = &mut row_buf[..k];
+                for (c, wc) in w.iter_mut().enumerate() {
+                    *wc = ap.tq[(j, c)];
+                }
                 let t = sys.arms[i].torque_limits[j];
                 out.rows.push(CoopRow {
                     a: ap.a[j],
                     b: ap.b[j],
-                    c: ap.c[j] + dot(&w, &fi),
-                    p: dot(&w, &h),
-                    q: dot(&w, &c1),
-                    r: dot(&w, &c0),
+                    c: ap.c[j] + dot(w, &fi),
+                    p: dot(w, h),
+                    q: dot(w, c1),
+                    r: dot(w, c0),
                     lo: -t,
                     hi: t,
                     arm: i,
@@ -385,9 +391,9 @@ pub fn build_rows(
                     a: 0.0,
                     b: 0.0,
                     c: dot(&w, &fi),
-                    p: dot(&w, &h),
-                    q: dot(&w, &c1),
-                    r: dot(&w, &c0),
+                    p: dot(&w, h),
+                    q: dot(&w, c1),
+                    r: dot(&w, c0),
                     lo: l.lo,
                     hi: l.hi,
                     arm: i,
@@ -441,9 +447,9 @@ pub fn build_rows(
             if fi == c { 1.0 } else { 0.0 }
         }
     });
-    let hv = DVector::from_vec(h);
-    let c1v = DVector::from_vec(c1);
-    let c0v = DVector::from_vec(c0);
+    let hv = DVector::from_column_slice(h);
+    let c1v = DVector::from_column_slice(c1);
+    let c0v = DVector::from_column_slice(c0);
     let mut off = 0;
     for (i, ap) in pt.arms.iter().enumerate() {
         let ki = ap.gw.ncols();

@@ -691,20 +691,19 @@ impl CoopSystem {
                 Some(b) => data.body_placement(b).compose(&f.placement).pos,
                 None => f.placement.pos,
             };
-            let jl = ap.jacobian.fixed_rows::<3>(0).transpose(); // dof x 3
-            let ja = ap.jacobian.fixed_rows::<3>(3).transpose();
+            let jac = &ap.jacobian;
             match self.grasps[i].contact {
                 Contact::Rigid => {
-                    // tau = J_lin^T f + J_ang^T (m_c + d x f), d = c - g.
+                    // tau = J_lin^T f + J_ang^T (m_c + d x f), d = c - g: joint j's row of the
+                    // force part is (lin_j + ang_j x d)^T.
                     let d = com - ap.grasp;
-                    let full_f = &jl + &ja * d.cross_matrix(); // dof x 3
-                    for (col, &c) in comps.iter().enumerate() {
-                        let src = if c < 3 {
-                            full_f.column(c).clone_owned()
-                        } else {
-                            ja.column(c - 3).clone_owned()
-                        };
-                        ap.tq.set_column(col, &src);
+                    for j in 0..model.dof() {
+                        let lin = Vector3::new(jac[(0, j)], jac[(1, j)], jac[(2, j)]);
+                        let ang = Vector3::new(jac[(3, j)], jac[(4, j)], jac[(5, j)]);
+                        let force = lin + ang.cross(&d);
+                        for (col, &c) in comps.iter().enumerate() {
+                            ap.tq[(j, col)] = if c < 3 { force[c] } else { ang[c - 3] };
+                        }
                     }
                     ap.gw.fill_with_identity();
                 }
@@ -712,7 +711,9 @@ impl CoopSystem {
                     let r = ap.grasp - com;
                     let nf = self.space.force_len();
                     for col in 0..nf {
-                        ap.tq.set_column(col, &jl.column(col));
+                        for j in 0..model.dof() {
+                            ap.tq[(j, col)] = jac[(col, j)];
+                        }
                         // COM wrench of a unit force along axis col at r: (e, r x e).
                         let mut e = Vector3::zeros();
                         e[col] = 1.0;
