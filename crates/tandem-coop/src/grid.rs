@@ -6,15 +6,14 @@ use crate::rows::{PointRows, build_rows};
 use crate::system::{CoopSystem, SystemPoint};
 use tandem_topp::Grid;
 
-/// Rows (and the system's state) at each gridpoint of a grid.
+/// Rows at each gridpoint of a grid (the system's state there is evaluated into one scratch
+/// point and not kept: the planners read only the rows, the reports re-evaluate the plan).
 #[derive(Clone, Debug)]
 pub struct CoopGrid {
     /// The grid.
     pub grid: Grid,
     /// Rows per gridpoint (length N + 1).
     pub rows: Vec<PointRows>,
-    /// The system at each gridpoint (length N + 1).
-    pub points: Vec<SystemPoint>,
     /// Whether the rows are in share form.
     pub shares: bool,
 }
@@ -26,19 +25,19 @@ impl CoopGrid {
         let mut ws = sys.workspace();
         let pts = grid.points();
         let mut rows = Vec::with_capacity(pts.len());
-        let mut points = Vec::with_capacity(pts.len());
+        let mut pt = SystemPoint::new(sys);
         for (i, &s) in pts.iter().enumerate() {
-            let mut pt = SystemPoint::new(sys);
             sys.eval_point(s, i + 1 == pts.len(), &mut ws, &mut pt)?;
             let mut r = PointRows::default();
+            // Every point has as many rows as the one before (one allocation, not a growth).
+            r.rows
+                .reserve(rows.last().map_or(0, |p: &PointRows| p.rows.len()));
             build_rows(sys, &pt, shares, &mut r)?;
             rows.push(r);
-            points.push(pt);
         }
         Ok(Self {
             grid: grid.clone(),
             rows,
-            points,
             shares,
         })
     }

@@ -9,7 +9,7 @@ use crate::forces::{Component, ForceLimit, ForceModel, WrenchSpace};
 use crate::object::{Object, ObjectPath, ObjectPoint, RequiredWrench};
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3, Vector6};
 use std::sync::Arc;
-use tandem_model::{Data, Model, frame_jacobian, path_torque_coefficients};
+use tandem_model::{Data, Model, frame_jacobian_at_last_q, path_torque_coefficients};
 use tandem_path::{
     AnglePath, CartesianPath, IkTask, LiftOptions, LiftedPath, NumericIk, OffsetPointPath,
     Orientation, Path, PosePath, lift,
@@ -684,7 +684,8 @@ impl CoopSystem {
                     ap.c[j] += cf * ap.dq[j].signum() * (ap.dq[j] != 0.0) as i32 as Real;
                 }
             }
-            let jac = frame_jacobian(model, data, &ap.q, arm.grasp_frame).map_err(merr)?;
+            // The joints are placed for ap.q by path_torque_coefficients.
+            let jac = frame_jacobian_at_last_q(model, data, arm.grasp_frame).map_err(merr)?;
             ap.jacobian.copy_from(jac);
             let f = model.frame(arm.grasp_frame).map_err(merr)?;
             ap.grasp = match f.body {

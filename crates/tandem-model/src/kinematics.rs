@@ -151,7 +151,38 @@ pub fn frame_jacobian<'d>(
     q: &[Real],
     frame: FrameId,
 ) -> Result<&'d Matrix6xX<Real>> {
-    let placement = frame_placement(model, data, q, frame)?;
+    frame_placement(model, data, q, frame)?;
+    Ok(jacobian_from_world_placements(model, data, frame))
+}
+
+/// [`frame_jacobian`] at the `q` of the last call on `data` that placed the joints:
+/// [`rnea`](crate::rnea), [`rnea_with_wrenches`](crate::rnea_with_wrenches),
+/// [`nonlinear_effects`](crate::nonlinear_effects), [`gravity_torques`](crate::gravity_torques),
+/// [`crba`](crate::crba), [`path_torque_coefficients`](crate::path_torque_coefficients),
+/// [`forward_kinematics`], [`frame_placement`] and [`frame_jacobian`] all do. It skips
+/// recomputing the joint placements (one `sin`/`cos` per joint), for callers that need torques
+/// and a Jacobian at the same `q`; after a call with another `q` it is the Jacobian there.
+///
+/// # Errors
+/// A `data` of another model, an unknown frame.
+pub fn frame_jacobian_at_last_q<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    frame: FrameId,
+) -> Result<&'d Matrix6xX<Real>> {
+    data.check(model)?;
+    model.frame(frame)?;
+    update_world_placements(model, data);
+    Ok(jacobian_from_world_placements(model, data, frame))
+}
+
+/// The frame Jacobian from the body-in-world placements in `data` (unchecked).
+fn jacobian_from_world_placements<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    frame: FrameId,
+) -> &'d Matrix6xX<Real> {
+    let placement = frame_world(model, data, frame);
     data.jacobian.fill(0.0);
     let mut next = model.frames()[frame.0].body;
     while let Some(j) = next {
@@ -167,7 +198,7 @@ pub fn frame_jacobian<'d>(
         col.fixed_rows_mut::<3>(3).copy_from(&ang);
         next = body.parent;
     }
-    Ok(&data.jacobian)
+    &data.jacobian
 }
 
 /// Forward pass of spatial velocities and accelerations without gravity (unchecked);

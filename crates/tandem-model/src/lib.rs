@@ -9,8 +9,8 @@
 //! * Sources: URDF ([`model_from_urdf_file`]) and inline chains ([`ChainSpec`], TOML model files
 //!   via [`model_from_toml_file`]); [`model_from_file`] picks by extension.
 //! * Algorithms, free functions over `(&Model, &mut Data, ...)`: [`forward_kinematics`],
-//!   [`frame_placement`], [`frame_jacobian`], [`frame_velocity`], [`frame_acceleration`],
-//!   [`frame_jacobian_dot_times_v`], [`rnea`], [`rnea_with_wrenches`], [`crba`],
+//!   [`frame_placement`], [`frame_jacobian`] (and [`frame_jacobian_at_last_q`]),
+//!   [`frame_velocity`], [`frame_acceleration`], [`frame_jacobian_dot_times_v`], [`rnea`], [`rnea_with_wrenches`], [`crba`],
 //!   [`nonlinear_effects`], [`gravity_torques`], [`path_torque_coefficients`].
 //!
 //! Rigid-body dynamics is written here rather than taken from a crate: no maintained Rust
@@ -61,8 +61,8 @@ pub use dynamics::{
 };
 pub use error::{ModelError, Result};
 pub use kinematics::{
-    forward_kinematics, frame_acceleration, frame_jacobian, frame_jacobian_dot_times_v,
-    frame_placement, frame_velocity,
+    forward_kinematics, frame_acceleration, frame_jacobian, frame_jacobian_at_last_q,
+    frame_jacobian_dot_times_v, frame_placement, frame_velocity,
 };
 pub use model::{
     Body, DEFAULT_GRAVITY, Frame, FrameId, INERTIA_TOLERANCE, Joint, JointKind, JointLimits, Model,

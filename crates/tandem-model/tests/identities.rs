@@ -300,3 +300,45 @@ fn friction_torques_follow_the_actuator_data() {
     model.friction_torques(&[-1.0], &mut out).unwrap();
     assert_eq!(out[0], -2.5);
 }
+
+#[test]
+fn jacobian_at_the_last_q_equals_the_jacobian_after_each_placing_algorithm() {
+    let mut rng = SplitMix64::new(21);
+    for model in models() {
+        let mut data = model.create_data();
+        let n = model.dof();
+        let frame = model.last_body_frame().unwrap();
+        let (q, v, a) = state(&mut rng, n);
+        let (q_other, _, _) = state(&mut rng, n);
+        let want = frame_jacobian(&model, &mut data, &q, frame)
+            .unwrap()
+            .clone();
+        let (mut ca, mut cb, mut cc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for placing in 0..4 {
+            // Leave the placements of another q behind first.
+            forward_kinematics(&model, &mut data, &q_other).unwrap();
+            match placing {
+                0 => {
+                    rnea(&model, &mut data, &q, &v, &a).unwrap();
+                }
+                1 => {
+                    path_torque_coefficients(
+                        &model, &mut data, &q, &v, &a, &mut ca, &mut cb, &mut cc,
+                    )
+                    .unwrap();
+                }
+                2 => {
+                    crba(&model, &mut data, &q).unwrap();
+                }
+                _ => forward_kinematics(&model, &mut data, &q).unwrap(),
+            }
+            let got = frame_jacobian_at_last_q(&model, &mut data, frame).unwrap();
+            assert_close(
+                &format!("Jacobian after algorithm {placing}"),
+                got.as_slice(),
+                want.as_slice(),
+                1e-13,
+            );
+        }
+    }
+}
