@@ -165,16 +165,18 @@ pub struct CoopRow {
 /// How to turn the LP variables back into each arm's wrench at the object's centre of mass.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ForceMap {
-    /// Used wrench components (indices into 6-vectors).
-    pub comps: Vec<usize>,
-    /// Required wrench `P = H u + C1 x + C0`, used components (length k).
-    pub h: Vec<Real>,
+    /// Used wrench components (indices into 6-vectors; k of them).
+    pub comps: &'static [usize],
+    /// Required wrench `P = H u + C1 x + C0`, used components (the first k entries; the rest
+    /// zero).
+    pub h: [Real; 6],
     /// See `h`.
-    pub c1: Vec<Real>,
+    pub c1: [Real; 6],
     /// See `h`.
-    pub c0: Vec<Real>,
-    /// Share model: internal wrench of each arm, world axes, used components.
-    pub internal: Vec<Vec<Real>>,
+    pub c0: [Real; 6],
+    /// Share model: internal wrench of each arm, world axes, used components (first k
+    /// entries).
+    pub internal: Vec<[Real; 6]>,
     /// Free model: per arm, `gw_i` (k x k_i): COM wrench per unit of the arm's variables.
     pub gw: Vec<DMatrix<Real>>,
     /// Free model: per arm, `Yp_i P` split into coefficients of `u`, `x` and 1 (length k_i each).
@@ -186,7 +188,7 @@ pub struct ForceMap {
 impl ForceMap {
     /// The required wrench at `(u, x)` (used components).
     pub fn required(&self, u: Real, x: Real) -> Vec<Real> {
-        (0..self.h.len())
+        (0..self.comps.len())
             .map(|c| self.h[c] * u + self.c1[c] * x + self.c0[c])
             .collect()
     }
@@ -312,13 +314,13 @@ pub fn build_rows(
     let c1 = pt.reduce(&pt.wrench.c1);
     let c0 = pt.reduce(&pt.wrench.c0);
     let map = &mut out.map;
-    map.comps.clear();
-    map.comps.extend_from_slice(pt.comps);
+    map.comps = pt.comps;
     map.h = h;
     map.c1 = c1;
     map.c0 = c0;
-    let (h, c1, c0) = (&map.h, &map.c1, &map.c0);
+    let (h, c1, c0) = (&map.h[..k], &map.c1[..k], &map.c0[..k]);
     map.internal.clear();
+    map.internal.reserve(pt.arms.len());
     map.gw.clear();
     map.yp.clear();
     map.yz.clear();
@@ -490,7 +492,7 @@ pub fn build_rows(
             if !l.component.exists_in(sys.space) {
                 continue;
             }
-            let axis = DVector::from_vec(pt.component_axis(l.component));
+            let axis = DVector::from_column_slice(&pt.component_axis(l.component)[..k]);
             let w = ap.gw.transpose() * axis;
             push(
                 &w,

@@ -573,13 +573,19 @@ impl SystemPoint {
         }
     }
 
-    /// A 6-vector reduced to the used components.
-    pub fn reduce(&self, v: &Vector6<Real>) -> Vec<Real> {
-        self.comps.iter().map(|&c| v[c]).collect()
+    /// A 6-vector reduced to the used components: the first `comps.len()` entries, the rest
+    /// zero.
+    pub fn reduce(&self, v: &Vector6<Real>) -> [Real; 6] {
+        let mut out = [0.0; 6];
+        for (o, &c) in out.iter_mut().zip(self.comps) {
+            *o = v[c];
+        }
+        out
     }
 
-    /// The reduced axis vector of a wrench component: the unit force direction or moment axis.
-    pub fn component_axis(&self, c: Component) -> Vec<Real> {
+    /// The reduced axis vector of a wrench component: the unit force direction or moment axis
+    /// (as [`SystemPoint::reduce`] gives it).
+    pub fn component_axis(&self, c: Component) -> [Real; 6] {
         let [t, n, b] = self.frame;
         let full = match c {
             Component::Tangent => Vector6::new(t.x, t.y, t.z, 0.0, 0.0, 0.0),
