@@ -11,12 +11,17 @@
 //! discretized problem imposes (RA's and DP's, and what the checker verifies at the
 //! gridpoints): at its start every row from the right, at its end the first-order bounds and
 //! the rows with interpolation discretization from the left. Collocated rows hold at the
-//! gridpoints as stage starts only, as in RA and DP. a forward sweep lowers the end of a stage that accelerates too hard, a backward sweep
-//! lowers the start of a stage that brakes too hard, until neither changes anything. Each fix
-//! is the largest admissible value of a one-variable problem, exact for rows linear in
-//! `(u, x)` and iterated with the speed terms frozen for speed-dependent rows. The boundary
-//! values `x_0` and `x_N` are never changed. The lowered profile is within the discretization
-//! error of the curve (see [`super::NiCurve::duration`] for the curve's own time).
+//! gridpoints as stage starts only, as in RA and DP.
+//!
+//! A forward sweep lowers the end of a stage that accelerates too hard (the largest admissible
+//! `u` from the fixed start: a one-variable interval). A backward sweep lowers the start of a
+//! stage that brakes too hard (the largest start from which some end at or below the current
+//! one is admissible: a 2-variable LP in `(u, x)`), then its end if needed. The sweeps repeat
+//! until neither changes anything; only the stages next to a changed sample are checked again.
+//! Both fixes are exact for rows linear in `(u, x)` and iterated with the speed terms frozen
+//! for speed-dependent rows. The boundary values `x_0` and `x_N` are never changed. The lowered
+//! profile is within the discretization error of the curve (see [`super::NiCurve::duration`]
+//! for the curve's own time).
 
 use crate::Real;
 use crate::evaluator::GridRows;
