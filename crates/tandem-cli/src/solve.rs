@@ -279,31 +279,35 @@ fn joint_figures(
             .map(|b| (vec![b.lower[j]; m], vec![b.upper[j]; m]))
             .filter(|(l, u)| l[0].is_finite() || u[0].is_finite())
     };
-    let vel = JointPanels {
-        title: format!("{name}: joint velocities and their limits"),
-        y_label: label("velocity", "rad/s", "m/s"),
-        t: s.t.clone(),
-        joints: (0..n)
-            .map(|j| JointSeries {
-                name: format!("{} ({})", s.joint_names[j], unit(j, "rad/s", "m/s")),
-                values: col(&s.qdot, j),
-                limits: constant(&arm.limits.velocity, j),
-            })
-            .collect(),
-    };
+    // Velocity and acceleration panels: samples against constant limits.
+    let constant_panels =
+        |what: &str, plural: &str, units: (&str, &str), values: &[f64], bounds| JointPanels {
+            title: format!("{name}: joint {plural} and their limits"),
+            y_label: label(what, units.0, units.1),
+            t: s.t.clone(),
+            joints: (0..n)
+                .map(|j| JointSeries {
+                    name: format!("{} ({})", s.joint_names[j], unit(j, units.0, units.1)),
+                    values: col(values, j),
+                    limits: constant(bounds, j),
+                })
+                .collect(),
+        };
+    let vel = constant_panels(
+        "velocity",
+        "velocities",
+        ("rad/s", "m/s"),
+        &s.qdot,
+        &arm.limits.velocity,
+    );
     files.extend(plots::joint_panels(dir, "joint_velocity", formats, &vel)?);
-    let acc = JointPanels {
-        title: format!("{name}: joint accelerations and their limits"),
-        y_label: label("acceleration", "rad/s²", "m/s²"),
-        t: s.t.clone(),
-        joints: (0..n)
-            .map(|j| JointSeries {
-                name: format!("{} ({})", s.joint_names[j], unit(j, "rad/s²", "m/s²")),
-                values: col(&s.qddot, j),
-                limits: constant(&arm.limits.acceleration, j),
-            })
-            .collect(),
-    };
+    let acc = constant_panels(
+        "acceleration",
+        "accelerations",
+        ("rad/s²", "m/s²"),
+        &s.qddot,
+        &arm.limits.acceleration,
+    );
     files.extend(plots::joint_panels(
         dir,
         "joint_acceleration",

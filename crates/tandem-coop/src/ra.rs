@@ -102,6 +102,32 @@ fn end_state(sys: &CoopSystem, g: &CoopGrid) -> std::result::Result<Real, Box<Ou
     Ok(x_end)
 }
 
+/// The start state `x_0 = sd_start^2` (clamped into `K_0` against rounding), or the
+/// infeasibility when it lies outside the controllable set `K_0 = k[0]`.
+fn start_state(
+    sys: &CoopSystem,
+    g: &CoopGrid,
+    k: &[[Real; 2]],
+) -> std::result::Result<Real, Box<Outcome>> {
+    let x0 = sys.sd_start * sys.sd_start;
+    let [lo, hi] = k[0];
+    if x0 > hi * (1.0 + 1e-9) + 1e-12 || x0 < lo * (1.0 - 1e-9) - 1e-12 {
+        return Err(Box::new(infeasible(
+            sys,
+            g,
+            0,
+            None,
+            &format!(
+                "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}]",
+                sys.sd_start,
+                lo.sqrt(),
+                hi.sqrt()
+            ),
+        )));
+    }
+    Ok(x0.clamp(lo, hi))
+}
+
 /// Assembles the profile from the forward pass.
 fn finish(
     g: &CoopGrid,
@@ -322,26 +348,17 @@ pub fn solve_ra_lp(sys: &CoopSystem, g: &CoopGrid, settings: &RaSettings) -> Res
         k[i] = set;
     }
     // Forward pass.
-    let x0 = sys.sd_start * sys.sd_start;
-    if x0 > k[0][1] * (1.0 + 1e-9) + 1e-12 || x0 < k[0][0] * (1.0 - 1e-9) - 1e-12 {
-        return Ok(RaOutput {
-            outcome: infeasible(
-                sys,
-                g,
-                0,
-                None,
-                &format!(
-                    "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}]",
-                    sys.sd_start,
-                    k[0][0].sqrt(),
-                    k[0][1].sqrt()
-                ),
-            ),
-            controllable_sets: k,
-        });
-    }
+    let x0 = match start_state(sys, g, &k) {
+        Ok(x) => x,
+        Err(o) => {
+            return Ok(RaOutput {
+                outcome: *o,
+                controllable_sets: k,
+            });
+        }
+    };
     let mut x = vec![0.0; n + 1];
-    x[0] = x0.clamp(k[0][0], k[0][1]);
+    x[0] = x0;
     let mut binding = Vec::with_capacity(n);
     for i in 0..n {
         let rows = &g.rows[i];
@@ -594,26 +611,17 @@ pub fn solve_ra_bounds(
         k[i] = [lo, hi.max(lo)];
     }
     // Forward pass.
-    let x0 = sys.sd_start * sys.sd_start;
-    if x0 > k[0][1] * (1.0 + 1e-9) + 1e-12 || x0 < k[0][0] * (1.0 - 1e-9) - 1e-12 {
-        return Ok(RaOutput {
-            outcome: infeasible(
-                sys,
-                g,
-                0,
-                None,
-                &format!(
-                    "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}]",
-                    sys.sd_start,
-                    k[0][0].sqrt(),
-                    k[0][1].sqrt()
-                ),
-            ),
-            controllable_sets: k,
-        });
-    }
+    let x0 = match start_state(sys, g, &k) {
+        Ok(x) => x,
+        Err(o) => {
+            return Ok(RaOutput {
+                outcome: *o,
+                controllable_sets: k,
+            });
+        }
+    };
     let mut x = vec![0.0; n + 1];
-    x[0] = x0.clamp(k[0][0], k[0][1]);
+    x[0] = x0;
     let mut binding = Vec::with_capacity(n);
     for i in 0..n {
         let rows = &g.rows[i];

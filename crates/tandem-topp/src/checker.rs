@@ -1027,6 +1027,22 @@ impl<'l> Engine<'l> {
         }
     }
 
+    /// Records `values[j]` (per joint) against the constant box `[lower[j], upper[j]]`.
+    fn record_box(
+        &mut self,
+        e: usize,
+        class: Class,
+        p: &Point,
+        values: &[Real],
+        lower: &[Real],
+        upper: &[Real],
+    ) {
+        for (j, &v) in values.iter().enumerate() {
+            let u = utilization(v, lower[j], upper[j], lower[j], upper[j]);
+            self.record(e, j, class, p, u, v, finite(lower[j]), finite(upper[j]));
+        }
+    }
+
     /// Evaluates every limit at `p`; `class_of` says where each limit's figure goes (None:
     /// not evaluated here).
     fn visit(&mut self, p: &Point, class_of: impl Fn(&Limit) -> Option<Class>) -> Result<()> {
@@ -1037,34 +1053,10 @@ impl<'l> Engine<'l> {
             };
             match limit {
                 Limit::JointVelocity { lower, upper } => {
-                    for j in 0..p.qdot.len() {
-                        let u = utilization(p.qdot[j], lower[j], upper[j], lower[j], upper[j]);
-                        self.record(
-                            e,
-                            j,
-                            class,
-                            p,
-                            u,
-                            p.qdot[j],
-                            finite(lower[j]),
-                            finite(upper[j]),
-                        );
-                    }
+                    self.record_box(e, class, p, p.qdot, lower, upper);
                 }
                 Limit::JointAcceleration { lower, upper, .. } => {
-                    for j in 0..p.qddot.len() {
-                        let u = utilization(p.qddot[j], lower[j], upper[j], lower[j], upper[j]);
-                        self.record(
-                            e,
-                            j,
-                            class,
-                            p,
-                            u,
-                            p.qddot[j],
-                            finite(lower[j]),
-                            finite(upper[j]),
-                        );
-                    }
+                    self.record_box(e, class, p, p.qddot, lower, upper);
                 }
                 Limit::JointTorque {
                     model,
