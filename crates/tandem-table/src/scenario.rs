@@ -22,7 +22,7 @@ use std::sync::Arc;
 use tandem_model::model_from_file;
 use tandem_path::{CartesianPath, CornerBlend, Line, Polyline, symmetric_corner};
 use tandem_topp::Discretization;
-use tandem_topp::planners::dp::{DpSettings, EnergyMeasure};
+use tandem_topp::planners::dp::{DpSettings, DpSpec};
 
 /// A whole robot-and-table scenario file.
 #[derive(Clone, Debug, Deserialize)]
@@ -303,25 +303,7 @@ pub struct PlannerSection {
     pub gridpoints: Option<usize>,
     /// DP settings.
     #[serde(default)]
-    pub dp: DpSection,
-}
-
-/// `[planner.dp]` (the CLI's names).
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DpSection {
-    /// `a1`, weight of the travel time (1/s). Default 1.
-    pub time_weight: Option<Real>,
-    /// `a2`, weight of the energy (1/J). Default 0.
-    pub energy_weight: Option<Real>,
-    /// `"absolute_work"` (default) or `"positive_work"`.
-    pub energy: Option<String>,
-    /// Speed levels per gridpoint.
-    pub levels: Option<usize>,
-    /// Most refinement passes.
-    pub refinements: Option<usize>,
-    /// Stop refining below this level spacing (fraction of the peak speed).
-    pub tolerance: Option<Real>,
+    pub dp: DpSpec,
 }
 
 /// `[output]` (the CLI's names).
@@ -601,30 +583,7 @@ impl TableScenario {
 
     fn plan_settings(&self) -> Result<PlanSettings> {
         let p = &self.spec.planner;
-        let d = &p.dp;
-        let mut dp = DpSettings::default();
-        if let Some(v) = d.time_weight {
-            dp.time_weight = v;
-        }
-        if let Some(v) = d.energy_weight {
-            dp.energy_weight = v;
-        }
-        if let Some(e) = &d.energy {
-            dp.energy = match keyword("planner.dp.energy", e, &["absolute_work", "positive_work"])?
-            {
-                "absolute_work" => EnergyMeasure::AbsoluteWork,
-                _ => EnergyMeasure::PositiveWork,
-            };
-        }
-        if let Some(v) = d.levels {
-            dp.levels = v;
-        }
-        if let Some(v) = d.refinements {
-            dp.max_refinements = v;
-        }
-        if let Some(v) = d.tolerance {
-            dp.tolerance = v;
-        }
+        let dp = p.dp.apply(DpSettings::default());
         let settings = PlanSettings {
             stages: p.gridpoints.unwrap_or(PlanSettings::default().stages),
             dp,

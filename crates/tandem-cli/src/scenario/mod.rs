@@ -220,7 +220,7 @@ pub struct PlannerSpec {
     pub auto_grid: AutoGridSpec,
     /// Settings of the DP planner.
     #[serde(default)]
-    pub dp: DpSpec,
+    pub dp: tandem_topp::planners::dp::DpSpec,
 }
 
 /// Settings of `gridpoints = "auto"` (toppra-style refinement; defaults in tandem-topp).
@@ -235,24 +235,6 @@ pub struct AutoGridSpec {
     pub min_stages: Option<usize>,
     /// Most stages. Default 100000.
     pub max_stages: Option<usize>,
-}
-
-/// Settings of the DP planner (defaults in tandem-topp).
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DpSpec {
-    /// Weight of the travel time (1/s). Default 1.
-    pub time_weight: Option<f64>,
-    /// Weight of the energy (1/J). Default 0 (time-optimal).
-    pub energy_weight: Option<f64>,
-    /// `"absolute_work"` (default) or `"positive_work"`.
-    pub energy: Option<String>,
-    /// Speed levels per gridpoint. Default 25.
-    pub levels: Option<usize>,
-    /// Most refinement passes. Default 40.
-    pub refinements: Option<usize>,
-    /// Stop refining below this level spacing (fraction of the peak speed). Default 1e-4.
-    pub tolerance: Option<f64>,
 }
 
 /// What to write.

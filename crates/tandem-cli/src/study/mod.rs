@@ -267,28 +267,7 @@ fn single_arm(scenario: &Scenario, stages_hint: Option<usize>) -> Result<SingleA
 }
 
 fn dp_settings(scenario: &Scenario) -> Result<tandem_topp::planners::dp::DpSettings, CliError> {
-    use tandem_topp::planners::dp::{DpSettings, EnergyMeasure};
-    let d = &scenario.spec.planner.dp;
-    let def = DpSettings::default();
-    let energy = match d.energy.as_deref() {
-        None | Some("absolute_work") => EnergyMeasure::AbsoluteWork,
-        Some("positive_work") => EnergyMeasure::PositiveWork,
-        Some(other) => {
-            return Err(scenario.error(format!(
-                "planner.dp.energy = '{other}': expected \"absolute_work\" or \"positive_work\"{}",
-                crate::suggest::did_you_mean(other, &["absolute_work", "positive_work"])
-            )));
-        }
-    };
-    let s = DpSettings {
-        time_weight: d.time_weight.unwrap_or(def.time_weight),
-        energy_weight: d.energy_weight.unwrap_or(def.energy_weight),
-        energy,
-        levels: d.levels.unwrap_or(def.levels),
-        max_refinements: d.refinements.unwrap_or(def.max_refinements),
-        tolerance: d.tolerance.unwrap_or(def.tolerance),
-        ..def
-    };
+    let s = scenario.spec.planner.dp.apply(Default::default());
     s.validate()
         .map_err(|e| scenario.error(format!("[planner.dp]: {e}")))?;
     Ok(s)
