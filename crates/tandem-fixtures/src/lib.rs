@@ -1,35 +1,38 @@
-//! Test support for Tandem: finds the shared reference fixtures and reads them.
+//! Test support for Tandem: finds the reference fixtures and reads them.
 //!
-//! The fixtures (Pinocchio dynamics references, TOPP benchmark problems and toppra results)
-//! live outside the repository, read-only, in `shared/fixtures` next to the checkout. They are
-//! looked up, in order, at `$TANDEM_FIXTURES`, `<workspace>/../shared/fixtures` and
-//! `/work/shared/fixtures`. Tests that need them fail with a clear message when none exists:
-//! a fixture test that silently skips would check nothing.
+//! The fixtures (Pinocchio dynamics references, TOPP benchmark problems, toppra results and the
+//! URDFs they were made from) are kept in the repository, in this crate's `data/` folder; its
+//! README says what each file is, which tool and version produced it, and how
+//! `data/generate.py` regenerates it. `$TANDEM_FIXTURES` may point at another copy with the same
+//! layout. A test that cannot find its data fails with a message that says what to do: a
+//! fixture test that silently skips would check nothing.
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-/// The fixtures directory (see the crate docs for the search order).
+/// The fixtures directory: `$TANDEM_FIXTURES` when set, else this crate's `data/` folder.
 ///
 /// # Panics
-/// When no fixtures directory exists: this crate is for tests only.
+/// When that directory has no `README.md` (a missing or incomplete copy): this crate is for
+/// tests only, and a test without its data must fail, not skip.
 #[allow(clippy::panic)]
 pub fn fixtures_dir() -> PathBuf {
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut candidates = Vec::new();
-    if let Ok(p) = std::env::var("TANDEM_FIXTURES") {
-        candidates.push(PathBuf::from(p));
+    let (dir, origin) = match std::env::var_os("TANDEM_FIXTURES") {
+        Some(p) => (PathBuf::from(p), "TANDEM_FIXTURES"),
+        None => (
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("data"),
+            "the repository's copy",
+        ),
+    };
+    if !dir.join("README.md").is_file() {
+        panic!(
+            "reference fixtures not found at {} ({origin}): restore crates/tandem-fixtures/data \
+             from git (`git checkout -- crates/tandem-fixtures/data`) or point TANDEM_FIXTURES \
+             at a directory with the same layout",
+            dir.display()
+        );
     }
-    candidates.push(workspace.join("../shared/fixtures"));
-    candidates.push(PathBuf::from("/work/shared/fixtures"));
-    for c in &candidates {
-        if c.join("README.md").is_file() {
-            return c.clone();
-        }
-    }
-    panic!(
-        "shared fixtures not found (tried {candidates:?}); set TANDEM_FIXTURES to the fixtures directory"
-    );
+    dir
 }
 
 /// Path of a file inside the fixtures directory, e.g. `fixture("robots/panda.urdf")`.

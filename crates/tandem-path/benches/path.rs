@@ -10,22 +10,7 @@ use tandem_model::{frame_placement, model_from_urdf_file};
 use tandem_path::*;
 
 fn fixtures() -> std::path::PathBuf {
-    let here = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    for c in [
-        std::env::var("TANDEM_FIXTURES")
-            .ok()
-            .map(std::path::PathBuf::from),
-        Some(here.join("../../../shared/fixtures")),
-        Some(std::path::PathBuf::from("/work/shared/fixtures")),
-    ]
-    .into_iter()
-    .flatten()
-    {
-        if c.join("README.md").is_file() {
-            return c;
-        }
-    }
-    panic!("shared fixtures not found; set TANDEM_FIXTURES");
+    tandem_fixtures::fixtures_dir()
 }
 
 fn spline_grid(c: &mut Criterion) {

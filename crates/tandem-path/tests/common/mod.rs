@@ -4,25 +4,13 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::path::{Path as FsPath, PathBuf};
+use std::path::PathBuf;
 use tandem_path::Real;
 
-/// The shared fixtures directory: `$TANDEM_FIXTURES`, `<workspace>/../shared/fixtures`, or
-/// `/work/shared/fixtures`. Panics (the test fails) when none exists.
+/// The reference fixtures directory (`tandem_fixtures::fixtures_dir`: the repository's copy
+/// or `$TANDEM_FIXTURES`). Panics (the test fails) when it is missing.
 pub fn fixtures_dir() -> PathBuf {
-    let workspace = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut candidates = Vec::new();
-    if let Ok(p) = std::env::var("TANDEM_FIXTURES") {
-        candidates.push(PathBuf::from(p));
-    }
-    candidates.push(workspace.join("../shared/fixtures"));
-    candidates.push(PathBuf::from("/work/shared/fixtures"));
-    for c in &candidates {
-        if c.join("README.md").is_file() {
-            return c.clone();
-        }
-    }
-    panic!("shared fixtures not found (tried {candidates:?}); set TANDEM_FIXTURES");
+    tandem_fixtures::fixtures_dir()
 }
 
 /// Number of random cases: `TANDEM_RANDOM_CASES` (default `default`).
