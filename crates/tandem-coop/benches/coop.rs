@@ -1,7 +1,7 @@
 //! Speed of the cooperative planners on Moon & Ahmad's example (100 stages, the paper's
-//! resolution). Targets (issue 6): LPP-RA on case 5.1 under 1 ms, OLD under 0.2 ms.
+//! resolution). Targets: LPP-RA on case 5.1 under 1 ms, OLD under 0.2 ms.
 //!
-//! `CARGO_TARGET_DIR=/work/target-coop cargo bench -p tandem-coop --bench coop`
+//! `cargo bench -p tandem-coop --bench coop`
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -48,7 +48,7 @@ impl WrenchSpace {
 /// to the wrench `P` the object's motion requires.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ForceModel {
-    /// Specified internal forces (Moon & Ahmad's OLD model, equation (20), and REFERENCE.md's
+    /// Specified internal forces (Moon & Ahmad's OLD model, equation (20), and docs/coop.md's
     /// reading of "zero internal forces"): `F_i = alpha_i P + F_Ii` with load shares
     /// `alpha_i >= 0`, `sum alpha_i = 1`, and given internal wrenches `F_Ii` (object axes, at the
     /// centre of mass: force (N) then moment (N m); they must sum to zero). An empty list means

@@ -1,7 +1,7 @@
 //! # tandem-coop
 //!
 //! Time-optimal motion of several arms carrying one object along a given object path (Moon &
-//! Ahmad, seed 000), for any number of arms and any arm model. User-level overview:
+//! Ahmad), for any number of arms and any arm model. User-level overview:
 //! `docs/coop.md`; scenario files: `docs/scenarios.md (section "Scenario files: cooperating arms")`.
 //!
 //! ## The pipeline
@@ -23,7 +23,7 @@
 //! * **Rows** ([`build_rows`] -> [`PointRows`]): torques and the object equation eliminated.
 //!   Free internal forces: `lo <= a u + b x + c + e . z <= hi` with `z` the internal-force
 //!   variables left after solving the object equation for pivot force variables. Load shares
-//!   (`F_i = alpha_i P + F_Ii`, REFERENCE.md's reading of "zero internal forces"):
+//!   (`F_i = alpha_i P + F_Ii`, the reading of "zero internal forces" in docs/coop.md):
 //!   `lo <= a u + b x + c + alpha_i (p u + q x + r) <= hi`.
 //! * **Admissible accelerations at `(s, x)`** ([`Bounder`], [`CoopOracle`], which implements
 //!   `tandem_topp::PhaseOracle`): [`Engine::Lp`] (LPP: two dense LPs over `(u, z)`),
@@ -43,7 +43,7 @@
 //!
 //! ## Readings and limits
 //!
-//! Under REFERENCE.md's reading of "zero internal forces" (each arm carries a non-negative share
+//! Under the reading of "zero internal forces" in docs/coop.md (each arm carries a non-negative share
 //! of the required wrench) LPP's constraint set is OLD's: the paper's Lemma 4.1 holds by
 //! construction, and LPP and OLD are two algorithms for one problem (the simplex search and the
 //! line search). With free or limited internal forces (case 5.2) LPP is the paper's LP. The

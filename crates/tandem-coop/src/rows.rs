@@ -1,4 +1,4 @@
-//! Canonical rows of the cooperative problem at one path parameter (DESIGN.md's
+//! Canonical rows of the cooperative problem at one path parameter (docs/notation.md's
 //! `lo <= a u + b x + c + E y <= hi`, with torques and the object equation eliminated).
 //!
 //! Two forms, one per force model:

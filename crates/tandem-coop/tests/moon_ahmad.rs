@@ -1,5 +1,5 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
-//! Moon & Ahmad's examples (seed 000, section 5) with REFERENCE.md's readings.
+//! Moon & Ahmad's examples (section 5) with the readings of docs/coop.md.
 
 mod common;
 use common::*;

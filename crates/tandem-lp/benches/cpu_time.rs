@@ -2,7 +2,7 @@
 //! machines shared with other work, where criterion's wall-clock figures include the time the
 //! thread waits for a core. Same problems as `benches/lp.rs`.
 //!
-//! Run: `CARGO_TARGET_DIR=/work/target-lp cargo bench -p tandem-lp --bench cpu_time`.
+//! Run: `cargo bench -p tandem-lp --bench cpu_time`.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;

@@ -1,6 +1,6 @@
 //! Benchmarks of the 2-variable LP (TOPP-RA-like rows) and the dense LP.
 //!
-//! Run: `CARGO_TARGET_DIR=/work/target-lp cargo bench -p tandem-lp --bench lp`.
+//! Run: `cargo bench -p tandem-lp --bench lp`.
 //! Every figure is the time of one LP (criterion's throughput is set to the number of LPs per
 //! iteration, so read the "time" divided by that count, or the reported elements/s).
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]

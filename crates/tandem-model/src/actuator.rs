@@ -34,11 +34,11 @@ pub enum TorqueSpeedLaw {
 #[serde(rename_all = "snake_case")]
 pub enum BrakingQuadrant {
     /// Braking torque shrinks like driving torque: `|tau| <= T (1 - |w| / w_noload)`, clamped at
-    /// zero (Jouaneh et al., seed 002).
+    /// zero (Jouaneh, Dornfeld & Tomizuka).
     #[default]
     Symmetric,
     /// The motor line continues into the braking quadrant: `-T - k w <= tau <= T - k w` with
-    /// `k = T / w_noload` (Korayem et al., seed 003: `U+- = +-K1 - K2 w`).
+    /// `k = T / w_noload` (Korayem et al.: `U+- = +-K1 - K2 w`).
     MotorLine,
     /// Braking torque is limited only by the stall torque: for `w >= 0`,
     /// `-T <= tau <= T max(0, 1 - w / w_noload)`, mirrored for `w < 0`.

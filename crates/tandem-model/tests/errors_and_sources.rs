@@ -162,7 +162,7 @@ fn zero_axis_and_bad_limits_name_the_joint() {
 
 #[test]
 fn lead_screw_adds_reflected_inertia_and_converts_motor_limits() {
-    // Seed 002's table x axis: 200 kg, screw 3.5e-4 kg m^2, pitch 0.0254 m, motor 3 N m, 2000 r/min.
+    // Jouaneh et al.'s table x axis: 200 kg, screw 3.5e-4 kg m^2, pitch 0.0254 m, motor 3 N m, 2000 r/min.
     let m = model_from_toml_str(
         r#"
         name = "table"
@@ -199,7 +199,7 @@ fn lead_screw_adds_reflected_inertia_and_converts_motor_limits() {
 
 #[test]
 fn planar_chain_shorthand_places_joints_and_tips() {
-    // Seed 000's 3R arm: lengths 1, 1, 0.1; masses 5, 4, 0.5; solid cylinders r = 0.1.
+    // Moon & Ahmad's 3R arm: lengths 1, 1, 0.1; masses 5, 4, 0.5; solid cylinders r = 0.1.
     let m = model_from_toml_str(
         r#"
         name = "arm3r"

@@ -32,11 +32,11 @@
 //! * Orientation ([`Orientation`]: constant, slerp, planar angle) is parameterized linearly in
 //!   the same `s`; angular velocity `omega` (world axes) is per unit s. [`PosePath`] pairs a
 //!   position path with an orientation; [`OffsetPointPath`] is a point fixed in a moving pose.
-//! * Clothoid blends use seed 002's *sharpness* `k` (1/m^2): curvature `k sigma` along arc
+//! * Clothoid blends use Jouaneh et al.'s *sharpness* `k` (1/m^2): curvature `k sigma` along arc
 //!   length; [`clothoid_sharpness`] converts a deflection and a pair length. The Fresnel
 //!   integrals they need are written here ([`fresnel`]; no maintained pure-Rust crate offers them
 //!   at double accuracy): worst error 7.8e-16 against 20-digit mpmath values.
-//! * Split motion ([`SplitMotion`], seed 002): robot tool path `P0 + diag(a, b, 1)(P - P0)` and
+//! * Split motion ([`SplitMotion`], Jouaneh, Dornfeld & Tomizuka): robot tool path `P0 + diag(a, b, 1)(P - P0)` and
 //!   table axis path `-diag(1 - a, 1 - b)(P - P0)`, with constant or varying fractions.
 //!
 //! ## Inverse kinematics
@@ -67,8 +67,8 @@
 //!   (measured 1e-15 to 1e-12 in the tests);
 //! * between knots the midpoint check bounds the task-space error of the interpolant by
 //!   `interpolation_tolerance` (default 1e-10; the quintic Hermite error peaks at the segment
-//!   middle). Measured over whole paths at 1000 random `s`: 6e-16 (seed 000 arms), 5e-16
-//!   (seed 002 YPP), 1e-12 (Panda pose line), 3e-13 (UR5 cornered path);
+//!   middle). Measured over whole paths at 1000 random `s`: 6e-16 (Moon & Ahmad arms), 5e-16
+//!   (Jouaneh et al.'s YPP), 1e-12 (Panda pose line), 3e-13 (UR5 cornered path);
 //! * [`lift_on_grid`] re-solves exactly on any grid from the interpolant's guess.
 //!
 //! Lifted paths are `q`-continuous; `q'` and `q''` are continuous except at the task's

@@ -1,5 +1,5 @@
 //! Polylines: sharp corners, or corners smoothed by a circular blend or by a pair of clothoids
-//! (seed 002's "double clothoid" corner).
+//! (Jouaneh et al.'s "double clothoid" corner).
 
 use crate::Real;
 use crate::cartesian::{CartesianPath, CartesianPoint, GEOMETRY_TOLERANCE, check_point};
@@ -22,7 +22,7 @@ pub enum CornerBlend {
     },
     /// A symmetric pair of clothoids (Euler spirals): the curvature grows linearly with arc
     /// length `sigma` from 0 at the first tangent point, `kappa = k sigma`, up to `k L` at the
-    /// corner's bisector, and falls back to 0 at the second tangent point. `k` is seed 002's
+    /// corner's bisector, and falls back to 0 at the second tangent point. `k` is Jouaneh et al.'s
     /// *sharpness* (1/m^2). Each clothoid has length `L = sqrt(delta / k)` and turns by
     /// `delta / 2`, `delta` being the corner's deflection (pi minus the corner angle). The path
     /// is C2 (curvature continuous): no breakpoints.
@@ -40,7 +40,7 @@ pub fn clothoid_sharpness(deflection: Real, pair_length: Real) -> Real {
     deflection / (l * l)
 }
 
-/// The three vertices of a symmetric corner path (seed 002's corner paths): two legs of length
+/// The three vertices of a symmetric corner path (Jouaneh et al.'s corner paths): two legs of length
 /// `total_length / 2` (m) meeting at `corner` with interior angle `corner_angle` (rad, in
 /// (0, pi)). `opening` points from the corner into the angle (along its bisector) and `normal` is
 /// the plane's normal; the path starts on the `-(normal x opening)` side.

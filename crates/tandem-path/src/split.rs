@@ -1,4 +1,4 @@
-//! Split motion of a robot and a positioning table (seed 002): the relative tool-to-table path
+//! Split motion of a robot and a positioning table (Jouaneh, Dornfeld & Tomizuka): the relative tool-to-table path
 //! is shared between the two devices.
 
 use crate::Real;
@@ -11,7 +11,7 @@ use std::sync::Arc;
 /// A split fraction along the path: `(f, f', f'')` at `s`.
 #[derive(Clone)]
 pub enum SplitFraction {
-    /// A constant fraction (seed 002's `a` and `b`).
+    /// A constant fraction (Jouaneh et al.'s `a` and `b`).
     Constant(Real),
     /// A one-coordinate path on [0, 1] (e.g. a [`crate::CubicSpline`] through fractions).
     Path(Arc<dyn Path>),
@@ -83,7 +83,7 @@ impl SplitFraction {
     }
 }
 
-/// Seed 002's split: with `P(s)` the tool path relative to the table and `P0 = P(0)`, the robot's
+/// Jouaneh et al.'s split: with `P(s)` the tool path relative to the table and `P0 = P(0)`, the robot's
 /// tool point follows `P0 + diag(a, b, 1) (P(s) - P0)` and the table's displacement (its x and
 /// y axes, m) is `-diag(1 - a, 1 - b) (P(s) - P0)`; the difference of the two is `P(s)` in x and
 /// y. Both devices start at the path start. `a` and `b` (the robot's share of the relative x and
@@ -109,7 +109,7 @@ impl SplitMotion {
         Ok(Arc::new(Self { relative, p0, a, b }))
     }
 
-    /// Constant fractions (seed 002's case).
+    /// Constant fractions (Jouaneh et al.'s case).
     pub fn constant(relative: Arc<dyn CartesianPath>, a: Real, b: Real) -> Result<Arc<Self>> {
         Self::new(
             relative,

@@ -242,7 +242,7 @@ fn polylines_match_finite_differences_and_report_breakpoints() {
 
 #[test]
 fn clothoid_corner_has_seed_002_geometry() {
-    // 90 degree corner of seed 002 with a clothoid pair of 0.08 m: sharpness 981.7 1/m^2 (the
+    // 90 degree corner of Jouaneh, Dornfeld & Tomizuka with a clothoid pair of 0.08 m: sharpness 981.7 1/m^2 (the
     // paper quotes 981 for the 90 degree corner).
     let [a, c, b] = symmetric_corner(
         Vector3::new(0.75, 0.0, 0.8),

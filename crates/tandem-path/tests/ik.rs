@@ -1,5 +1,5 @@
 //! Inverse kinematics: round trips (forward kinematics of the lifted path against the Cartesian
-//! path, through tandem-model) for seed 000's planar arms, seed 002's yaw-pitch-pitch arm, the
+//! path, through tandem-model) for Moon & Ahmad's planar arms, Jouaneh et al.'s yaw-pitch-pitch arm, the
 //! Panda and the UR5; derivatives against finite differences; the null-space rule; errors.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -30,7 +30,7 @@ fn check_points(lifted: &LiftedPath, count: usize, seed: u64) -> Vec<f64> {
     s
 }
 
-/// Seed 000's object path and robot i's grasp point and link-3 angle (REFERENCE.md section 1).
+/// Moon & Ahmad's object path and robot i's grasp point and link-3 angle (docs/coop.md).
 fn seed000_robot(i: usize) -> (Planar3R, Arc<dyn CartesianPath>, f64) {
     let object = Line::new(Vector3::new(0.35, 1.0, 0.0), Vector3::new(0.65, 1.4, 0.0)).unwrap();
     let pose = PosePath::new(
@@ -103,7 +103,7 @@ fn seed000_arms_follow_the_bar_path_to_1e10() {
         let ik = arm.ik(grasp.clone(), AnglePath::Constant(angle)).unwrap();
         let lifted = lift(&ik, &[0.0, 0.0, 0.0], &LiftOptions::default()).unwrap();
         let rep = lifted.report();
-        eprintln!("seed 000 robot {i}: {rep:?}");
+        eprintln!("Moon & Ahmad robot {i}: {rep:?}");
         let model = arm.chain_spec("arm").build().unwrap();
         let tip = model.frame_id("link3_tip").unwrap();
         let mut data = model.create_data();
@@ -219,7 +219,7 @@ fn ypp_follows_seed002_line_and_split_paths() {
             assert!((rp.x - t[0] - rel.x).abs() < 1e-15 && (rp.y - t[1] - rel.y).abs() < 1e-15);
         }
         eprintln!(
-            "seed 002 split ({a}, {b}): max |FK(IK(s)) - path| = {worst:.2e}, {:?}",
+            "Jouaneh, Dornfeld & Tomizuka split ({a}, {b}): max |FK(IK(s)) - path| = {worst:.2e}, {:?}",
             lifted.report()
         );
         assert!(worst < 1e-10);

@@ -1,8 +1,8 @@
-//! The full 11 x 11 split grid of seed 002's straight line at 30 stages (issue 7's speed
+//! The full 11 x 11 split grid of Jouaneh et al.'s straight line at 30 stages (the speed
 //! target: well under 1 s on a 2-core machine), with constant and with speed-dependent torque
 //! limits, on all cores (rayon), and one split alone.
 //!
-//! Run: `CARGO_TARGET_DIR=/work/target-table cargo bench -p tandem-table --bench grid`.
+//! Run: `cargo bench -p tandem-table --bench grid`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 

@@ -1,4 +1,4 @@
-//! Seed 002's robot and positioning table: runs a robot-and-table scenario file and prints what
+//! Jouaneh et al.'s robot and positioning table: runs a robot-and-table scenario file and prints what
 //! it found, as one JSON object with `--json` (the object `tandem solve <scenario> --json`
 //! prints: `splits`, `best`, `timing`, ...), else a readable summary; writes the plots (heat
 //! maps of time and energy over the split, joint speed and torque histories, the relative

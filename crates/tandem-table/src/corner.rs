@@ -1,4 +1,4 @@
-//! Seed 002's sharp-corner strategy: the robot follows a smoothed corner (a clothoid pair) and
+//! Jouaneh et al.'s sharp-corner strategy: the robot follows a smoothed corner (a clothoid pair) and
 //! the table moves along the straight tangent, so that the tool's path relative to the table
 //! keeps the sharp corner.
 //!
@@ -25,7 +25,7 @@
 //! `u(s) = (C(s) - V) . e_v <= 0`, the relative point is `R(s) = V + (u / cos h) d1` before the
 //! apex `s_apex` and `R(s) = V - (u / cos h) d2` after it, and the table's displacement is
 //! `D(s) = C(s) - R(s)` (along `e_t`). At the apex `u' = 0`: the relative speed is zero at the
-//! vertex while the robot keeps moving (seed 002, Figure 12 and 13); `D'` is continuous there and
+//! vertex while the robot keeps moving (Jouaneh, Dornfeld & Tomizuka, Figure 12 and 13); `D'` is continuous there and
 //! `D''` jumps (a breakpoint of the table path, not a corner).
 
 use crate::Real;
@@ -37,7 +37,7 @@ use tandem_path::{CartesianPath, CartesianPoint, CornerBlend, Path, PathError, P
 /// Geometry tolerance of the corner checks (m).
 pub const CORNER_TOLERANCE: Real = 1e-9;
 
-/// Seed 002's sharp-corner strategy for one corner and one sharpness (module docs).
+/// Jouaneh et al.'s sharp-corner strategy for one corner and one sharpness (module docs).
 #[derive(Clone, Debug)]
 pub struct SharpCorner {
     vertices: [Vector3<Real>; 3],

@@ -1,6 +1,6 @@
 //! # tandem-table
 //!
-//! A robot working with a two-axis positioning table (seed 002: Jouaneh, Dornfeld & Tomizuka,
+//! A robot working with a two-axis positioning table (Jouaneh, Dornfeld & Tomizuka,
 //! "Trajectory planning for coordinated motion of a robot and a positioning table, Part 2",
 //! 1990). The tool must follow a path *relative to the workpiece* on the table; how that motion
 //! is shared between the two devices is free (a kinematic redundancy). For each way of sharing
@@ -20,7 +20,7 @@
 //!   the torque limits are imposed on a stage).
 //! * **Split** ([`Split`], [`DeviceMotion`]): with `P(s)` the relative path and `P0 = P(0)`, the
 //!   robot's tool follows `P0 + diag(a, b, 1)(P - P0)` and the table moves by
-//!   `-diag(1 - a, 1 - b)(P - P0)` (`tandem_path::SplitMotion`; REFERENCE.md's reading), with
+//!   `-diag(1 - a, 1 - b)(P - P0)` (`tandem_path::SplitMotion`; the readings of docs/table.md), with
 //!   constant fractions or not-a-knot splines through values at uniform knots (a split varying
 //!   along the path). The sharp-corner strategy ([`SharpCorner`]) is another motion of the two
 //!   devices: the robot on a clothoid-smoothed corner, the table along the tangent, so that the
@@ -51,7 +51,7 @@
 //!
 //! The paper's two-variable DP (stage, speed, fraction) is `P` times the work of one split and,
 //! in its formulation, changes the devices' positions beyond every stage with each decision.
-//! With REFERENCE.md's reading (positions depend on the fractions at `s` only) fractions given
+//! With the readings of docs/table.md (positions depend on the fractions at `s` only) fractions given
 //! per gridpoint and interpolated linearly would make the joint velocities jump at every
 //! gridpoint (infinite accelerations that rows evaluated at the gridpoints would not see). A smooth profile (a cubic spline through a few knot values)
 //! keeps every joint path `C2`, and a compass search over the knot values, started at the best

@@ -1,4 +1,4 @@
-//! Seed 002's paths (REFERENCE.md section 3), in the robot's base frame (m): the straight line
+//! Jouaneh et al.'s paths (docs/table.md), in the robot's base frame (m): the straight line
 //! and the three sharp corners of the same total length.
 
 use crate::Real;

@@ -12,7 +12,7 @@ use tandem_path::{CartesianPath, CubicSpline, Path, SplitFraction, SplitMotion, 
 /// with the tool, below 0 the robot against it; both are allowed within this bound).
 pub const FRACTION_BOUND: Real = 10.0;
 
-/// A split of the relative path `P(s)` (seed 002's reading, REFERENCE.md section 3): the robot's
+/// A split of the relative path `P(s)` (Jouaneh et al.'s reading, docs/table.md): the robot's
 /// tool follows `P0 + diag(a, b, 1) (P(s) - P0)` and the table moves by
 /// `-diag(1 - a, 1 - b) (P(s) - P0)`. `a` is the robot's share of the relative x motion, `b` of
 /// the y motion; `(1, 1)` is the robot alone, `(0, 0)` the table alone.

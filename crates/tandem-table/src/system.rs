@@ -24,7 +24,7 @@ pub const YPP_TOLERANCE: Real = 1e-9;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TorqueLaw {
-    /// The models' torque-speed laws (seed 002's "variable torque limits" with the bundled
+    /// The models' torque-speed laws (Jouaneh et al.'s "variable torque limits" with the bundled
     /// model files).
     #[default]
     Model,

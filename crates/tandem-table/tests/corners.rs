@@ -1,4 +1,4 @@
-//! Seed 002's corner paths: the robot alone on the sharp corners (it must stop at the corner),
+//! Jouaneh et al.'s corner paths: the robot alone on the sharp corners (it must stop at the corner),
 //! the split strategy on them, and the sharp-corner strategy (robot on a clothoid-smoothed
 //! corner, table along the tangent), whose geometry is checked here and whose travel times are
 //! the paper's Tables III and IV.

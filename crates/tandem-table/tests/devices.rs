@@ -1,4 +1,4 @@
-//! Seed 002's devices as model files: the robot's forward kinematics is the yaw-pitch-pitch
+//! Jouaneh et al.'s devices as model files: the robot's forward kinematics is the yaw-pitch-pitch
 //! convention of `tandem_path::YawPitchPitch::seed002()` (and is recognized as such), Table I's
 //! and Table II's drive data arrive on the joint side as the paper's figures, and the table's
 //! axes are found whatever their order.
@@ -50,7 +50,7 @@ fn robot_model_has_the_analytic_kinematics() {
             "joint {j}"
         );
     }
-    // Recognized from the model alone, with the seed 002 dimensions.
+    // Recognized from the model alone, with the Jouaneh, Dornfeld & Tomizuka dimensions.
     let found = detect_yaw_pitch_pitch(&model, tool_frame(&model, None).unwrap(), Elbow::Negative)
         .expect("a yaw-pitch-pitch arm");
     let (h, l2, l3) = found.lengths();

@@ -1,4 +1,4 @@
-//! Seed 002's straight line with REFERENCE.md's readings: the robot alone, the table alone and
+//! Jouaneh et al.'s straight line with the readings of docs/table.md: the robot alone, the table alone and
 //! the best split, with constant and with speed-dependent ("variable") torque limits, and the
 //! properties the paper reports. The figures are printed (`--nocapture`) and collected in
 //! docs/table.md; nothing is tuned to the paper's numbers.

@@ -235,7 +235,7 @@ fn energy_falls_and_time_rises_as_the_energy_weight_grows() {
         "{first:?} {last:?}"
     );
     // Energy only (a1 = 0): the least energy of all, the longest time (the DP's levels and
-    // the no-standstill rule of seed 002's constraint (9) keep the motion going).
+    // the no-standstill rule of Jouaneh et al.'s constraint (9) keep the motion going).
     let energy_only = s
         .with_dp(tandem_topp::planners::dp::DpSettings {
             time_weight: 0.0,

@@ -1,10 +1,10 @@
 //! The DP planner with its default settings (see `planners::dp`): the fixture Panda torque
 //! problem `b2_panda_vat_tight` and a seeded random 5-joint problem (velocity, acceleration and
 //! torque limits) at N = 30, 100 and 1000 stages, plus the 5-joint problem with speed-dependent
-//! torque limits and with an energy term at N = 30 (the case issue 7 repeats 121 times).
+//! torque limits and with an energy term at N = 30 (the case the robot-and-table split grid repeats 121 times).
 //! `rows+solve` includes building the constraint rows (RNEA per gridpoint); `solve` reuses them.
 //!
-//! Run: `CARGO_TARGET_DIR=/work/target-dp cargo bench -p tandem-topp --bench dp`.
+//! Run: `cargo bench -p tandem-topp --bench dp`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 

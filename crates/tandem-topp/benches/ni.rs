@@ -4,7 +4,7 @@
 //! 5-joint problem with speed-dependent torque limits at N = 100. Every solve includes the row
 //! evaluations (NI evaluates the rows itself, in continuous s).
 //!
-//! Run: `CARGO_TARGET_DIR=/work/target-ni cargo bench -p tandem-topp --bench ni`.
+//! Run: `cargo bench -p tandem-topp --bench ni`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 

@@ -1,7 +1,7 @@
 //! Canonical constraint rows and the admissible path acceleration they imply.
 //!
 //! Every constraint contributes, at a path point, rows `lo <= a u + b x + c <= hi` with
-//! `x = sdot^2` and `u = sddot` (DESIGN.md's canonical form). A row may also depend on the path
+//! `x = sdot^2` and `u = sddot` (the canonical form of docs/notation.md). A row may also depend on the path
 //! speed `sdot = sqrt(x)` through a [`SpeedDependence`] (torque-speed laws, viscous friction):
 //! then its middle gains `viscous * w` and its bounds become the actuator's bounds at the joint
 //! speed `w = dq * sdot`. Those rows are not linear in `(u, x)`; they are exact through the

@@ -1,5 +1,5 @@
 //! Closed-form inverse kinematics of a planar 3R arm with a prescribed absolute angle of link 3
-//! (seed 000's arms: the tip of link 3 at a grasp point, link 3 at a fixed angle).
+//! (Moon & Ahmad's arms: the tip of link 3 at a grasp point, link 3 at a fixed angle).
 
 use super::{Elbow, IkSolver, nearest_angle, sigma_min3};
 use crate::Real;
@@ -15,7 +15,7 @@ use tandem_model::chain::{
 /// A planar arm of three revolute joints about the world z axis, links along their x axes, in
 /// the world x-y plane.
 ///
-/// Conventions (those of REFERENCE.md section 1): `q1` is the absolute angle of link 1 from
+/// Conventions (those of docs/coop.md): `q1` is the absolute angle of link 1 from
 /// +x, `q2` and `q3` are relative angles, counter-clockwise positive; the tip of link 3 is at
 /// `base + sum_k l_k (cos theta_k, sin theta_k)` with `theta_k = q1 + ... + qk`, and link 3's
 /// absolute angle is `phi = q1 + q2 + q3`.
@@ -140,7 +140,7 @@ impl Planar3R {
     /// The arm as a `tandem-model` chain (kinematics only: zero link masses; add inertial data
     /// before computing dynamics). Joints `joint1..3` about z, links `link1..3` with `length`
     /// (so frames `link3_tip` etc. mark the link tips), the first joint at `(base, 0)`, gravity
-    /// `(0, -9.81, 0)` (a vertical x-y plane, as in seed 000). Its forward kinematics equals
+    /// `(0, -9.81, 0)` (a vertical x-y plane, as in Moon & Ahmad). Its forward kinematics equals
     /// [`Planar3R::forward`].
     pub fn chain_spec(&self, name: &str) -> ChainSpec {
         let joint = |k: usize, origin: Option<OriginSpec>| JointSpec {

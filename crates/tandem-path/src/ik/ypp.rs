@@ -1,5 +1,5 @@
-//! Closed-form inverse kinematics of a 3-DOF yaw-pitch-pitch arm (seed 002's robot, as
-//! REFERENCE.md section 3 reads it).
+//! Closed-form inverse kinematics of a 3-DOF yaw-pitch-pitch arm (Jouaneh et al.'s robot, as
+//! docs/table.md reads it).
 
 use super::{Elbow, IkSolver, nearest_angle, sigma_min3};
 use crate::Real;
@@ -23,7 +23,7 @@ use tandem_model::chain::{
 ///   raises the forearm further (same sense as `q2`).
 /// * Forward kinematics: `r = l2 cos q2 + l3 cos(q2 + q3)`,
 ///   `p = base + (r cos q1, r sin q1, h + l2 sin q2 + l3 sin(q2 + q3))`.
-/// * Elbow up ([`Elbow::Negative`], seed 002's reading) is `q3 < 0`: the elbow lies above the
+/// * Elbow up ([`Elbow::Negative`], Jouaneh et al.'s reading) is `q3 < 0`: the elbow lies above the
 ///   line from the shoulder to the tool point. The closed form uses the front solution
 ///   (`r >= 0`, the arm reaching towards the target).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,7 +68,7 @@ impl YawPitchPitch {
         })
     }
 
-    /// Seed 002's robot as REFERENCE.md reads it: base at the origin, column 0.74 m, upper arm
+    /// Jouaneh et al.'s robot as docs/table.md reads it: base at the origin, column 0.74 m, upper arm
     /// 0.55 m, forearm 0.80 m, elbow up.
     pub fn seed002() -> Self {
         Self {
@@ -160,7 +160,7 @@ impl YawPitchPitch {
     }
 
     /// The arm as a `tandem-model` chain (kinematics only: zero masses; add the inertial data
-    /// of seed 002's Table I before computing dynamics): joint `yaw` about +z at `base`, link
+    /// of Jouaneh et al.'s Table I before computing dynamics): joint `yaw` about +z at `base`, link
     /// `column`; joint `shoulder` about -y at height `h` on the column, link `upper_arm` of
     /// `length` l2; joint `elbow` about -y, link `forearm` of `length` l3, whose frame
     /// `forearm_tip` is the tool point. Gravity (0, 0, -9.81). Its forward kinematics equals

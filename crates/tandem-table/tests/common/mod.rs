@@ -1,4 +1,4 @@
-//! Shared helpers of the integration tests: seed 002's devices from the bundled model files.
+//! Shared helpers of the integration tests: Jouaneh et al.'s devices from the bundled model files.
 
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
