@@ -385,11 +385,10 @@ def robot_checks(urdf, joint_names, lower, upper, velocity, effort):
     min_eig = math.inf
     for i in bodies:
         inertia = np.asarray(model.inertias[i].inertia)
-        eig = np.linalg.eigvalsh(inertia)
-        a, b, c = sorted(np.diag(inertia))
-        if not (a + b >= c - 1e-12 * c):
-            fail("%s: rotational inertia of body %d violates the triangle inequality" % (urdf, i))
-        min_eig = min(min_eig, float(eig.min()))
+        eig = np.linalg.eigvalsh(inertia)  # principal moments, ascending
+        if not (eig[0] > 0 and eig[0] + eig[1] >= eig[2] * (1 - 1e-12)):
+            fail("%s: principal moments %s of body %d are not physical" % (urdf, list(eig), i))
+        min_eig = min(min_eig, float(eig[0]))
     lo, hi = clipped_limits(lower, upper)
     rng = np.random.default_rng(MASS_MATRIX_SEED)
     eig_lo, eig_hi = math.inf, -math.inf
