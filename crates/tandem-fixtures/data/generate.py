@@ -4,7 +4,8 @@
     python generate.py                 # write every file into this folder
     python generate.py --out DIR       # write them into DIR instead (same layout)
     python generate.py --check         # regenerate into a temporary folder and compare with
-                                       # the files in this folder; exit 1 on any difference
+                                       # the files in this folder (or in --out DIR); exit 1
+                                       # on any difference
 
 Steps, each reading only what the steps before it wrote into the output folder:
 
