@@ -3,10 +3,13 @@
 # Not part of CI. See bench/peers/README.md for what is measured.
 #
 #   bench/peers/run.sh          # everything: writes results.json, RESULTS.md, copp/results.json
+#   bench/peers/run.sh soak --cases 1000 --seed S
+#                               # the random soak against toppra instead (bench/peers/soak.py and its
+#                               # arguments): writes soak_results.json and SOAK.md
 #
 # Environment:
 #   PEERS_VENV        virtual environment (default bench/peers/.venv, gitignored)
-#   CARGO_TARGET_DIR  where Tandem and the copp bench are built (default /work/target-peers)
+#   CARGO_TARGET_DIR  where Tandem and the copp bench are built (default <repository>/target/peers)
 #   PEERS_SOURCE      which Tandem sources to build and time:
 #                       head (default): a `git archive` of the committed HEAD, unpacked into
 #                                       $CARGO_TARGET_DIR/peers-src (numbers belong to a commit,
@@ -21,7 +24,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 venv="${PEERS_VENV:-$here/.venv}"
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-/work/target-peers}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$root/target/peers}"
 python="${PYTHON:-python3}"
 
 echo "== Python environment: $venv"
@@ -57,10 +60,21 @@ echo "== Building Tandem (release) into $CARGO_TARGET_DIR"
 (cd "$src" && cargo build --release -p tandem-cli)
 tandem="$CARGO_TARGET_DIR/release/tandem"
 
+if [ "${1:-}" = "soak" ]; then
+    shift
+    echo "== Building the random URDF writer (tandem-model example random_urdf)"
+    (cd "$src" && cargo build --release -p tandem-model --example random_urdf)
+    echo "== Random soak: toppra vs Tandem RA"
+    exec "$venv/bin/python" "$here/soak.py" --tandem "$tandem" \
+        --random-urdf "$CARGO_TARGET_DIR/release/examples/random_urdf" --source "$source_desc" "$@"
+fi
+
 copp_results=""
 if [ "${PEERS_SKIP_COPP:-0}" != "1" ]; then
     echo "== copp 0.2.3 vs Tandem ($src/bench/peers/copp)"
     if PEERS_COPP_RESULTS="$here/copp/results.json" "$src/bench/peers/copp/run.sh"; then
+        # The bench records its paths as absolute ones; make them portable.
+        "$venv/bin/python" "$here/peers_common.py" portable "$here/copp/results.json"
         copp_results="$here/copp/results.json"
     else
         echo "copp comparison FAILED; continuing without it" >&2

@@ -40,10 +40,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 import warnings
 
-import numpy as np
+from peers_common import ToppraProblem, dirty_files, fmt, portable, run_tandem, sh, versions
 
 RA = "ra"
 
@@ -62,162 +61,6 @@ def repeats_for(n, table):
         if n <= limit:
             return k
     return table[-1][1]
-
-
-def stats_ms(seconds):
-    ms = [s * 1e3 for s in seconds]
-    return {"median": statistics.median(ms), "min": min(ms), "repeats": len(ms)}
-
-
-def duration(grid, sd):
-    sd = np.asarray(sd, dtype=float)
-    return float(np.sum(2.0 * np.diff(grid) / (sd[1:] + sd[:-1])))
-
-
-# ----------------------------------------------------------------------------------- toppra
-
-
-class ToppraProblem:
-    """Path and constraint objects of one problem file, built once."""
-
-    def __init__(self, problem_file):
-        import toppra
-        import toppra.constraint as tc
-
-        with open(problem_file) as f:
-            spec = json.load(f)
-        self.spec = spec
-        self.name = spec["name"]
-        self.path = toppra.SplineInterpolator(
-            np.asarray(spec["path"]["ss_waypoints"], dtype=float),
-            np.asarray(spec["waypoints"], dtype=float),
-        )
-        c = spec["constraints"]
-        self.constraints = []
-        self.kinds = []
-        if "joint_velocity" in c:
-            v = c["joint_velocity"]
-            self.constraints.append(
-                tc.JointVelocityConstraint(np.array([v["lower"], v["upper"]], dtype=float).T)
-            )
-            self.kinds.append("velocity")
-        if "joint_acceleration" in c:
-            a = c["joint_acceleration"]
-            scheme = discretization(tc, a.get("discretization", "interpolation"))
-            self.constraints.append(
-                tc.JointAccelerationConstraint(
-                    np.array([a["lower"], a["upper"]], dtype=float).T,
-                    discretization_scheme=scheme,
-                )
-            )
-            self.kinds.append("acceleration (%s)" % a.get("discretization", "interpolation"))
-        if "joint_torque" in c:
-            import pinocchio
-
-            t = c["joint_torque"]
-            urdf = os.path.join(os.path.dirname(os.path.abspath(problem_file)), spec["urdf"])
-            model = pinocchio.buildModelFromUrdf(urdf)
-            data = model.createData()
-            if model.nq != spec["dof"]:
-                raise ValueError("%s: URDF has nq=%d, file says dof=%d" % (urdf, model.nq, spec["dof"]))
-
-            def inv_dyn(q, qd, qdd, model=model, data=data):
-                return pinocchio.rnea(model, data, q, qd, qdd)
-
-            fs = t.get("dry_friction_coef") or [0.0] * spec["dof"]
-            self.constraints.append(
-                tc.JointTorqueConstraint(
-                    inv_dyn,
-                    np.array([t["lower"], t["upper"]], dtype=float).T,
-                    np.asarray(fs, dtype=float),
-                    discretization_scheme=discretization(tc, t.get("discretization", "collocation")),
-                )
-            )
-            self.kinds.append("torque (pinocchio rnea, %s)" % t.get("discretization", "collocation"))
-        b = spec.get("boundary", {})
-        self.sd_start = float(b.get("sd_start", 0.0))
-        self.sd_end = float(b.get("sd_end", 0.0))
-
-    def solve_once(self, grid):
-        """One solve as the fixtures' `call`: (wall, cpu) seconds of the constructor and of
-        compute_parameterization, the return code and sd."""
-        import toppra.algorithm as ta
-
-        w0, c0 = time.perf_counter(), time.thread_time()
-        inst = ta.TOPPRA(
-            self.constraints, self.path, grid, solver_wrapper="seidel", parametrizer="ParametrizeSpline"
-        )
-        w1, c1 = time.perf_counter(), time.thread_time()
-        sdd, sd, v, K = inst.compute_parameterization(self.sd_start, self.sd_end, return_data=True)
-        w2, c2 = time.perf_counter(), time.thread_time()
-        return (w1 - w0, w2 - w1), (c1 - c0, c2 - c1), inst.problem_data.return_code.name, sd
-
-    def time(self, n, repeats):
-        grid = np.linspace(self.path.path_interval[0], self.path.path_interval[1], n + 1)
-        t = {clock: {"init": [], "solve": [], "total": []} for clock in ("wall", "cpu")}
-        code, sd = None, None
-        try:
-            self.solve_once(grid)  # warm-up (not recorded)
-            for _ in range(repeats):
-                wall, cpu, code, sd = self.solve_once(grid)
-                for clock, (ti, ts) in (("wall", wall), ("cpu", cpu)):
-                    t[clock]["init"].append(ti)
-                    t[clock]["solve"].append(ts)
-                    t[clock]["total"].append(ti + ts)
-        except Exception as e:  # report, never hide
-            return {"status": "error", "message": "%s: %s" % (type(e).__name__, e)}
-        out = {"status": "ok" if code == "Ok" and sd is not None else "failed", "return_code": code}
-        if out["status"] == "ok":
-            out["duration"] = duration(grid, sd)
-        for clock in ("wall", "cpu"):
-            out[clock] = {"%s_ms" % k: stats_ms(v) for k, v in t[clock].items()}
-        return out
-
-
-def discretization(tc, name):
-    if name == "interpolation":
-        return tc.DiscretizationType.Interpolation
-    if name == "collocation":
-        return tc.DiscretizationType.Collocation
-    raise ValueError("unknown discretization %r" % name)
-
-
-# ----------------------------------------------------------------------------------- Tandem
-
-
-def run_tandem(binary, problem_file, method, n, repeats, timeout):
-    cmd = [binary, "solve", problem_file, "--method", method, "--gridpoints", str(n),
-           "--repeat", str(repeats), "--json"]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    start = time.monotonic()
-    out, err = b"", b""
-    try:
-        out, err = p.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        p.communicate()
-        return {"status": "timeout", "message": "no answer within %d s" % timeout, "command": " ".join(cmd)}
-    wall = time.monotonic() - start
-    rc = p.returncode
-    try:
-        obj = json.loads(out.decode())
-    except ValueError:
-        return {"status": "error", "exit_code": rc, "message": (err or out).decode()[-500:],
-                "command": " ".join(cmd)}
-    res = {"status": obj.get("status", "error"), "exit_code": rc, "command": " ".join(cmd),
-           "wall_s": wall}
-    if rc == 0 and obj.get("status") == "optimal":
-        res["duration"] = obj["duration"]
-        res["solve_ms"] = {
-            "median": obj["timing"]["solve_ms_median"],
-            "min": obj["timing"]["solve_ms_min"],
-            "repeats": obj["timing"].get("repeats", repeats),
-        }
-    else:
-        res["message"] = obj.get("message", "")
-        if "not part of this build" in res["message"]:
-            res["status"] = "not available"
-    return res
 
 
 def _cpu_of_child(cmd):
@@ -264,29 +107,6 @@ def run_tandem_cpu(binary, problem_file, n, wall_min_ms, pairs=3, target_ms=400.
         est.append((cpuk - cpu1) / (k - 1) * 1e3)
     return {"status": "ok", "cpu_ms_per_solve": statistics.median(est), "estimates_ms": est,
             "solves_per_process": k, "peak_rss_mib": peak_rss_mib(base + ["1"])}
-
-
-def sh(cmd):
-    try:
-        return subprocess.run(cmd, shell=True, capture_output=True, text=True, timeout=30).stdout.strip()
-    except Exception as e:
-        return "(%s failed: %s)" % (cmd, e)
-
-
-def versions():
-    import importlib.metadata as md
-
-    out = {"python": platform.python_version()}
-    for pkg in ["toppra", "pin", "numpy", "scipy"]:
-        try:
-            out[pkg] = md.version(pkg)
-        except md.PackageNotFoundError:
-            out[pkg] = None
-    return out
-
-
-def fmt(v, spec=".3f"):
-    return "-" if v is None else format(v, spec)
 
 
 def ratio(a, b):
@@ -568,7 +388,7 @@ def main():
     if not os.path.exists(args.tandem):
         sys.exit("tandem binary not found at %s (build it with cargo build --release -p tandem-cli)" % args.tandem)
 
-    dirty = [l[3:] for l in sh("git -C %s status --porcelain --untracked-files=no" % root).splitlines() if l.strip()]
+    dirty = dirty_files(root)
     meta = {
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC"),
         "nproc": sh("nproc"),
@@ -576,7 +396,7 @@ def main():
         "uname": platform.platform(),
         "loadavg_before": " ".join("%.2f" % x for x in os.getloadavg()),
         "versions": versions(),
-        "tandem_binary": os.path.relpath(args.tandem, root) if args.tandem.startswith(root) else args.tandem,
+        "tandem_binary": args.tandem,
         "tandem_source": args.source or "work tree at %s%s" % (
             sh("git -C %s rev-parse HEAD" % root),
             " (uncommitted changes in: %s)" % ", ".join(dirty) if dirty else ""),
@@ -633,6 +453,8 @@ def main():
     print_table(rows)
     print()
     print("\n".join(goal_lines(rows)))
+    target = os.environ.get("CARGO_TARGET_DIR")
+    meta, results, copp = (portable(x, root, target) for x in (meta, results, copp))
     with open(args.out_json, "w") as f:
         json.dump({"meta": meta, "table": rows, "runs": results, "copp": copp}, f, indent=1)
         f.write("\n")
