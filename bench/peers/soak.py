@@ -654,7 +654,24 @@ def main():
                     help="hand-written findings appended to SOAK.md")
     ap.add_argument("--out-json", default=os.path.join(HERE, "soak_results.json"))
     ap.add_argument("--out-md", default=os.path.join(HERE, "SOAK.md"))
+    ap.add_argument("--report-only", action="store_true",
+                    help="rewrite SOAK.md from --out-json and --notes (after editing the findings) and save "
+                         "--save-cases; run nothing")
     args = ap.parse_args()
+
+    if args.report_only:
+        with open(args.out_json) as f:
+            res = json.load(f)
+        notes = open(args.notes).read() if args.notes and os.path.exists(args.notes) else ""
+        good = [c for c in res["cases"] if c["category"] != "harness_error"]
+        if args.save_cases:
+            by_index = {c["index"]: c for c in good}
+            for i in (int(x) for x in args.save_cases.split(",")):
+                print("saved %s" % save_case(by_index[i], os.path.join(HERE, "soak_cases")))
+        with open(args.out_md, "w") as f:
+            f.write(markdown(res["meta"], res["summary"], good, notes))
+        print("wrote %s" % rel(args.out_md))
+        return
 
     seed = args.seed if args.seed is not None else int.from_bytes(os.urandom(4), "little")
     print("master seed %d" % seed, flush=True)
