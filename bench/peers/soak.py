@@ -34,6 +34,7 @@ import json
 import math
 import multiprocessing
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -48,6 +49,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 BUNDLED = {"panda": os.path.join(ROOT, "robots", "panda.urdf"), "ur5": os.path.join(ROOT, "robots", "ur5.urdf")}
 N_MIN, N_MAX = 50, 5000
+LSCPU = "lscpu | grep -E '^(Architecture|Model name|CPU\\(s\\))'"
 # Duration differences are reported by band of N.
 BANDS = [("50 <= N < 200", 50, 200), ("200 <= N < 1000", 200, 1000), ("N >= 1000", 1000, 10 ** 9)]
 CATEGORIES = {
@@ -472,7 +474,7 @@ def markdown(meta, summary, cases, notes):
     L.append("master seed %d, %d cases, %d worker processes, %.1f min wall clock in this run%s" % (
         meta["seed"], summary["cases"], meta["jobs"], meta["run_wall_s"] / 60.0,
         " (resumed: %d cases from earlier runs)" % meta["resumed_cases"] if meta["resumed_cases"] else ""))
-    L.append("$ nproc; lscpu | head -n 3; load average before / after")
+    L.append("$ nproc; %s; load average before / after" % meta.get("lscpu_command", "lscpu | head -n 3"))
     L.append(meta["nproc"])
     L.append(meta["lscpu_head"])
     L.append("%s / %s" % (meta["loadavg_before"], meta["loadavg_after"]))
@@ -702,10 +704,10 @@ def main():
 
     dirty = dirty_files(ROOT)
     meta = {
-        "command": "bench/peers/soak.py " + " ".join(a for a in sys.argv[1:] if a) if sys.argv[1:] else "bench/peers/soak.py",
+        "command": " ".join(["bench/peers/soak.py"] + [shlex.quote(a) for a in sys.argv[1:]]),
         "seed": seed, "jobs": jobs,
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC"),
-        "nproc": sh("nproc"), "lscpu_head": sh("lscpu | head -n 3"), "uname": sh("uname -srm"),
+        "nproc": sh("nproc"), "lscpu_command": LSCPU, "lscpu_head": sh(LSCPU), "uname": sh("uname -srm"),
         "loadavg_before": " ".join("%.2f" % x for x in os.getloadavg()),
         "versions": versions(), "tandem_binary": in_target(args.tandem, target),
         "tandem_source": args.source or "built from the work tree at %s%s" % (
