@@ -279,7 +279,7 @@ def markdown(meta, rows, results, copp):
             fmt(r["ratio_cpu_toppra_solve_over_tandem"], ".1f"), fmt(r["ratio_cpu_toppra_total_over_tandem"], ".1f"),
             fmt(None if tc is None else tc * 1e3 / r["N"], ".3f")))
     L.append("")
-    L.append("## Goals (issue 4)")
+    L.append("## Speed goals against toppra")
     L.append("")
     L.extend(goal_lines(rows))
     L.append("")
