@@ -2,7 +2,8 @@
 //!
 //! Conventions, matching Pinocchio's: the root link is the fixed world; links attached by fixed
 //! joints are merged into their parent body and kept as frames; movable joints are numbered in
-//! depth-first order from the root, children in file order (for a serial chain: file order).
+//! depth-first order from the root, the child joints of a link in the order of their names (as
+//! urdfdom, and so Pinocchio, orders them; for a serial chain this is the file order).
 //! Limits: `effort` or `velocity` of 0 (or a missing `<limit>`) mean no limit; continuous joints
 //! have no position limits; `<dynamics damping friction>` become viscous and Coulomb friction.
 
@@ -132,6 +133,9 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         }
         children.entry(j.parent.link.as_str()).or_default().push(j);
     }
+    for kids in children.values_mut() {
+        kids.sort_by(|a, b| a.name.cmp(&b.name));
+    }
     let roots: Vec<&str> = robot
         .links
         .iter()
@@ -155,30 +159,35 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model> {
     let mut builder = ModelBuilder::new(&robot.name, root);
     crate::model::validate_inertia(root, &link_inertia(links[root]))?;
     let mut visited = 1usize;
-    // Depth-first, children in file order: (link, body it belongs to, its placement in that body).
-    let mut stack: Vec<(&str, Parent, Transform)> =
-        vec![(root, Parent::World, Transform::identity())];
-    while let Some((link, parent, placement)) = stack.pop() {
-        let Some(kids) = children.get(link) else {
-            continue;
-        };
-        let mut pending = Vec::with_capacity(kids.len());
-        for j in kids {
-            let child = j.child.link.as_str();
-            let origin = placement.compose(&pose(&j.origin));
-            let inertia = link_inertia(links[child]);
-            visited += 1;
-            if j.joint_type == urdf_rs::JointType::Fixed {
-                builder.add_fixed_link(parent, origin, child, inertia)?;
-                pending.push((child, parent, origin));
-            } else {
-                let joint = urdf_joint(j, origin);
-                let index = builder.add_joint(parent, joint, child, inertia)?;
-                pending.push((child, Parent::Body(index), Transform::identity()));
-            }
+    // Depth-first, numbering each joint when it is reached (Pinocchio's order): the stack holds joints still to add, with the body their parent link belongs to
+    // and that link's placement in the body.
+    let mut stack: Vec<(&urdf_rs::Joint, Parent, Transform)> = Vec::new();
+    push_children(
+        &mut stack,
+        &children,
+        root,
+        Parent::World,
+        Transform::identity(),
+    );
+    while let Some((j, parent, placement)) = stack.pop() {
+        let child = j.child.link.as_str();
+        let origin = placement.compose(&pose(&j.origin));
+        let inertia = link_inertia(links[child]);
+        visited += 1;
+        if j.joint_type == urdf_rs::JointType::Fixed {
+            builder.add_fixed_link(parent, origin, child, inertia)?;
+            push_children(&mut stack, &children, child, parent, origin);
+        } else {
+            let joint = urdf_joint(j, origin);
+            let index = builder.add_joint(parent, joint, child, inertia)?;
+            push_children(
+                &mut stack,
+                &children,
+                child,
+                Parent::Body(index),
+                Transform::identity(),
+            );
         }
-        // Push in reverse so that the first child in the file is expanded first.
-        stack.extend(pending.into_iter().rev());
     }
     if visited != robot.links.len() {
         return Err(ModelError::BadTree {
@@ -189,6 +198,20 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         });
     }
     builder.build()
+}
+
+/// Pushes the child joints of `link` onto the depth-first stack, in reverse so that the first
+/// child (by name) is popped first.
+fn push_children<'a>(
+    stack: &mut Vec<(&'a urdf_rs::Joint, Parent, Transform)>,
+    children: &HashMap<&str, Vec<&'a urdf_rs::Joint>>,
+    link: &str,
+    parent: Parent,
+    placement: Transform,
+) {
+    if let Some(kids) = children.get(link) {
+        stack.extend(kids.iter().rev().map(|j| (*j, parent, placement)));
+    }
 }
 
 fn urdf_joint(j: &urdf_rs::Joint, origin: Transform) -> Joint {
