@@ -16,12 +16,17 @@ use std::time::Instant;
   tandem batch studies/
   tandem batch 'studies/**/*.toml' --out /tmp/batch --no-plots
   RAYON_NUM_THREADS=1 tandem batch studies/ --quiet      (one core)
+  tandem batch studies/ --resume                        (after an interruption: plan the rest)
 
 A folder means every .toml and .json file in it (not in subfolders), except model files
 (with [[joint]] sections); a glob pattern is
 expanded by Tandem (quote it). Each scenario writes its results to its own output folder, or
 to <out>/<file name>/ with --out. Exit code 0 when every plan is found, 2 when some problem is
-infeasible, 1 when some file is bad, 3 on an internal error.")]
+infeasible, 1 when some file is bad, 3 on an internal error.
+
+With --resume, a scenario whose results are complete is not planned again: its summary.json
+(written last, atomically) records the hash of the scenario file, and that hash is the file's
+as it is now, and every result file it lists exists.")]
 pub struct BatchArgs {
     /// Folders or glob patterns of scenario (.toml) and problem (.json) files.
     #[arg(required = true)]
@@ -41,6 +46,10 @@ pub struct BatchArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Skip scenarios whose results are complete (summary.json of the unchanged scenario file,
+    /// every result file it lists present); plan the others.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 fn collect(inputs: &[String]) -> Result<Vec<PathBuf>, CliError> {
@@ -99,6 +108,7 @@ struct Row {
     check: Option<f64>,
     solve_ms: f64,
     message: String,
+    skipped: bool,
 }
 
 /// Runs `tandem batch`.
@@ -122,7 +132,8 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
                 };
                 let opts = SolveOptions {
                     repeats: 1,
-                    progress: false,
+                    resume: args.resume,
+                    ..Default::default()
                 };
                 let outcome = std::panic::catch_unwind(|| solve_file(file, &over, &opts))
                     .unwrap_or_else(|_| Err(CliError::internal("panicked (a bug)")));
@@ -140,6 +151,7 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
                         check: s.check,
                         solve_ms: s.solve_ms,
                         message: s.message,
+                        skipped: s.resumed,
                     },
                     Err(e) => Row {
                         file: file.clone(),
@@ -154,6 +166,7 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
                         check: None,
                         solve_ms: f64::NAN,
                         message: e.message,
+                        skipped: false,
                     },
                 }
             })
@@ -172,6 +185,7 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
     let wall = start.elapsed().as_secs_f64();
     let threads = args.jobs.unwrap_or_else(rayon::current_num_threads);
     let solved = rows.iter().filter(|r| r.kind.is_none()).count();
+    let skipped = rows.iter().filter(|r| r.skipped).count();
     if !args.json && !args.quiet {
         let width = rows
             .iter()
@@ -199,7 +213,9 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
             } else {
                 "-".into()
             };
-            let ms = if r.solve_ms.is_finite() {
+            let ms = if r.skipped {
+                "skipped".into()
+            } else if r.solve_ms.is_finite() {
                 format!("{:.2}", r.solve_ms)
             } else {
                 "-".into()
@@ -217,8 +233,16 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
                 println!("{:<width$}    {}", "", r.message);
             }
         }
+        let resumed = if skipped > 0 {
+            format!(
+                " ({skipped} skipped: complete results of an earlier run, --resume; {} planned now)",
+                rows.len() - skipped
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "{solved} of {} planned in {wall:.2} s wall time on {threads} thread(s)",
+            "{solved} of {} planned{resumed} in {wall:.2} s wall time on {threads} thread(s)",
             rows.len()
         );
     }
@@ -226,6 +250,8 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
         "status": if solved == rows.len() { "optimal" } else { "partial" },
         "files": rows.len(),
         "solved": solved,
+        "skipped": skipped,
+        "planned": rows.len() - skipped,
         "wall_seconds": wall,
         "threads": threads,
         "results": rows.iter().map(|r| json!({
@@ -236,6 +262,7 @@ pub fn run(args: &BatchArgs) -> Result<serde_json::Value, CliError> {
             "check_max_violation": r.check,
             "solve_ms": r.solve_ms.is_finite().then_some(r.solve_ms),
             "message": (!r.message.is_empty()).then_some(&r.message),
+            "skipped": r.skipped,
         })).collect::<Vec<_>>(),
     });
     let worst = rows.iter().filter_map(|r| r.kind).max_by_key(|k| match k {

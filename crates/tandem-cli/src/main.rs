@@ -1,143 +1,15 @@
-//! `tandem`: time-optimal trajectories for robot systems, from the command line.
-//!
-//! Exit codes: 0 solved, 1 bad input, 2 infeasible (or, for `tandem check`, limits exceeded),
-//! 3 internal failure. With `--json`, one JSON object is printed on stdout in every case
-//! (`{"status": "error", "message": ...}` on errors).
-//!
-//! The pipeline, one module per stage: [`scenario`] (the file as written) -> [`study`] (the
-//! system, its planning problem and settings) -> [`plan`] (the planners) -> [`solve`]
-//! (trajectory, tandem-topp's checker, results, [`plots`], summary). Commands: [`solve_cmd`],
-//! [`check_cmd`], [`dynamics_cmd`], [`bench_cmd`], [`batch_cmd`].
-//!
-//! Snapshot tests compare the terminal summary with files in `tests/snapshots/` after
-//! replacing timings; a tiny helper does this instead of a snapshot crate because the
-//! normalization (timings, temporary paths) is specific and needs no regex engine.
-
-mod batch_cmd;
-mod bench_cmd;
-mod check_cmd;
-mod dynamics_cmd;
-mod exit;
-mod plan;
-mod plots;
-mod progress;
-mod scenario;
-mod solve;
-mod solve_cmd;
-mod solve_coop;
-mod solve_table;
-mod study;
-mod suggest;
-
-use clap::{Parser, Subcommand};
-use exit::CliError;
-
-/// Tandem plans time-optimal robot trajectories and checks that they respect every limit.
-#[derive(Parser, Debug)]
-#[command(
-    name = "tandem",
-    version,
-    about,
-    long_about = None,
-    after_help = "Start here:
-  tandem solve scenarios/panda_quickstart.toml     plan, check, write results and plots
-  tandem check scenarios/panda_quickstart.toml tandem-out/panda_quickstart/trajectory.csv
-
-Scenario files are documented in docs/scenarios.md."
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand, Debug)]
-enum Command {
-    /// Plan a scenario or benchmark problem: trajectory, checker verdict, results and plots.
-    Solve(solve_cmd::SolveArgs),
-    /// Check a trajectory (CSV, from Tandem or elsewhere) against a scenario's limits.
-    Check(check_cmd::CheckArgs),
-    /// Plan many scenarios in parallel on all cores, with a summary table.
-    Batch(batch_cmd::BatchArgs),
-    /// Time the planners on the bundled benchmark problems at N = 100, 1000, 10000.
-    Bench(bench_cmd::BenchArgs),
-    /// Kinematics and dynamics of a model at given states (RNEA, CRBA, gravity, Jacobian).
-    Dynamics(dynamics_cmd::DynamicsArgs),
-}
-
-impl Command {
-    fn json(&self) -> bool {
-        match self {
-            Command::Dynamics(a) => a.json,
-            Command::Solve(a) => a.json,
-            Command::Check(a) => a.json,
-            Command::Batch(a) => a.json,
-            Command::Bench(a) => a.json,
-        }
-    }
-}
+//! `tandem`: time-optimal trajectories for robot systems, from the command line. The program
+//! is `tandem_cli::run` (src/lib.rs documents the commands and exit codes).
 
 fn main() {
     // A panic is a bug, never the user's fault: say so plainly and use exit code 3.
     std::panic::set_hook(Box::new(|info| {
         eprintln!("tandem: internal error (this is a bug, please report it): {info}");
     }));
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => {
-            use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                let _ = e.print();
-                std::process::exit(0);
-            }
-            // Bad arguments are bad input: exit code 1 (clap's own is 2, which means
-            // infeasible here), and a JSON object when --json was asked for.
-            if std::env::args().any(|a| a == "--json") {
-                let message = e.kind().as_str().unwrap_or("invalid arguments").to_string();
-                println!(
-                    "{}",
-                    serde_json::json!({"status": "error", "message": format!("{message}: {}", e.to_string().lines().next().unwrap_or(""))})
-                );
-            }
-            let _ = e.print();
-            std::process::exit(1);
-        }
-    };
-    let json = cli.command.json();
-    let outcome = std::panic::catch_unwind(|| match &cli.command {
-        Command::Dynamics(args) => dynamics_cmd::run(args),
-        Command::Solve(args) => solve_cmd::run(args),
-        Command::Check(args) => check_cmd::run(args),
-        Command::Batch(args) => batch_cmd::run(args),
-        Command::Bench(args) => bench_cmd::run(args),
-    })
-    .unwrap_or_else(|_| {
-        Err(CliError::internal(
-            "the program panicked (see the message above)",
-        ))
-    });
-    match outcome {
-        Ok(value) => {
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&value).unwrap_or_default()
-                );
-            }
-        }
-        Err(e) => {
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&e.to_json()).unwrap_or_default()
-                );
-            }
-            let label = match (e.kind, &cli.command) {
-                (exit::ExitKind::Infeasible, Command::Check(_)) => "limits exceeded",
-                (exit::ExitKind::Infeasible, _) => "infeasible",
-                _ => "error",
-            };
-            eprintln!("tandem: {label}: {}", e.message);
-            std::process::exit(e.kind.code());
-        }
-    }
+    let exit = tandem_cli::run(
+        std::env::args_os(),
+        &mut std::io::stdout(),
+        &mut std::io::stderr(),
+    );
+    std::process::exit(exit.code());
 }

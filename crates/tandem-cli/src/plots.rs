@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 pub use tandem_plot::COLORS;
-use tandem_plot::{DrawResult, err, finite_range, runs, write_formats};
+use tandem_plot::{DrawResult, axis, err, finite_range, runs, write_formats};
 
 const LIMIT_COLOR: RGBColor = RGBColor(200, 30, 30);
 const MVC_COLOR: RGBColor = RGBColor(60, 60, 60);
@@ -95,7 +95,7 @@ fn draw_phase<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &PhasePlane)
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(80)
-        .build_cartesian_2d(s0..s1, 0.0..y_max)
+        .build_cartesian_2d(axis(s0, s1), axis(0.0, y_max))
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -255,7 +255,7 @@ fn draw_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &JointPanel
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(t0..t1, lo..hi)
+            .build_cartesian_2d(axis(t0, t1), axis(lo, hi))
             .map_err(err)?;
         chart
             .configure_mesh()

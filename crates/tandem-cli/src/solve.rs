@@ -8,6 +8,7 @@
 use crate::exit::CliError;
 use crate::plan::{PlanRun, run_planner};
 use crate::plots::{self, JointPanels, JointSeries, PhasePlane, PhaseProfile};
+use crate::results::{ResultsFolder, write_json};
 use crate::study::{DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm, Study, System};
 use serde::Serialize;
 use serde_json::{Value, json};
@@ -28,12 +29,18 @@ pub const CHECK_SAMPLES_PER_STAGE: usize = 20;
 pub const MAX_CHECK_SAMPLES: usize = 400_000;
 
 /// How to solve.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct SolveOptions {
     /// Solve the main planner this many times for the timing.
     pub repeats: usize,
     /// Draw a spinner while planning.
     pub progress: bool,
+    /// Skip planning when the output folder holds complete results of this scenario
+    /// ([`crate::results::resumed`]; `tandem batch --resume`).
+    pub resume: bool,
+    /// The content hash of the scenario file ([`crate::results::content_hash`]), recorded in
+    /// `summary.json` and compared by `resume`; set by `solve_file`.
+    pub scenario_hash: Option<String>,
 }
 
 /// Whether a plan was found.
@@ -62,6 +69,11 @@ pub struct Solved {
     pub check: Option<f64>,
     /// Main planner's time (ms, median).
     pub solve_ms: f64,
+    /// The results written, whose `summary.json` [`crate::results::finish`] writes last (None:
+    /// no output folder, or skipped).
+    pub results: Option<ResultsFolder>,
+    /// Skipped by `--resume`: the outcome is the earlier run's.
+    pub resumed: bool,
 }
 
 /// Solves a study.
@@ -223,14 +235,6 @@ fn plot_grid(grid: &[f64]) -> Vec<f64> {
     s
 }
 
-fn write_json(dir: &Path, name: &str, v: &Value) -> Result<PathBuf, CliError> {
-    let file = dir.join(name);
-    let text = serde_json::to_string_pretty(v).map_err(|e| CliError::internal(e.to_string()))?;
-    std::fs::write(&file, text + "\n")
-        .map_err(|e| CliError::input(format!("cannot write '{}': {e}", file.display())))?;
-    Ok(file)
-}
-
 fn phase_profiles(runs: &[&PlanRun]) -> Vec<PhaseProfile> {
     runs.iter()
         .filter_map(|r| r.outcome.profile().map(|p| (r, p)))
@@ -354,6 +358,11 @@ fn solve_single_arm(
     arm: &SingleArm,
     opts: &SolveOptions,
 ) -> Result<Solved, CliError> {
+    if let Some(done) =
+        (study.output.folder.as_deref()).and_then(|dir| crate::results::resumed(opts, dir))
+    {
+        return Ok(done);
+    }
     let problem = &arm.problem;
     let grid = study.planner.grid.build(problem.path.as_ref())?;
     let spinner = crate::progress::spinner(
@@ -379,12 +388,7 @@ fn solve_single_arm(
     spinner.finish_and_clear();
     let folder = study.output.folder.as_ref();
     if let Some(dir) = folder {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            CliError::input(format!(
-                "cannot create the output folder '{}': {e}",
-                dir.display()
-            ))
-        })?;
+        crate::results::prepare_folder(dir)?;
     }
     let want_plots = folder.is_some() && !study.output.plots.is_empty();
     let mvc_s = plot_grid(grid.points());
@@ -418,18 +422,19 @@ fn solve_single_arm(
                 "timing": main.timing,
                 "compare": compare_json(arm, &others, f64::INFINITY),
             });
-            if let (Some(dir), Some(mvc)) = (folder, &mvc) {
-                if want_plots {
-                    let pp = PhasePlane {
-                        title: phase_title(" (infeasible)"),
-                        mvc: (mvc_s.clone(), mvc.clone()),
-                        profiles: phase_profiles(&all_runs),
-                    };
-                    files.extend(plots::phase_plane(dir, &study.output.plots, &pp).map_err(
-                        |e| CliError::internal(format!("plotting the phase plane: {e}")),
-                    )?);
-                }
-                files.push(write_json(dir, "summary.json", &value)?);
+            if let (Some(dir), Some(mvc)) = (folder, &mvc)
+                && want_plots
+            {
+                let pp = PhasePlane {
+                    title: phase_title(" (infeasible)"),
+                    mvc: (mvc_s.clone(), mvc.clone()),
+                    profiles: phase_profiles(&all_runs),
+                };
+                files.extend(
+                    plots::phase_plane(dir, &study.output.plots, &pp).map_err(|e| {
+                        CliError::internal(format!("plotting the phase plane: {e}"))
+                    })?,
+                );
             }
             let mut summary = String::new();
             let _ = writeln!(
@@ -464,12 +469,18 @@ fn solve_single_arm(
             }
             return Ok(Solved {
                 status: Status::Infeasible,
+                results: folder.map(|dir| ResultsFolder {
+                    dir: dir.clone(),
+                    files,
+                    summary: value.clone(),
+                }),
                 json: value,
                 summary,
                 message: inf.message.clone(),
                 duration: f64::INFINITY,
                 check: None,
                 solve_ms: main.timing.solve_ms_median,
+                resumed: false,
             });
         }
         Outcome::Solved(p) => p,
@@ -497,14 +508,7 @@ fn solve_single_arm(
             .sample(dt)
             .map_err(|e| CliError::input(format!("output.dt: {e}")))?;
         let csv = dir.join("trajectory.csv");
-        let mut w = std::io::BufWriter::new(
-            std::fs::File::create(&csv)
-                .map_err(|e| CliError::input(format!("cannot write '{}': {e}", csv.display())))?,
-        );
-        samples
-            .write_csv(&mut w)
-            .and_then(|_| std::io::Write::flush(&mut w))
-            .map_err(|e| CliError::input(format!("cannot write '{}': {e}", csv.display())))?;
+        crate::results::write_with(&csv, |mut w| samples.write_csv(&mut w))?;
         files.push(csv);
         let prof = json!({
             "scenario": study.name,
@@ -558,6 +562,7 @@ fn solve_single_arm(
         "check": report,
         "compare": compare_json(arm, &others, duration),
     });
+    let mut results = None;
     if let Some(dir) = folder {
         let names: Vec<String> = files
             .iter()
@@ -581,7 +586,11 @@ fn solve_single_arm(
             obj.insert("files".into(), json!(names));
             obj.insert("tandem_version".into(), json!(env!("CARGO_PKG_VERSION")));
         }
-        write_json(dir, "summary.json", &summary_json)?;
+        results = Some(ResultsFolder {
+            dir: dir.clone(),
+            files: files.clone(),
+            summary: summary_json,
+        });
         if let Some(obj) = value.as_object_mut() {
             obj.insert("output_folder".into(), json!(dir));
         }
@@ -597,6 +606,8 @@ fn solve_single_arm(
         duration,
         check: Some(report.max_violation.max()),
         solve_ms: main.timing.solve_ms_median,
+        results,
+        resumed: false,
     })
 }
 

@@ -74,18 +74,27 @@ pub fn load_study(input: &Path, over: &Overrides) -> Result<Study, CliError> {
 
 /// Solves one file with the given overrides (shared with `tandem batch`): a benchmark problem,
 /// or a scenario of the kind its sections say ([`crate::scenario::kind_of`]).
+///
+/// The results are written atomically, `summary.json` last with the content hash of `input`
+/// ([`crate::results`]); with `opts.resume` a scenario whose results are complete is skipped.
 pub fn solve_file(input: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
-    if !is_problem_file(input)
-        && let Ok(text) = std::fs::read_to_string(input)
-    {
-        match crate::scenario::kind_of(&text) {
-            ScenarioKind::SingleArm => {}
-            ScenarioKind::Cooperative => return crate::solve_coop::solve(input, over, opts),
-            ScenarioKind::RobotAndTable => return crate::solve_table::solve(input, over, opts),
-        }
-    }
-    let study = load_study(input, over)?;
-    solve_study(&study, opts)
+    let bytes = std::fs::read(input).ok();
+    let opts = SolveOptions {
+        scenario_hash: bytes.as_deref().map(crate::results::content_hash),
+        ..opts.clone()
+    };
+    let text = bytes.as_deref().and_then(|b| std::str::from_utf8(b).ok());
+    let kind = match text {
+        Some(text) if !is_problem_file(input) => crate::scenario::kind_of(text),
+        _ => ScenarioKind::SingleArm,
+    };
+    let solved = match kind {
+        ScenarioKind::Cooperative => crate::solve_coop::solve(input, over, &opts)?,
+        ScenarioKind::RobotAndTable => crate::solve_table::solve(input, over, &opts)?,
+        ScenarioKind::SingleArm => solve_study(&load_study(input, over)?, &opts)?,
+    };
+    crate::results::finish(&solved, opts.scenario_hash.as_deref())?;
+    Ok(solved)
 }
 
 /// Runs `tandem solve`.
@@ -102,6 +111,7 @@ pub fn run(args: &SolveArgs) -> Result<serde_json::Value, CliError> {
     let opts = SolveOptions {
         repeats: args.repeat,
         progress: crate::progress::enabled(args.quiet, args.json),
+        ..Default::default()
     };
     let solved = solve_file(&args.input, &over, &opts)?;
     if !args.json && !args.quiet {

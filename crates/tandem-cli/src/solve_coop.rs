@@ -27,6 +27,13 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     if let Some(n) = over.gridpoints {
         settings.stages = n;
     }
+    let folder: PathBuf = over
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("tandem-out").join(&loaded.name));
+    if let Some(done) = crate::results::resumed(opts, &folder) {
+        return Ok(done);
+    }
     let spinner = crate::progress::spinner(
         opts.progress,
         &format!("planning {} with {}", loaded.name, method.name()),
@@ -47,24 +54,8 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
     let mut value = solve_json(&loaded.name, &sys, last, rep.as_ref(), timing)
         .map_err(|e| CliError::internal(e.to_string()))?;
-    let folder: PathBuf = over
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("tandem-out").join(&loaded.name));
-    std::fs::create_dir_all(&folder).map_err(|e| {
-        CliError::input(format!(
-            "cannot create the output folder '{}': {e}",
-            folder.display()
-        ))
-    })?;
-    let write = |name: &str, v: &serde_json::Value| -> Result<(), CliError> {
-        let f = folder.join(name);
-        let text =
-            serde_json::to_string_pretty(v).map_err(|e| CliError::internal(e.to_string()))?;
-        std::fs::write(&f, text + "\n")
-            .map_err(|e| CliError::input(format!("cannot write '{}': {e}", f.display())))
-    };
-    write("summary.json", &value)?;
+    crate::results::prepare_folder(&folder)?;
+    let mut files = Vec::new();
     let mut plot_count = 0;
     if let Some(rep) = &rep {
         let fig = figure_data(
@@ -75,17 +66,23 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         )
         .map_err(|e| CliError::internal(e.to_string()))?;
         let csv = folder.join("trajectory.csv");
-        std::fs::write(&csv, trajectory_csv(&sys, rep))
-            .map_err(|e| CliError::input(format!("cannot write '{}': {e}", csv.display())))?;
+        crate::results::write_text(&csv, &trajectory_csv(&sys, rep))?;
+        files.push(csv);
         if !over.no_plots {
             let formats = vec!["png".to_string(), "svg".to_string()];
-            plot_count = tandem_coop::plots::write_figures(&fig, &folder, &loaded.name, &formats)
-                .map_err(|e| CliError::internal(format!("plotting: {e}")))?
-                .len();
+            let plots = tandem_coop::plots::write_figures(&fig, &folder, &loaded.name, &formats)
+                .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
+            plot_count = plots.len();
+            files.extend(plots);
         }
         let fig = serde_json::to_value(&fig).map_err(|e| CliError::internal(e.to_string()))?;
-        write("figures.json", &fig)?;
+        files.push(crate::results::write_json(&folder, "figures.json", &fig)?);
     }
+    let results = crate::results::ResultsFolder {
+        dir: folder.clone(),
+        files,
+        summary: value.clone(),
+    };
     if let Some(obj) = value.as_object_mut() {
         obj.insert("output_folder".into(), serde_json::json!(folder));
     }
@@ -166,6 +163,8 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         solve_ms: timing.solve_ms_median,
         json: value,
         summary,
+        results: Some(results),
+        resumed: false,
     })
 }
 

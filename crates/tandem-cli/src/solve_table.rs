@@ -32,6 +32,9 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     if over.no_plots {
         plan.plots.clear();
     }
+    if let Some(done) = crate::results::resumed(opts, &plan.folder) {
+        return Ok(done);
+    }
     let bar = Mutex::new(None::<(String, indicatif::ProgressBar)>);
     let progress = |p: tandem_table::Progress| {
         if !opts.progress {
@@ -61,14 +64,16 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         pb.finish_and_clear();
     }
 
+    crate::results::prepare_folder(&plan.folder)?;
     let written = plots::write_report_plots(&report, &plan.folder, &plan.plots)
         .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
     let mut value = serde_json::to_value(&report).map_err(|e| CliError::internal(e.to_string()))?;
-    let summary_file = plan.folder.join("summary.json");
-    let text =
-        serde_json::to_string_pretty(&value).map_err(|e| CliError::internal(e.to_string()))?;
-    std::fs::write(&summary_file, text + "\n")
-        .map_err(|e| CliError::input(format!("cannot write '{}': {e}", summary_file.display())))?;
+    let plot_count = written.len();
+    let results = crate::results::ResultsFolder {
+        dir: plan.folder.clone(),
+        files: written,
+        summary: value.clone(),
+    };
     if let Some(obj) = value.as_object_mut() {
         obj.insert("output_folder".into(), serde_json::json!(plan.folder));
     }
@@ -104,7 +109,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         summary,
         "  results         {}/ (summary.json, {} plots)",
         plan.folder.display(),
-        written.len()
+        plot_count
     );
     let best = report.refined.as_ref().or(report.best.as_ref());
     Ok(Solved {
@@ -123,5 +128,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         solve_ms: value["timing"]["total_ms"].as_f64().unwrap_or(f64::NAN),
         json: value,
         summary,
+        results: Some(results),
+        resumed: false,
     })
 }

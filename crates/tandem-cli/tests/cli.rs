@@ -640,3 +640,102 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert_eq!(v["splits"].as_array().unwrap().len(), 121);
     assert!(v["best"]["duration"].as_f64().unwrap() > 0.0);
 }
+
+/// `tandem batch --resume` plans only the scenarios whose results are not complete: the one
+/// whose summary.json (the completion marker) is gone and the one whose file was edited.
+#[test]
+fn batch_resume_plans_only_the_incomplete_scenarios() {
+    let dir = temp_dir("resume");
+    let out = dir.join("out");
+    let base = std::fs::read_to_string(root().join("scenarios/ur5_torque.toml")).unwrap();
+    let robots = root().join("robots");
+    let base = base.replace("../robots", robots.to_str().unwrap());
+    for k in 0..3 {
+        let text = base.replace(
+            "gridpoints = 1000",
+            &format!("gridpoints = {}", 60 + 20 * k),
+        );
+        std::fs::write(dir.join(format!("case{k}.toml")), text).unwrap();
+    }
+    let batch = |extra: &[&str]| {
+        let mut args = vec![
+            "batch",
+            dir.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+        ];
+        args.extend_from_slice(extra);
+        tandem(&args)
+    };
+    let (code, stdout, stderr) = batch(&["--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = json(&stdout);
+    assert_eq!(
+        (v["solved"].as_u64(), v["skipped"].as_u64()),
+        (Some(3), Some(0))
+    );
+    // summary.json is the completion marker: it records the scenario's hash and its files.
+    let summary = |k: usize| out.join(format!("case{k}/summary.json"));
+    let s0 = std::fs::read_to_string(summary(0)).unwrap();
+    let record = &json(&s0)["completion"];
+    assert!(
+        record["scenario_hash"]
+            .as_str()
+            .unwrap()
+            .starts_with("fnv1a64:")
+    );
+    assert_eq!(record["status"], "optimal");
+    let files: Vec<&str> = record["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    assert_eq!(files, vec!["trajectory.csv", "profile.json"]);
+    // Case 1 lost its marker (as if interrupted), case 2's scenario was edited.
+    std::fs::remove_file(summary(1)).unwrap();
+    let edited = dir.join("case2.toml");
+    let text = std::fs::read_to_string(&edited).unwrap() + "\n# edited\n";
+    std::fs::write(&edited, text).unwrap();
+    let (code, stdout, stderr) = batch(&["--json", "--resume"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = json(&stdout);
+    assert_eq!(v["solved"], 3);
+    assert_eq!(
+        (v["skipped"].as_u64(), v["planned"].as_u64()),
+        (Some(1), Some(2))
+    );
+    let skipped: Vec<bool> = v["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["skipped"].as_bool().unwrap())
+        .collect();
+    assert_eq!(skipped, vec![true, false, false]);
+    assert_eq!(v["results"][0]["status"], "optimal");
+    assert!(v["results"][0]["duration"].as_f64().unwrap() > 0.0);
+    // The skipped scenario's results are untouched; the re-planned ones are complete again.
+    assert_eq!(std::fs::read_to_string(summary(0)).unwrap(), s0);
+    assert!(summary(1).is_file() && summary(2).is_file());
+    // Everything complete now: the table says so.
+    let (code, stdout, stderr) = batch(&["--resume"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("3 of 3 planned (3 skipped: complete results of an earlier run, --resume; 0 planned now)"),
+        "{stdout}"
+    );
+    // A missing result file makes the results incomplete too.
+    std::fs::remove_file(out.join("case0/trajectory.csv")).unwrap();
+    let (code, stdout, _) = batch(&["--json", "--resume"]);
+    assert_eq!(code, 0);
+    assert_eq!(json(&stdout)["results"][0]["skipped"], false);
+    assert!(out.join("case0/trajectory.csv").is_file());
+    // No temporary file is left behind.
+    for k in 0..3 {
+        for e in std::fs::read_dir(out.join(format!("case{k}"))).unwrap() {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            assert!(!name.ends_with(".tmp"), "{name}");
+        }
+    }
+}

@@ -77,7 +77,10 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, (lo - pad)..(hi + pad))
+        .build_cartesian_2d(
+            tandem_plot::axis(0.0, 1.0),
+            tandem_plot::axis(lo - pad, hi + pad),
+        )
         .map_err(err)?;
     chart
         .configure_mesh()

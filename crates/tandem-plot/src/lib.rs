@@ -2,7 +2,9 @@
 //!
 //! What every plot of Tandem shares: the bundled font (DejaVu Sans, `assets/fonts`, with its
 //! license), registered once as plotters' `"sans-serif"`; the colour palette; writing one figure
-//! as PNG and SVG; axis ranges that ignore non-finite values; series split at gaps.
+//! as PNG and SVG; axis ranges that ignore non-finite values; series split at gaps; and
+//! [`atomic`], the atomic file writer every result file of Tandem goes through (a figure is
+//! drawn in memory and written in one step, so an interrupted run leaves no truncated one).
 //!
 //! Plotters' bitmap and SVG backends are pure Rust, and with the font embedded no system
 //! library (fontconfig, freetype) is needed on any machine.
@@ -11,6 +13,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
+
+pub mod atomic;
+pub use atomic::{write_atomically, write_bytes_atomically};
 
 /// The bundled DejaVu Sans (see `assets/fonts/LICENSE-DejaVu.txt`).
 pub static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
@@ -50,7 +55,9 @@ pub type DrawResult = Result<(), String>;
 
 /// Writes `<dir>/<stem>.png` and/or `<dir>/<stem>.svg` (for each of `formats`: `"png"`,
 /// `"svg"`) of `size` pixels, on a white background, with the two drawing closures (one per
-/// backend type); registers the font first. Returns the files written.
+/// backend type); registers the font first. Each figure is drawn in memory and written
+/// atomically ([`write_atomically`]): a failed or interrupted drawing leaves no file. Returns
+/// the files written.
 pub fn write_formats(
     dir: &Path,
     stem: &str,
@@ -63,18 +70,34 @@ pub fn write_formats(
     let mut out = Vec::new();
     for f in formats {
         let file = dir.join(format!("{stem}.{f}"));
+        let write_err = |e: std::io::Error| format!("cannot write '{}': {e}", file.display());
         match f.as_str() {
             "png" => {
-                let root = BitMapBackend::new(&file, size).into_drawing_area();
-                root.fill(&WHITE).map_err(err)?;
-                png(&root)?;
-                root.present().map_err(err)?;
+                let (w, h) = size;
+                let mut pixels = vec![0u8; 3 * w as usize * h as usize];
+                {
+                    let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+                    root.fill(&WHITE).map_err(err)?;
+                    png(&root)?;
+                    root.present().map_err(err)?;
+                }
+                write_atomically(&file, |out| {
+                    use image::ImageEncoder;
+                    image::codecs::png::PngEncoder::new(out)
+                        .write_image(&pixels, w, h, image::ColorType::Rgb8)
+                        .map_err(std::io::Error::other)
+                })
+                .map_err(write_err)?;
             }
             "svg" => {
-                let root = SVGBackend::new(&file, size).into_drawing_area();
-                root.fill(&WHITE).map_err(err)?;
-                svg(&root)?;
-                root.present().map_err(err)?;
+                let mut text = String::new();
+                {
+                    let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+                    root.fill(&WHITE).map_err(err)?;
+                    svg(&root)?;
+                    root.present().map_err(err)?;
+                }
+                write_bytes_atomically(&file, text.as_bytes()).map_err(write_err)?;
             }
             other => return Err(format!("unknown plot format '{other}' (png or svg)")),
         }
@@ -98,6 +121,50 @@ pub fn finite_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
         return (lo - 0.5 - lo.abs() * 0.1, hi + 0.5 + hi.abs() * 0.1);
     }
     (lo, hi)
+}
+
+/// Largest magnitude of an axis end: beyond it plotters' tick arithmetic overflows.
+pub const AXIS_LIMIT: f64 = 1e300;
+
+/// The axis range `lo..hi` made drawable: plotters' tick computation loops forever on an
+/// infinite or NaN end and on a range narrower than its floating-point resolution (such as
+/// `1.0..1.0 + 1e-14`), so a non-finite end is replaced (`0..1` when both are), the ends are
+/// clamped to `+-AXIS_LIMIT` and ordered, and a range narrower than `1e-9 (1 + |end|)` is
+/// widened as [`finite_range`] widens equal values. Every chart of Tandem builds its axes
+/// through it (or [`log_axis`]).
+pub fn axis(lo: f64, hi: f64) -> std::ops::Range<f64> {
+    let (lo, hi) = match (lo.is_finite(), hi.is_finite()) {
+        (true, true) => (lo.min(hi), lo.max(hi)),
+        (true, false) => (lo, lo + 1.0),
+        (false, true) => (hi - 1.0, hi),
+        (false, false) => (0.0, 1.0),
+    };
+    let (lo, hi) = (
+        lo.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+        hi.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+    );
+    if hi - lo < 1e-9 * (1.0 + lo.abs().max(hi.abs())) {
+        return (lo - 0.5 - lo.abs() * 0.1)..(hi + 0.5 + hi.abs() * 0.1);
+    }
+    lo..hi
+}
+
+/// A drawable range for a logarithmic axis: both ends positive and finite (a bad lower end
+/// becomes a tenth of the upper one, a bad upper end 1), ordered, at least a factor 1.001 apart,
+/// within `1/AXIS_LIMIT..AXIS_LIMIT`.
+pub fn log_axis(lo: f64, hi: f64) -> std::ops::Range<f64> {
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    let hi = if ok(hi) { hi.min(AXIS_LIMIT) } else { 1.0 };
+    let lo = if ok(lo) {
+        lo.min(AXIS_LIMIT)
+    } else {
+        hi / 10.0
+    };
+    let (lo, hi) = (lo.min(hi).max(1.0 / AXIS_LIMIT), hi.max(lo));
+    if hi < 1.001 * lo {
+        return (lo / 2.0)..(hi * 2.0);
+    }
+    lo..hi
 }
 
 /// The points `(x, y)` split at non-finite values into drawable runs.
@@ -143,6 +210,56 @@ mod tests {
     }
 
     #[test]
+    fn axes_are_always_drawable() {
+        let cases = [
+            (f64::INFINITY, f64::NEG_INFINITY),
+            (f64::NAN, 1.0),
+            (2.0, 2.0 + 1e-13),
+            (-1e308, 1e308),
+            (5.0, f64::INFINITY),
+            (3.0, 1.0),
+            (0.0, 0.0),
+        ];
+        for (lo, hi) in cases {
+            let r = axis(lo, hi);
+            assert!(
+                r.start.is_finite() && r.end.is_finite() && r.end > r.start,
+                "{lo}..{hi} -> {r:?}"
+            );
+            assert!(r.end - r.start >= 1e-9 * (1.0 + r.start.abs().max(r.end.abs())));
+            // plotters computes its ticks on it (this looped forever on the raw ranges).
+            let frame = |root: &DrawingArea<SVGBackend, Shift>| -> DrawResult {
+                let mut chart = ChartBuilder::on(root)
+                    .x_label_area_size(30)
+                    .y_label_area_size(30)
+                    .build_cartesian_2d(axis(0.0, 1.0), r.clone())
+                    .map_err(err)?;
+                chart.configure_mesh().draw().map_err(err)?;
+                Ok(())
+            };
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, (200, 150)).into_drawing_area();
+                frame(&root).unwrap();
+            }
+            assert!(text.contains("<svg"));
+        }
+        assert_eq!(axis(0.0, 2.0), 0.0..2.0);
+        for (lo, hi) in [
+            (-1.0, 10.0),
+            (0.0, 0.0),
+            (f64::NAN, f64::INFINITY),
+            (1e-3, 1e-3),
+        ] {
+            let r = log_axis(lo, hi);
+            assert!(
+                r.start > 0.0 && r.end > r.start && r.end.is_finite(),
+                "{r:?}"
+            );
+        }
+    }
+
+    #[test]
     fn a_figure_is_written_in_both_formats() {
         let dir = std::env::temp_dir().join(format!("tandem-plot-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -158,6 +275,10 @@ mod tests {
         .unwrap();
         assert_eq!(files.len(), 2);
         assert!(files.iter().all(|f| f.is_file()));
+        let png = std::fs::read(&files[0]).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let svg = std::fs::read_to_string(&files[1]).unwrap();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         let gif = ["gif".to_string()];
         assert!(
             write_formats(&dir, "t", &gif, (10, 10), &|r| frame(r, "a"), &|r| frame(

@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-use tandem_plot::{COLORS, DrawResult, err, write_formats};
+use tandem_plot::{COLORS, DrawResult, axis, err, log_axis, write_formats};
 
 const INFEASIBLE: RGBColor = RGBColor(200, 200, 200);
 
@@ -108,7 +108,7 @@ fn draw_heat<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &HeatMap) -> 
         .margin(12)
         .x_label_area_size(50)
         .y_label_area_size(60)
-        .build_cartesian_2d(a0..a1, b0..b1)
+        .build_cartesian_2d(axis(a0, a1), axis(b0, b1))
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -165,7 +165,7 @@ fn draw_heat<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, h: &HeatMap) -> 
         .margin_bottom(62)
         .margin_right(12)
         .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, v0.min(v1)..v1.max(v0 + 1e-12))
+        .build_cartesian_2d(axis(0.0, 1.0), axis(v0.min(v1), v1.max(v0)))
         .map_err(err)?;
     cb.configure_mesh()
         .disable_mesh()
@@ -286,7 +286,7 @@ fn draw_joints<DB: DrawingBackend>(
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(55)
-            .build_cartesian_2d(0.0..t_max, y0..y1)
+            .build_cartesian_2d(axis(0.0, t_max), axis(y0, y1))
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -440,11 +440,15 @@ fn draw_lines<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &LinePlot) -
     if p.log_x {
         finish!(
             builder
-                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                .build_cartesian_2d(log_axis(x0, x1).log_scale(), axis(y0, y1))
                 .map_err(err)?
         );
     } else {
-        finish!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?);
+        finish!(
+            builder
+                .build_cartesian_2d(axis(x0, x1), axis(y0, y1))
+                .map_err(err)?
+        );
     }
     Ok(())
 }

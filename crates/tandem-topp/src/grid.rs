@@ -35,6 +35,10 @@ impl Default for AutoGridSettings {
     }
 }
 
+/// Most stages of a uniform grid ([`Grid::uniform`]): beyond it the gridpoints alone would
+/// take gigabytes, and a count such as `2^63` cannot be allocated at all.
+pub const MAX_UNIFORM_STAGES: usize = 10_000_000;
+
 impl Grid {
     /// `stages` equal stages over `domain` (numpy's `linspace(a, b, stages + 1)`: the points
     /// are `a + i * (b - a) / stages`, the last exactly `b`).
@@ -42,6 +46,11 @@ impl Grid {
         let (a, b) = domain;
         if stages == 0 {
             return Err(ToppError::Grid("a grid needs at least one stage".into()));
+        }
+        if stages > MAX_UNIFORM_STAGES {
+            return Err(ToppError::Grid(format!(
+                "{stages} stages: a uniform grid has at most {MAX_UNIFORM_STAGES}"
+            )));
         }
         if !(a.is_finite() && b.is_finite() && a < b) {
             return Err(ToppError::Grid(format!(
@@ -171,6 +180,16 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_absurd_stage_count_is_an_error_not_a_panic() {
+        // A scenario's `corner_stages = 9223372036854775807` once panicked here (capacity
+        // overflow).
+        let e = Grid::uniform((0.0, 1.0), i64::MAX as usize).unwrap_err();
+        assert!(e.to_string().contains("at most 10000000"), "{e}");
+        assert!(Grid::uniform((0.0, 1.0), MAX_UNIFORM_STAGES + 1).is_err());
+        assert_eq!(Grid::uniform((0.0, 1.0), 3).unwrap().points().len(), 4);
+    }
 
     #[test]
     fn uniform_grid_matches_linspace() {
