@@ -198,17 +198,117 @@ fn compare_json(arm: &SingleArm, runs: &[PlanRun], main_duration: f64) -> Vec<Va
                     "sd_sq": p.x,
                 })
             }
-            Outcome::Infeasible(inf) => json!({
-                "method": r.method.name(),
-                "status": "infeasible",
-                "message": inf.message,
-                "s": inf.s,
-                "gridpoint": inf.gridpoint,
-                "constraint": inf.constraint,
-                "timing": r.timing,
-            }),
+            Outcome::Infeasible(inf) => {
+                let mut v = json!({
+                    "method": r.method.name(),
+                    "status": "infeasible",
+                    "message": infeasible_message(arm, inf),
+                    "s": inf.s,
+                    "gridpoint": inf.gridpoint,
+                    "constraint": inf.constraint,
+                    "timing": r.timing,
+                });
+                add_cause_json(arm, inf, &mut v);
+                v
+            }
         })
         .collect()
+}
+
+/// The factor that the user's limits of kind `limit` (`"joint_torque"`, ...) carry on the
+/// robot description's own limits (`torque = { scale = 0.2 }` gives 0.2, `"model"` 1), when
+/// every joint carries the same one and the bounds are symmetric.
+fn limit_scale(arm: &SingleArm, limit: &str) -> Option<f64> {
+    let l = &arm.limits;
+    let (bounds, model): (_, Vec<f64>) = match limit {
+        "joint_torque" => (
+            l.torque.as_ref()?,
+            arm.model
+                .bodies()
+                .iter()
+                .map(|b| b.joint.limits.effort)
+                .collect(),
+        ),
+        "joint_velocity" => (
+            l.velocity.as_ref()?,
+            arm.model
+                .bodies()
+                .iter()
+                .map(|b| b.joint.limits.velocity)
+                .collect(),
+        ),
+        "joint_acceleration" => (
+            l.acceleration.as_ref()?,
+            arm.model
+                .bodies()
+                .iter()
+                .map(|b| b.joint.limits.acceleration)
+                .collect(),
+        ),
+        _ => return None,
+    };
+    let ratios: Vec<f64> = bounds
+        .upper
+        .iter()
+        .zip(&bounds.lower)
+        .zip(&model)
+        .map(|((u, l), m)| {
+            if *l == -*u && m.is_finite() && *m > 0.0 {
+                u / m
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let first = *ratios.first()?;
+    (first.is_finite()
+        && ratios
+            .iter()
+            .all(|r| (r - first).abs() <= 1e-9 * first.abs()))
+    .then_some(first)
+}
+
+/// The message of an infeasible outcome, with the remedy in the scenario's terms (a torque
+/// scale) when the diagnosis gives one.
+fn infeasible_message(arm: &SingleArm, inf: &tandem_topp::Infeasibility) -> String {
+    match inf.cause.as_deref() {
+        Some(c) => {
+            let scale = c
+                .remedy
+                .as_ref()
+                .and_then(|r| r.factor.and(limit_scale(arm, &r.limit)));
+            c.message(scale)
+        }
+        None => inf.message.clone(),
+    }
+}
+
+/// The diagnosis's fields of an infeasible outcome: `cause` (its kind), `joint`, `limit`,
+/// `s_range`, `gridpoint_range`, `remedy`, `rest_violations`.
+fn add_cause_json(arm: &SingleArm, inf: &tandem_topp::Infeasibility, v: &mut Value) {
+    let Some(c) = inf.cause.as_deref() else {
+        return;
+    };
+    let remedy = c.remedy.as_ref().map(|r| {
+        let scale = r.factor.and(limit_scale(arm, &r.limit));
+        json!({
+            "limit": r.limit,
+            "factor": r.factor,
+            "scale": scale.zip(r.factor).map(|(s, f)| s * f),
+            "constraint": r.constraint,
+            "bound": r.side,
+            "needed": r.needed,
+        })
+    });
+    if let Some(obj) = v.as_object_mut() {
+        obj.insert("cause".into(), json!(c.kind));
+        obj.insert("joint".into(), json!(c.joint));
+        obj.insert("limit".into(), json!(c.limit));
+        obj.insert("s_range".into(), json!(c.s_range));
+        obj.insert("gridpoint_range".into(), json!(c.gridpoints));
+        obj.insert("remedy".into(), json!(remedy));
+        obj.insert("rest_violations".into(), json!(c.rest));
+    }
 }
 
 fn plot_grid(grid: &[f64]) -> Vec<f64> {
@@ -406,11 +506,12 @@ fn solve_single_arm(
     let phase_title = |extra: &str| format!("{}: phase plane{extra}", study.name);
     let profile = match &main.outcome {
         Outcome::Infeasible(inf) => {
-            let value = json!({
+            let message = infeasible_message(arm, inf);
+            let mut value = json!({
                 "status": "infeasible",
                 "scenario": study.name,
                 "method": main.method.name(),
-                "message": inf.message,
+                "message": message,
                 "s": inf.s,
                 "gridpoint": inf.gridpoint,
                 "constraint": inf.constraint,
@@ -418,6 +519,7 @@ fn solve_single_arm(
                 "timing": main.timing,
                 "compare": compare_json(arm, &others, f64::INFINITY),
             });
+            add_cause_json(arm, inf, &mut value);
             if let (Some(dir), Some(mvc)) = (folder, &mvc) {
                 if want_plots {
                     let pp = PhasePlane {
@@ -439,7 +541,7 @@ fn solve_single_arm(
                 main.method.name(),
                 grid.stages()
             );
-            let _ = writeln!(summary, "  why             {}", inf.message);
+            let _ = writeln!(summary, "  why             {message}");
             if let Some(c) = &inf.constraint {
                 let _ = writeln!(summary, "  binding limit   {c} at s = {:.4}", inf.s);
             }
@@ -466,7 +568,7 @@ fn solve_single_arm(
                 status: Status::Infeasible,
                 json: value,
                 summary,
-                message: inf.message.clone(),
+                message,
                 duration: f64::INFINITY,
                 check: None,
                 solve_ms: main.timing.solve_ms_median,
@@ -691,7 +793,11 @@ fn summary_text(
                 r.timing.solve_ms_median
             ),
             Outcome::Infeasible(inf) => {
-                format!("{}: infeasible ({})", r.method.name(), inf.message)
+                format!(
+                    "{}: infeasible ({})",
+                    r.method.name(),
+                    infeasible_message(arm, inf)
+                )
             }
         };
         let _ = writeln!(s, "  compared        {line}");

@@ -640,3 +640,136 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert_eq!(v["splits"].as_array().unwrap().len(), 121);
     assert!(v["best"]["duration"].as_f64().unwrap() > 0.0);
 }
+
+/// The quick-start scenario with `torque = { scale = <scale> }`, written into `dir`.
+fn quickstart_with_torque_scale(dir: &Path, scale: f64) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("scenarios/panda_quickstart.toml")).unwrap();
+    let urdf = root().join("robots/panda.urdf").display().to_string();
+    let text = text
+        .replace("\"../robots/panda.urdf\"", &format!("{urdf:?}"))
+        .replace(
+            "torque = \"model\"",
+            &format!("torque = {{ scale = {scale} }}"),
+        );
+    assert!(text.contains(&format!("scale = {scale}")));
+    let file = dir.join(format!("quickstart_torque_{scale}.toml"));
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+/// Solves `file` with each planner (`--json`, no output folder): exit code, stderr and the
+/// JSON report per planner.
+fn solve_with_each_planner(file: &Path, out: &Path, extra: &[&str]) -> Vec<(i32, String, Value)> {
+    ["ra", "ni", "dp"]
+        .iter()
+        .map(|m| {
+            let o = out.join(m);
+            let mut args = vec![
+                "solve",
+                file.to_str().unwrap(),
+                "--method",
+                m,
+                "--json",
+                "--no-plots",
+                "--out",
+                o.to_str().unwrap(),
+            ];
+            args.extend_from_slice(extra);
+            let (code, stdout, stderr) = tandem(&args);
+            (code, stderr, json(&stdout))
+        })
+        .collect()
+}
+
+#[test]
+fn gravity_beyond_scaled_torque_limits_is_blamed_with_joint_range_and_scale() {
+    let dir = temp_dir("gravity-blame");
+    for scale in [0.2, 0.01] {
+        let file = quickstart_with_torque_scale(&dir, scale);
+        let runs = solve_with_each_planner(&file, &dir, &[]);
+        for (code, stderr, v) in &runs {
+            assert_eq!(*code, 2, "scale {scale}: {stderr}");
+            let m = v["message"].as_str().unwrap();
+            // Gravity on panda_joint4 exceeds its limit along the whole path (its gravity
+            // torque reaches 23.41 N m; 0.2 * 87 N m = 17.4 N m), and the robot cannot even
+            // start; the torque limits hold at rest from scale 0.509 (panda_joint2 needs it:
+            // 44.21 N m of gravity against 87 N m).
+            for part in [
+                "the plan cannot start at s = 0.000 (gridpoint 0)",
+                "gravity alone exceeds joint_torque[panda_joint4] on s = 0.000..1.000 (gridpoints 0..1000)",
+                "|tau| up to 23.41 N m",
+                "the torque limits hold at rest from scale 0.509",
+            ] {
+                assert!(m.contains(part), "scale {scale}: '{part}' not in: {m}");
+            }
+            assert!(stderr.contains(m), "{stderr}");
+            assert_eq!(v["cause"], "cannot_start", "{v}");
+            assert_eq!(v["joint"], "panda_joint4", "{v}");
+            assert_eq!(v["limit"], "joint_torque", "{v}");
+            assert_eq!(v["s_range"], serde_json::json!([0.0, 1.0]), "{v}");
+            assert_eq!(v["gridpoint"], 0, "{v}");
+            assert_eq!(v["constraint"], "joint_torque[panda_joint4]", "{v}");
+            let r = &v["remedy"];
+            assert_eq!(r["limit"], "joint_torque", "{v}");
+            let needed = r["scale"].as_f64().unwrap();
+            assert!((needed - 0.509).abs() < 1e-3, "{v}");
+            assert!(
+                (r["factor"].as_f64().unwrap() * scale - needed).abs() < 1e-12,
+                "{v}"
+            );
+        }
+        // The three planners agree on the cause, word for word.
+        let messages: Vec<&str> = runs
+            .iter()
+            .map(|(_, _, v)| v["message"].as_str().unwrap())
+            .collect();
+        assert!(messages.windows(2).all(|w| w[0] == w[1]), "{messages:?}");
+    }
+}
+
+#[test]
+fn an_acceleration_bound_above_zero_is_infeasible_from_gridpoint_0() {
+    let dir = temp_dir("accel-above-zero");
+    let text = std::fs::read_to_string(root().join("bench/problems/a_panda_va.json")).unwrap();
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["urdf"] = Value::String(root().join("robots/panda.urdf").display().to_string());
+    let lower = v["constraints"]["joint_acceleration"]["lower"]
+        .as_array_mut()
+        .unwrap();
+    for x in lower.iter_mut() {
+        *x = serde_json::json!(1e-300);
+    }
+    let file = dir.join("acceleration_above_zero.json");
+    std::fs::write(&file, serde_json::to_string(&v).unwrap()).unwrap();
+    let runs = solve_with_each_planner(&file, &dir, &["--gridpoints", "1000"]);
+    for (code, stderr, v) in &runs {
+        assert_eq!(*code, 2, "{stderr}");
+        let m = v["message"].as_str().unwrap();
+        assert!(
+            m.contains("the plan cannot start at s = 0.000 (gridpoint 0)"),
+            "{m}"
+        );
+        let joint = v["joint"].as_str().unwrap();
+        assert!(joint.starts_with("panda_joint"), "{v}");
+        assert!(
+            m.contains(&format!("joint_acceleration[{joint}] excludes zero")),
+            "{m}"
+        );
+        assert!(
+            m.contains(&format!(
+                "the lower bound of joint_acceleration[{joint}] must be at most 0"
+            )),
+            "{m}"
+        );
+        assert_eq!(v["cause"], "cannot_start", "{v}");
+        assert_eq!(v["limit"], "joint_acceleration", "{v}");
+        assert_eq!(v["gridpoint"], 0, "{v}");
+        assert_eq!(v["remedy"]["bound"], "lower", "{v}");
+        assert_eq!(v["remedy"]["needed"], 0.0, "{v}");
+    }
+    let messages: Vec<&str> = runs
+        .iter()
+        .map(|(_, _, v)| v["message"].as_str().unwrap())
+        .collect();
+    assert!(messages.windows(2).all(|w| w[0] == w[1]), "{messages:?}");
+}

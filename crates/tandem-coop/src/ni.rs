@@ -479,6 +479,7 @@ fn infeasible<O: PhaseOracle>(ctx: &mut Ctx<'_, O>, s: Real, k: usize, why: Stri
                     .map(|c| format!("; binding limit: {c}"))
                     .unwrap_or_default()
             ),
+            cause: None,
         }),
         node_u: Vec::new(),
         mvc_contacts: 0,

@@ -74,6 +74,7 @@ fn infeasible(
                 .map(|c| format!("; binding limit: {c}"))
                 .unwrap_or_default()
         ),
+        cause: None,
     })
 }
 

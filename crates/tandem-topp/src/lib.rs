@@ -13,7 +13,8 @@
 //!   at any `s` (the admissible-acceleration oracle [`PointRows::u_bounds`] of NI and DP), and
 //!   [`GridRows`] on a whole [`Grid`] (what RA reads).
 //! * Planners ([`planners`]) return an [`Outcome`]: a [`Profile`] or an [`Infeasibility`] that
-//!   says where and which limit.
+//!   says where and which limit; [`diagnose`] names its cause (limits that cannot hold at
+//!   rest, ends that are not admissible) and the remedy.
 //! * [`problem_file`] reads the JSON benchmark problems of the shared fixtures.
 //!
 //! Notation and units: `docs/notation.md`.
@@ -24,6 +25,7 @@ pub use tandem_model::Real;
 pub mod checker;
 mod constraint;
 pub mod constraints;
+pub mod diagnose;
 mod error;
 mod evaluator;
 mod grid;
@@ -37,6 +39,7 @@ pub mod sample;
 pub mod trajectory;
 
 pub use constraint::{AsAny, Constraint, PathPoint, Scratch};
+pub use diagnose::{Cause, CauseKind, Remedy, RestViolation};
 pub use error::{Result, ToppError};
 pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows};
 pub use grid::{AutoGridSettings, Grid};

@@ -162,6 +162,9 @@ pub struct Infeasibility {
     pub constraint: Option<String>,
     /// A sentence for the user.
     pub message: String,
+    /// What causes it and what would make it feasible (see [`crate::diagnose`]); `None` when
+    /// not diagnosed.
+    pub cause: Option<Box<crate::diagnose::Cause>>,
 }
 
 /// The answer of a planner: a profile, or where the problem is infeasible.

@@ -10,6 +10,7 @@
 //! [`RaSettings::recovery_tolerance`]) is resolved by taking the midpoint of the crossed bounds.
 
 use crate::Real;
+use crate::diagnose::{check_ends_on_grid, explain, infeasible_ends};
 use crate::error::{Result, ToppError};
 use crate::evaluator::GridRows;
 use crate::grid::Grid;
@@ -71,6 +72,12 @@ pub fn solve_ra_rows(
     let mut ra = Stage::new(rows, settings);
     let n = rows.grid.stages();
     let mut k: Vec<Option<[Real; 2]>> = vec![None; n + 1];
+    if let Some(cause) = check_ends_on_grid(problem, rows) {
+        return Ok(RaResult {
+            outcome: Outcome::Infeasible(infeasible_ends(problem, rows, Method::Ra, cause)),
+            controllable_sets: k,
+        });
+    }
     let x_end = problem.sd_end * problem.sd_end;
     let tol_n = 1e-9 * rows.x_hi[n].abs().max(1.0);
     if x_end > rows.x_hi[n] + tol_n || x_end < rows.x_lo[n] - tol_n {
@@ -80,12 +87,18 @@ pub fn solve_ra_rows(
             rows.x_hi[n].max(0.0).sqrt()
         );
         return Ok(RaResult {
-            outcome: Outcome::Infeasible(Infeasibility {
-                s: rows.grid.points()[n],
-                gridpoint: Some(n),
-                constraint: rows.x_hi_row[n].map(|id| problem.row_name(id)),
-                message,
-            }),
+            outcome: Outcome::Infeasible(explain(
+                problem,
+                rows,
+                Method::Ra,
+                Infeasibility {
+                    s: rows.grid.points()[n],
+                    gridpoint: Some(n),
+                    constraint: rows.x_hi_row[n].map(|id| problem.row_name(id)),
+                    message,
+                    cause: None,
+                },
+            )),
             controllable_sets: k,
         });
     }
@@ -105,12 +118,18 @@ pub fn solve_ra_rows(
                         .unwrap_or_default()
                 );
                 return Ok(RaResult {
-                    outcome: Outcome::Infeasible(Infeasibility {
-                        s: rows.grid.points()[i],
-                        gridpoint: Some(i),
-                        constraint,
-                        message,
-                    }),
+                    outcome: Outcome::Infeasible(explain(
+                        problem,
+                        rows,
+                        Method::Ra,
+                        Infeasibility {
+                            s: rows.grid.points()[i],
+                            gridpoint: Some(i),
+                            constraint,
+                            message,
+                            cause: None,
+                        },
+                    )),
                     controllable_sets: k,
                 });
             }
@@ -128,12 +147,18 @@ pub fn solve_ra_rows(
             rows.grid.points()[0]
         );
         return Ok(RaResult {
-            outcome: Outcome::Infeasible(Infeasibility {
-                s: rows.grid.points()[0],
-                gridpoint: Some(0),
-                constraint: None,
-                message,
-            }),
+            outcome: Outcome::Infeasible(explain(
+                problem,
+                rows,
+                Method::Ra,
+                Infeasibility {
+                    s: rows.grid.points()[0],
+                    gridpoint: Some(0),
+                    constraint: None,
+                    message,
+                    cause: None,
+                },
+            )),
             controllable_sets: k,
         });
     }
@@ -159,15 +184,21 @@ pub fn solve_ra_rows(
             Err(culprit) => {
                 let constraint = culprit.map(|id| problem.row_name(id));
                 return Ok(RaResult {
-                    outcome: Outcome::Infeasible(Infeasibility {
-                        s: rows.grid.points()[i],
-                        gridpoint: Some(i),
-                        constraint,
-                        message: format!(
-                            "numerical failure in the forward pass at gridpoint {i} (s = {:.6}): the controllable set was not reachable",
-                            rows.grid.points()[i]
-                        ),
-                    }),
+                    outcome: Outcome::Infeasible(explain(
+                        problem,
+                        rows,
+                        Method::Ra,
+                        Infeasibility {
+                            s: rows.grid.points()[i],
+                            gridpoint: Some(i),
+                            constraint,
+                            message: format!(
+                                "numerical failure in the forward pass at gridpoint {i} (s = {:.6}): the controllable set was not reachable",
+                                rows.grid.points()[i]
+                            ),
+                            cause: None,
+                        },
+                    )),
                     controllable_sets: k,
                 });
             }

@@ -398,7 +398,7 @@ fn solve_dp_rows_once(
     let t = Tables::new(problem, rows, settings)?;
     let torques_from_model = t.torque_origin == TorqueOrigin::Model;
     let infeasible = |inf: Infeasibility| DpResult {
-        outcome: Outcome::Infeasible(inf),
+        outcome: Outcome::Infeasible(crate::diagnose::explain(problem, rows, Method::Dp, inf)),
         cost: Real::INFINITY,
         time: Real::INFINITY,
         energy: None,
@@ -413,6 +413,10 @@ fn solve_dp_rows_once(
     let name = |id: Option<RowId>| id.map(|id| problem.row_name(id));
     let x0 = problem.sd_start * problem.sd_start;
     let xn = problem.sd_end * problem.sd_end;
+    if let Some(cause) = crate::diagnose::check_ends_on_grid(problem, rows) {
+        let inf = crate::diagnose::infeasible_ends(problem, rows, Method::Dp, cause);
+        return Ok(infeasible(inf));
+    }
     if let Some(inf) = check_boundaries(&t, x0, xn) {
         return Ok(infeasible(inf));
     }
@@ -435,6 +439,7 @@ fn solve_dp_rows_once(
                         binding_suffix(&constraint)
                     ),
                     constraint,
+                    cause: None,
                 }));
             }
         }
@@ -525,6 +530,7 @@ fn solve_dp_rows_once(
                         binding_suffix(&constraint)
                     ),
                     constraint,
+                    cause: None,
                 }));
             }
             let sd = pass.trace(n);
@@ -742,6 +748,7 @@ fn check_boundaries(t: &Tables, x0: Real, xn: Real) -> Option<Infeasibility> {
                 binding_suffix(&constraint)
             ),
             constraint,
+            cause: None,
         });
     }
     let end = if !t.in_speed_bounds(n, xn) {
@@ -764,6 +771,7 @@ fn check_boundaries(t: &Tables, x0: Real, xn: Real) -> Option<Infeasibility> {
                 binding_suffix(&constraint)
             ),
             constraint,
+            cause: None,
         });
     }
     None

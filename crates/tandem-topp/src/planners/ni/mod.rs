@@ -84,11 +84,12 @@ mod passes;
 mod sets;
 
 use crate::Real;
+use crate::diagnose;
 use crate::error::{Result, ToppError};
 use crate::evaluator::{Evaluator, GridRows};
 use crate::grid::Grid;
 use crate::problem::Problem;
-use crate::profile::{Method, Outcome, Profile};
+use crate::profile::{Infeasibility, Method, Outcome, Profile};
 use crate::rows::PointRows;
 use passes::{FineGrid, Solver};
 
@@ -300,10 +301,25 @@ pub fn solve_ni_detailed(
 ) -> Result<NiResult> {
     settings.validate()?;
     problem.validate()?;
+    // The integration grid checks that `grid` lies in the path's domain before rows are built.
+    let mut first = Some(FineGrid::new(problem, grid, settings, &[])?);
+    let rows = GridRows::build(problem, grid)?;
+    let infeasible = |inf: Infeasibility, stats: NiStats| NiResult {
+        outcome: Outcome::Infeasible(inf),
+        curve: None,
+        stats,
+    };
+    if let Some(cause) = diagnose::check_ends_on_grid(problem, &rows) {
+        let inf = diagnose::infeasible_ends(problem, &rows, Method::Ni, cause);
+        return Ok(infeasible(inf, NiStats::default()));
+    }
     let mut zones: Vec<(Real, Real)> = Vec::new();
     let mut refinements = 0;
     let (solver, ctl, fw) = loop {
-        let fg = FineGrid::new(problem, grid, settings, &zones)?;
+        let fg = match first.take() {
+            Some(fg) => fg,
+            None => FineGrid::new(problem, grid, settings, &zones)?,
+        };
         let mut solver = Solver::new(problem, fg, settings)?;
         solver.stats.steps = solver.fg.steps();
         solver.stats.refinements = refinements;
@@ -324,18 +340,15 @@ pub fn solve_ni_detailed(
                 refinements += 1;
             }
             _ => {
-                return Ok(NiResult {
-                    outcome: Outcome::Infeasible(failure.infeasibility),
-                    curve: None,
-                    stats: solver.stats,
-                });
+                let inf = diagnose::explain(problem, &rows, Method::Ni, failure.infeasibility);
+                return Ok(infeasible(inf, solver.stats));
             }
         }
     };
     let fg = &solver.fg;
     let n = grid.stages();
     let mut x: Vec<Real> = fg.out.iter().map(|&k| fw.x[k]).collect();
-    let fit = gridfit::fit_to_grid(&GridRows::build(problem, grid)?, &mut x);
+    let fit = gridfit::fit_to_grid(&rows, &mut x);
     let mut stats = solver.stats;
     stats.gridpoints_lowered = fit.lowered;
     stats.unfit_stages = fit.unresolved;

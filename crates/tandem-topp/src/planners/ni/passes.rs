@@ -383,6 +383,7 @@ impl<'p> Solver<'p> {
             gridpoint: self.fg.gridpoint(k),
             constraint: constraint.map(|id| self.problem.row_name(id)),
             message,
+            cause: None,
         }
     }
 
