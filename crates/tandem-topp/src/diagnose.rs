@@ -130,6 +130,14 @@ pub struct Cause {
     pub s_range: [Real; 2],
     /// Where a start or stop fails: path parameter and gridpoint.
     pub at: Option<(Real, Option<usize>)>,
+    /// The first gridpoints (first and last, contiguous) where no path speed at all is
+    /// admissible, among those where the limits fail at rest, with their path parameters.
+    pub no_speed: Option<([usize; 2], [Real; 2])>,
+    /// The boundary speed of a failed start or stop (`sd_start` or `sd_end`).
+    pub boundary_speed: Option<Real>,
+    /// For a failed start or stop at a velocity-type limit: the path speeds it admits there,
+    /// `[min, max]`.
+    pub speed_interval: Option<[Real; 2]>,
     /// Gridpoints where it fails (first and last), when on a grid.
     pub gridpoints: Option<[usize; 2]>,
     /// The row that conflicts with [`Cause::constraint`] at a failed start or stop.
@@ -288,6 +296,19 @@ pub fn check_ends(problem: &Problem, start: &PointRows, end: &PointRows) -> Opti
     };
     let mut cause = Cause::new(problem, kind, failure.row, [p.s, p.s], None);
     cause.at = Some((p.s, None));
+    cause.boundary_speed = Some(if kind == CauseKind::CannotStart {
+        problem.sd_start
+    } else {
+        problem.sd_end
+    });
+    let x = if kind == CauseKind::CannotStart {
+        x0
+    } else {
+        xn
+    };
+    if outside(x, 0.0, p.x_lo, p.x_hi).is_some() {
+        cause.speed_interval = Some([p.x_lo.max(0.0).sqrt(), p.x_hi.max(0.0).sqrt()]);
+    }
     cause.other = failure.other.map(|id| problem.row_name(id));
     cause.other_row = failure.other;
     cause.wrong_sign = failure.wrong_sign;
@@ -508,6 +529,9 @@ impl Cause {
             s_range,
             gridpoints,
             at: None,
+            no_speed: None,
+            boundary_speed: None,
+            speed_interval: None,
             other: None,
             wrong_sign: false,
             row,
@@ -556,6 +580,23 @@ impl Cause {
                 };
                 let (s, g) = self.at.unwrap_or((self.s_range[0], first_g));
                 out.push_str(&format!("the plan cannot {what} at {}", at(s, g)));
+                let which = if self.kind == CauseKind::CannotStart {
+                    "start speed sd_start"
+                } else {
+                    "end speed sd_end"
+                };
+                if let (Some(v), Some([lo, hi]), Some(c)) =
+                    (self.boundary_speed, self.speed_interval, &self.constraint)
+                {
+                    out.push_str(&format!(
+                        ": the {which} = {} is outside what {c} admits there (sdot in [{}, {}])",
+                        fmt_value(v),
+                        fmt_value(lo),
+                        fmt_value(hi)
+                    ));
+                } else if let Some(v) = self.boundary_speed.filter(|v| *v != 0.0) {
+                    out.push_str(&format!(" with the {which} = {}", fmt_value(v)));
+                }
                 let own = self
                     .main_violation()
                     .filter(|v| Some(&v.constraint) == self.constraint.as_ref());
@@ -579,7 +620,7 @@ impl Cause {
                         "{}{c} needs a {sign} path acceleration at rest there",
                         if own.is_some() { "; " } else { ": " }
                     )),
-                    (Some(c), None) if own.is_none() => {
+                    (Some(c), None) if own.is_none() && self.speed_interval.is_none() => {
                         out.push_str(&format!(": {c} cannot hold there"))
                     }
                     _ => {}
@@ -588,6 +629,12 @@ impl Cause {
             CauseKind::Rest => {
                 if let Some(v) = self.rest.first() {
                     out.push_str(&self.describe(v));
+                }
+                if let Some((g, s)) = self.no_speed {
+                    out.push_str(&format!(
+                        "; no path speed at all is admissible on s = {:.3}..{:.3} (gridpoints {}..{})",
+                        s[0], s[1], g[0], g[1]
+                    ));
                 }
             }
             CauseKind::Controllability => {
@@ -800,6 +847,34 @@ fn remedy_for(main: &RestViolation, all: &[RestViolation]) -> Remedy {
     }
 }
 
+/// The first contiguous gridpoints, among those where the limits fail at rest, where no path
+/// speed at all is admissible (compared with the per-gridpoint admissible sets).
+fn no_speed(rows: &GridRows, rest: &[RestViolation]) -> Option<([usize; 2], [Real; 2])> {
+    let mut candidates: Vec<usize> = rest
+        .iter()
+        .filter(|v| !v.first_order)
+        .flat_map(|v| v.gridpoints[0]..=v.gridpoints[1])
+        .collect();
+    candidates.sort_unstable();
+    candidates.dedup();
+    let mut p = PointRows::default();
+    let mut empty = |i: usize| {
+        rows.point(i, &mut p);
+        crate::planners::ni::admits_some_speed(&p).is_ok_and(|ok| !ok)
+    };
+    let first = candidates.iter().position(|&i| empty(i))?;
+    let g0 = candidates[first];
+    let mut g1 = g0;
+    for &i in &candidates[first + 1..] {
+        if i != g1 + 1 || !empty(i) {
+            break;
+        }
+        g1 = i;
+    }
+    let pts = rows.grid.points();
+    Some(([g0, g1], [pts[g0], pts[g1]]))
+}
+
 /// The cause of an infeasible problem on `rows` (the grid the planner used): a failed end
 /// ([`check_ends_on_grid`]), else the limits that fail at rest ([`rest_violations`]), else the
 /// planner's own finding `found`. Every planner calls this on its infeasible outcome, so the
@@ -832,6 +907,7 @@ pub fn diagnose(
                     let (row, other) = (c.other_row, c.row);
                     let mut swapped = Cause::new(problem, c.kind, row, c.s_range, c.gridpoints);
                     swapped.at = c.at;
+                    swapped.boundary_speed = c.boundary_speed;
                     swapped.other = other.map(|id| problem.row_name(id));
                     swapped.other_row = other;
                     c = swapped;
@@ -857,6 +933,7 @@ pub fn diagnose(
                 v.s_range,
                 Some(v.gridpoints),
             );
+            c.no_speed = no_speed(rows, &rest);
             c.rest = rest;
             c
         }
@@ -910,9 +987,11 @@ pub fn explain(
 /// [`Cause::detected`]).
 pub fn with_cause(found: Infeasibility, cause: Cause) -> Infeasibility {
     let message = cause.message(None);
-    let (s, g) = cause
-        .at
-        .unwrap_or((cause.s_range[0], cause.gridpoints.map(|g| g[0])));
+    let (s, g) = match (cause.at, cause.no_speed) {
+        (Some(at), _) => at,
+        (None, Some((g, s))) => (s[0], Some(g[0])),
+        (None, None) => (cause.s_range[0], cause.gridpoints.map(|g| g[0])),
+    };
     Infeasibility {
         s,
         gridpoint: g.or(found.gridpoint),

@@ -394,6 +394,14 @@ pub fn admissible_set(problem: &Problem, s: Real) -> Result<Vec<[Real; 2]>> {
     Ok(out.iter().map(|iv| [iv.lo, iv.hi]).collect())
 }
 
+/// Whether some path speed is admissible at the point with rows `p` (its admissible set, as
+/// [`admissible_set`] computes it, is not empty).
+pub(crate) fn admits_some_speed(p: &PointRows) -> Result<bool> {
+    let mut out = Vec::new();
+    sets::admissible(p, &mut sets::SetWork::default(), &mut out)?;
+    Ok(!out.is_empty())
+}
+
 /// The maximum velocity curve: the top of [`admissible_set`] at each of `s` (NaN where nothing
 /// is admissible; infinite where nothing bounds `x`). Length of `s`.
 ///
