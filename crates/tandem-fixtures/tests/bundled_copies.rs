@@ -42,7 +42,8 @@ fn every_dynamics_fixture_names_its_urdf_by_its_sha256() {
     // limits.json records each URDF's sha256; the dynamics files were made from those URDFs.
     let limits: serde_json::Value = tandem_fixtures::read_json("robots/limits.json");
     for robot in ["panda", "ur5"] {
-        let dynamics: serde_json::Value = tandem_fixtures::read_json(&format!("dynamics/{robot}.json"));
+        let dynamics: serde_json::Value =
+            tandem_fixtures::read_json(&format!("dynamics/{robot}.json"));
         assert_eq!(
             dynamics["urdf_sha256"], limits[robot]["urdf_sha256"],
             "{robot}: dynamics fixture made from another URDF than limits.json records"
