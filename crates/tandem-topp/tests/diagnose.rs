@@ -94,8 +94,9 @@ fn the_rest_scale_of_the_torque_limits_decides_the_verdict() {
             );
         }
         // Just below: the robot cannot be held still somewhere. A planner either finds the
-        // problem infeasible and blames exactly that, or its plan never stands still where
-        // the drives could not hold it (it coasts through).
+        // problem infeasible and blames exactly that, or its plan never holds still where the
+        // drives could not hold it: it coasts through, or is at rest only for an instant while
+        // it accelerates (at the ends of the path, where it must be at rest).
         let below = scaled(&base, f * 0.99);
         let rows_below = GridRows::build(&below, &grid).unwrap();
         let violations = rest_violations(&below, &rows_below);
@@ -138,11 +139,13 @@ fn the_rest_scale_of_the_torque_limits_decides_the_verdict() {
                     flipped += 1;
                 }
                 Outcome::Solved(p) => {
+                    let n = p.u.len();
                     for v in &violations {
                         for i in v.gridpoints[0]..=v.gridpoints[1] {
+                            let u = if i < n { p.u[i] } else { p.u[n - 1] };
                             assert!(
-                                p.x[i] > 0.0,
-                                "seed {seed} {name}: stands still at gridpoint {i}, where {} cannot hold",
+                                p.x[i] > 0.0 || u != 0.0,
+                                "seed {seed} {name}: holds still at gridpoint {i}, where {} cannot hold",
                                 v.constraint
                             );
                         }
