@@ -1,6 +1,49 @@
-//! Errors of the command-line program and their exit codes.
+//! Errors of the command-line program and their exit codes, and printing to stdout.
+//!
+//! Printing: this module's `print!` and `println!` replace the standard ones in every module
+//! of the program (`#[macro_use] mod exit;` comes first in `main.rs`). They write through
+//! [`write_stdout`], which treats a closed stdout (`tandem solve ... | head -1`) as the reader
+//! having had enough: the rest of the output is dropped quietly and the command ends with its
+//! usual exit code, where the standard macros would panic.
 
 use std::fmt;
+use std::io::Write as _;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set once stdout is closed (or fails): later output is dropped.
+static STDOUT_GONE: AtomicBool = AtomicBool::new(false);
+
+/// Writes to stdout; a closed pipe (broken pipe) is not an error, and any other write error
+/// is reported once on stderr. Used by `print!` and `println!`.
+pub fn write_stdout(args: fmt::Arguments) {
+    if STDOUT_GONE.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args) {
+        STDOUT_GONE.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("tandem: cannot write to stdout: {e}");
+        }
+    }
+}
+
+/// `print!` through [`write_stdout`].
+macro_rules! print {
+    ($($arg:tt)*) => {
+        $crate::exit::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// `println!` through [`write_stdout`].
+macro_rules! println {
+    () => {
+        $crate::exit::write_stdout(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::exit::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
 
 /// Exit codes: 0 solved, 1 bad input, 2 infeasible, 3 internal failure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,11 +79,13 @@ pub struct CliError {
 }
 
 impl CliError {
-    /// Bad input (exit code 1).
+    /// Bad input (exit code 1). serde's "unknown field `x`, expected one of ..." anywhere in
+    /// the message (from any crate's file reader) gets the nearest valid name
+    /// ([`crate::suggest::improve_serde_message`]).
     pub fn input(message: impl Into<String>) -> Self {
         Self {
             kind: ExitKind::Input,
-            message: message.into(),
+            message: crate::suggest::improve_serde_message(&message.into()),
             json: None,
         }
     }

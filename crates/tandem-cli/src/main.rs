@@ -13,11 +13,13 @@
 //! replacing timings; a tiny helper does this instead of a snapshot crate because the
 //! normalization (timings, temporary paths) is specific and needs no regex engine.
 
+// First: its print!/println! (a closed stdout is not an error) replace std's in every module.
+#[macro_use]
+mod exit;
 mod batch_cmd;
 mod bench_cmd;
 mod check_cmd;
 mod dynamics_cmd;
-mod exit;
 mod plan;
 mod plots;
 mod progress;

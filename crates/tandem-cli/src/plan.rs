@@ -6,7 +6,7 @@ use std::time::Instant;
 use tandem_topp::planners::dp::{DpSettings, solve_dp_rows};
 use tandem_topp::planners::ni::{NiSettings, solve_ni};
 use tandem_topp::planners::{RaSettings, solve_ra_rows};
-use tandem_topp::{Grid, GridRows, Method, Outcome, Problem, ToppError};
+use tandem_topp::{Grid, GridRows, Infeasibility, Method, Outcome, Problem, ToppError};
 
 /// Timing of the repeated solves (ms): building the constraint rows plus solving (NI evaluates
 /// its rows as it integrates), file loading excluded.
@@ -113,10 +113,34 @@ pub fn run_planner(
         last = Some((outcome, info));
     }
     let (outcome, dp) = last.ok_or_else(|| CliError::internal("no solve was run"))?;
+    let outcome = stalled_stage(outcome);
     Ok(PlanRun {
         method,
         outcome,
         timing: Timing::from_seconds(times),
         dp,
+    })
+}
+
+/// A profile with zero path speed at both ends of a stage never gets across it (an infinite
+/// traversal time): on a grid too coarse for the limits (the speed at an inner gridpoint
+/// forced to zero) the planners can return one. It is an infeasible outcome that says which
+/// stage and asks for more gridpoints.
+fn stalled_stage(outcome: Outcome) -> Outcome {
+    let Outcome::Solved(p) = &outcome else {
+        return outcome;
+    };
+    let stages = p.u.len();
+    let Some(i) = (0..stages).find(|&i| p.x[i] <= 0.0 && p.x[i + 1] <= 0.0) else {
+        return outcome;
+    };
+    let (a, b) = (p.grid[i], p.grid[i + 1]);
+    Outcome::Infeasible(Infeasibility {
+        s: a,
+        gridpoint: Some(i),
+        constraint: None,
+        message: format!(
+            "on this grid of {stages} stages the path speed is zero at both ends of stage {i} (s in [{a:.6}, {b:.6}]): the motion would never get across it; use more gridpoints"
+        ),
     })
 }

@@ -5,7 +5,7 @@
 
 use crate::exit::CliError;
 use crate::solve::{SolveOptions, Solved, Status};
-use crate::study::Overrides;
+use crate::study::{COOP_METHODS, Overrides, method_mismatch};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use tandem_coop::{
@@ -19,6 +19,28 @@ fn input(e: impl std::fmt::Display) -> CliError {
 /// Plans a cooperative scenario.
 pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
     let loaded = load_scenario(file).map_err(input)?;
+    let system = "cooperating arms carrying an object";
+    match (&over.method, &loaded.spec.planner.method) {
+        (Some(m), _) if !COOP_METHODS.contains(&m.as_str()) => {
+            return Err(CliError::input(format!(
+                "--method {m}: {}",
+                method_mismatch(m, system, COOP_METHODS)
+            )));
+        }
+        (None, Some(m)) if !COOP_METHODS.contains(&m.as_str()) => {
+            return Err(CliError::input(format!(
+                "{}: planner.method = '{m}': {}",
+                file.display(),
+                method_mismatch(m, system, COOP_METHODS)
+            )));
+        }
+        _ => {}
+    }
+    if over.gridpoints == Some(0) {
+        return Err(CliError::input(
+            "--gridpoints 0: a grid needs at least 1 stage",
+        ));
+    }
     let sys = loaded.spec.build(&loaded.dir).map_err(input)?;
     let (method, mut settings) = loaded
         .spec

@@ -6,7 +6,7 @@
 
 use crate::exit::CliError;
 use crate::solve::{SolveOptions, Solved, Status};
-use crate::study::Overrides;
+use crate::study::{Overrides, TABLE_METHODS, method_mismatch};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::Mutex;
@@ -25,6 +25,15 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         )));
     }
     let scenario = load_table_scenario(file).map_err(input)?;
+    if let Some(m) = &scenario.spec.planner.method
+        && !TABLE_METHODS.contains(&m.as_str())
+    {
+        return Err(CliError::input(format!(
+            "{}: planner.method = '{m}': {}",
+            file.display(),
+            method_mismatch(m, "a robot with a positioning table", TABLE_METHODS)
+        )));
+    }
     let mut plan = scenario.build().map_err(input)?;
     if let Some(out) = &over.out {
         plan.folder = out.clone();

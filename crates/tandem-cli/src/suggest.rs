@@ -1,7 +1,7 @@
 //! "Did you mean ...?" for misspelled field names, planner names and keywords.
 
-/// `" (did you mean 'x'?)"` for the candidate closest to `word` (Jaro-Winkler similarity of at
-/// least 0.8, or a case-insensitive match), else an empty string.
+/// `" (did you mean 'x'?)"` for the candidate closest to `word` ([`nearest`]), else an empty
+/// string.
 pub fn did_you_mean(word: &str, candidates: &[&str]) -> String {
     nearest(word, candidates)
         .map(|c| format!(" (did you mean '{c}'?)"))
@@ -9,7 +9,8 @@ pub fn did_you_mean(word: &str, candidates: &[&str]) -> String {
 }
 
 /// The candidate closest to `word`, if any is close enough: within an edit distance of a third
-/// of the word's length (at least 1), or with a Jaro-Winkler similarity of 0.85 or more;
+/// of the word's length (at least 1), or with a Jaro-Winkler similarity of 0.92 or more (a
+/// shared prefix such as `joint_` alone does not make `joint_jerkk` close to `joint_torque`);
 /// ties go to the smaller edit distance.
 pub fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
     let lower = word.to_lowercase();
@@ -18,7 +19,7 @@ pub fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
         let cl = c.to_lowercase();
         let d = strsim::levenshtein(&lower, &cl);
         let jw = strsim::jaro_winkler(&lower, &cl);
-        let close = d <= (lower.chars().count() / 3).max(1) || jw >= 0.85;
+        let close = d <= (lower.chars().count() / 3).max(1) || jw >= 0.92;
         if close && best.is_none_or(|(bd, bj, _)| d < bd || (d == bd && jw > bj)) {
             best = Some((d, jw, c));
         }
@@ -27,13 +28,19 @@ pub fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
 }
 
 /// Adds a suggestion to serde's "unknown field `x`, expected one of `a`, `b`" (and "unknown
-/// variant") messages; other messages are returned unchanged.
+/// variant") messages, wherever they are in `message` (after a location or a field path);
+/// other messages are returned unchanged.
 pub fn improve_serde_message(message: &str) -> String {
-    for kind in ["unknown field", "unknown variant"] {
-        let Some(rest) = message.strip_prefix(kind) else {
+    for kind in ["unknown field `", "unknown variant `"] {
+        let Some(at) = message.find(kind) else {
             continue;
         };
-        let names = backticked(rest);
+        let (before, rest) = message.split_at(at);
+        // serde's list ends with the last backticked name; anything after it (serde_json's
+        // " at line 3 column 5") is kept.
+        let end = rest.rfind('`').map_or(rest.len(), |i| i + 1);
+        let (serde_part, after) = rest.split_at(end);
+        let names = backticked(serde_part);
         let Some((word, candidates)) = names.split_first() else {
             continue;
         };
@@ -43,12 +50,15 @@ pub fn improve_serde_message(message: &str) -> String {
         } else {
             format!("valid here: {}", candidates.join(", "))
         };
-        let what = if kind == "unknown field" {
+        let what = if kind.starts_with("unknown field") {
             "unknown field"
         } else {
             "unknown value"
         };
-        return format!("{what} '{word}'{}; {list}", did_you_mean(word, &candidates));
+        return format!(
+            "{before}{what} '{word}'{}; {list}{after}",
+            did_you_mean(word, &candidates)
+        );
     }
     message.to_string()
 }
@@ -82,6 +92,21 @@ mod tests {
             Some("planner")
         );
         assert_eq!(nearest("RA", &["ra", "ni"]), Some("ra"));
+        let constraints = ["joint_velocity", "joint_acceleration", "joint_torque"];
+        assert_eq!(nearest("joint_jerkk", &constraints), None);
+        assert_eq!(
+            nearest("joint_velocty", &constraints),
+            Some("joint_velocity")
+        );
         assert_eq!(improve_serde_message("other"), "other");
+        // After a location and a field path, as the file readers of every crate write it.
+        assert_eq!(
+            improve_serde_message(
+                "p.json:9:5: constraints.joint_velocty: unknown field `joint_velocty`, expected one of `joint_velocity`, `joint_torque`"
+            ),
+            "p.json:9:5: constraints.joint_velocty: unknown field 'joint_velocty' (did you mean 'joint_velocity'?); valid here: joint_velocity, joint_torque"
+        );
+        let once = improve_serde_message("a: unknown field `x`, expected `y`");
+        assert_eq!(improve_serde_message(&once), once);
     }
 }

@@ -640,3 +640,301 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert_eq!(v["splits"].as_array().unwrap().len(), 121);
     assert!(v["best"]["duration"].as_f64().unwrap() > 0.0);
 }
+
+/// Runs `tandem` with a stdout pipe whose reading end is closed at once (as `| head -1` does
+/// after its line): the command must end quietly with its usual exit code, never with
+/// "internal error" or a panic.
+fn tandem_with_closed_stdout(args: &[&str]) -> (i32, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tandem"))
+        .args(args)
+        .current_dir(root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_closed_stdout_is_not_an_error() {
+    let out = temp_dir("closed_stdout");
+    let o = out.to_str().unwrap();
+    let solve = [
+        "solve",
+        "scenarios/panda_quickstart.toml",
+        "--gridpoints",
+        "100",
+        "--no-plots",
+        "--out",
+        o,
+    ];
+    let with_json: Vec<&str> = solve.iter().copied().chain(["--json"]).collect();
+    let cases: Vec<(Vec<&str>, i32)> = vec![
+        (solve.to_vec(), 0),
+        (with_json, 0),
+        (
+            vec![
+                "batch",
+                "scenarios/ur5_torque.toml",
+                "--no-plots",
+                "--out",
+                o,
+            ],
+            0,
+        ),
+        (vec!["dynamics", "robots/panda.urdf"], 0),
+        // An error keeps its exit code when its JSON cannot be printed.
+        (vec!["solve", "no/such/scenario.toml", "--json"], 1),
+    ];
+    for (args, expected) in cases {
+        let (code, stderr) = tandem_with_closed_stdout(&args);
+        assert_eq!(code, expected, "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("internal error") && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn too_few_gridpoints_are_bad_input_and_a_stalled_stage_is_infeasible() {
+    for method in ["ra", "ni", "dp"] {
+        for input in [
+            "bench/problems/a_panda_va.json",
+            "scenarios/panda_quickstart.toml",
+        ] {
+            for n in ["0", "1"] {
+                let (code, _, stderr) = tandem(&[
+                    "solve",
+                    input,
+                    "--gridpoints",
+                    n,
+                    "--method",
+                    method,
+                    "--no-plots",
+                ]);
+                assert_eq!(code, 1, "{input} {method} {n}: {stderr}");
+                assert!(
+                    stderr.contains(&format!("--gridpoints {n}: a grid needs at least 2 stages")),
+                    "{input} {method} {n}: {stderr}"
+                );
+            }
+        }
+    }
+    // On 3 stages NI's profile of the UR5 problem stops at s = 2/3 (zero path speed at both
+    // ends of the last stage): infeasible on this grid, with the stage named.
+    let (code, stdout, stderr) = tandem(&[
+        "solve",
+        "bench/problems/c_ur5_vt.json",
+        "--gridpoints",
+        "3",
+        "--method",
+        "ni",
+        "--json",
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("path speed is zero at both ends of stage 2 (s in [0.666667, 1.000000])")
+            && stderr.contains("use more gridpoints"),
+        "{stderr}"
+    );
+    let v = json(&stdout);
+    assert_eq!(v["status"], "infeasible");
+    assert_eq!(v["gridpoint"], 2);
+}
+
+/// A copy of a bundled problem file with `edit` applied to its JSON, in a temporary folder
+/// (the URDF path made absolute).
+fn edited_problem(dir: &Path, name: &str, edit: impl Fn(&mut Value)) -> PathBuf {
+    let file = root().join("bench/problems/a_panda_va.json");
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    v["urdf"] = Value::from(root().join("robots/panda.urdf").to_str().unwrap());
+    edit(&mut v);
+    let out = dir.join(name);
+    std::fs::write(&out, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    out
+}
+
+#[test]
+fn problem_files_refuse_unknown_fields_and_name_the_field_of_a_bad_value() {
+    let dir = temp_dir("problem_fields");
+    let limits = serde_json::json!({"lower": vec![-1.0; 7], "upper": vec![1.0; 7]});
+    let cases = [
+        (
+            edited_problem(&dir, "jerk.json", |v| {
+                v["constraints"]["joint_jerkk"] = limits.clone();
+            }),
+            vec![
+                "jerk.json:",
+                "constraints.joint_jerkk: unknown field 'joint_jerkk'; valid here: joint_velocity, joint_acceleration, joint_torque",
+            ],
+        ),
+        (
+            edited_problem(&dir, "typo.json", |v| {
+                let c = v["constraints"].as_object_mut().unwrap();
+                let vel = c.remove("joint_velocity").unwrap();
+                c.insert("joint_velocty".into(), vel);
+            }),
+            vec![
+                "typo.json:",
+                "constraints.joint_velocty: unknown field 'joint_velocty' (did you mean 'joint_velocity'?)",
+            ],
+        ),
+        (
+            edited_problem(&dir, "fast.json", |v| {
+                v["constraints"]["joint_velocity"]["upper"][3] = Value::from("fast");
+            }),
+            vec![
+                "fast.json:",
+                "constraints.joint_velocity.upper[3] = \"fast\": expected a number",
+            ],
+        ),
+        (
+            edited_problem(&dir, "top.json", |v| {
+                v["boundry"] = serde_json::json!({"sd_start": 0.0});
+            }),
+            vec!["boundry: unknown field 'boundry' (did you mean 'boundary'?)"],
+        ),
+    ];
+    for (file, expects) in cases {
+        let (code, _, stderr) = tandem(&["solve", file.to_str().unwrap(), "--gridpoints", "50"]);
+        assert_eq!(code, 1, "{}: {stderr}", file.display());
+        for e in expects {
+            assert!(stderr.contains(e), "expected '{e}' in: {stderr}");
+        }
+    }
+}
+
+#[test]
+fn model_coop_and_table_files_name_the_field_path() {
+    let dir = temp_dir("model_fields");
+    let scenarios = root().join("scenarios");
+    let read = |n: &str| std::fs::read_to_string(scenarios.join(n)).unwrap();
+    for n in [
+        "moon_ahmad_3r.toml",
+        "jouaneh_robot.toml",
+        "jouaneh_table.toml",
+    ] {
+        std::fs::write(dir.join(n), read(n)).unwrap();
+    }
+    // A model file with a misspelled actuator field and one with a string for a mass, used by
+    // a single-arm scenario.
+    let robot = read("jouaneh_robot.toml");
+    assert!(robot.contains("\ngear_ratio = 130.0") && robot.contains("\nmass = 50.0 "));
+    std::fs::write(
+        dir.join("typo_robot.toml"),
+        robot.replacen("\ngear_ratio = 130.0", "\ngear_rato = 130.0", 1),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("string_robot.toml"),
+        robot.replacen("\nmass = 50.0 ", "\nmass = \"heavy\" ", 1),
+    )
+    .unwrap();
+    let arm = |model: &str| {
+        format!(
+            "[robot]\nmodel = \"{model}\"\n[path]\nwaypoints = [[0.0, 0.3, -0.5], [0.5, 0.4, -0.6]]\n[limits]\nvelocity = \"model\"\n"
+        )
+    };
+    std::fs::write(dir.join("arm_typo.toml"), arm("typo_robot.toml")).unwrap();
+    std::fs::write(dir.join("arm_string.toml"), arm("string_robot.toml")).unwrap();
+    // A cooperative scenario with a misspelled planner field, and one with a single-arm
+    // planner; a table scenario with a misspelled field and one with a cooperative planner.
+    let moon = read("moon_ahmad_5_1.toml");
+    assert!(moon.contains("\nmethod = \"lpp-ni\""));
+    std::fs::write(
+        dir.join("coop_typo.toml"),
+        moon.replacen("\nmethod = \"lpp-ni\"", "\nmethd = \"lpp-ni\"", 1),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("coop_dp.toml"),
+        moon.replacen("\nmethod = \"lpp-ni\"", "\nmethod = \"dp\"", 1),
+    )
+    .unwrap();
+    let table = read("jouaneh_line_constant.toml");
+    assert!(table.contains("\nmethod = \"dp\""));
+    std::fs::write(
+        dir.join("table_typo.toml"),
+        table.replacen("\nmethod = \"dp\"", "\nmethd = \"dp\"", 1),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("table_old.toml"),
+        table.replacen("\nmethod = \"dp\"", "\nmethod = \"old\"", 1),
+    )
+    .unwrap();
+    let cases: [(&str, &[&str], Vec<&str>); 6] = [
+        (
+            "arm_typo.toml",
+            &[],
+            vec![
+                "typo_robot.toml:",
+                "joint[0].actuator.gear_rato: unknown field 'gear_rato' (did you mean 'gear_ratio'?)",
+            ],
+        ),
+        (
+            "arm_string.toml",
+            &[],
+            vec![
+                "string_robot.toml:",
+                "joint[0].link.mass = \"heavy\": expected a number, found string \"heavy\"",
+            ],
+        ),
+        (
+            "coop_typo.toml",
+            &[],
+            vec![
+                "coop_typo.toml:",
+                "planner.methd: unknown field 'methd' (did you mean 'method'?)",
+            ],
+        ),
+        (
+            "coop_dp.toml",
+            &[],
+            vec![
+                "coop_dp.toml: planner.method = 'dp': planner 'dp' plans a single arm; this scenario describes cooperating arms carrying an object, planned with lpp-ni, lpp-ra, old, old-ni",
+            ],
+        ),
+        (
+            "table_typo.toml",
+            &[],
+            vec![
+                "table_typo.toml:",
+                "planner.methd: unknown field 'methd' (did you mean 'method'?)",
+            ],
+        ),
+        (
+            "table_old.toml",
+            &[],
+            vec![
+                "table_old.toml: planner.method = 'old': planner 'old' plans cooperating arms carrying an object; this scenario describes a robot with a positioning table, planned with dp",
+            ],
+        ),
+    ];
+    for (name, extra, expects) in cases {
+        let f = dir.join(name);
+        let mut args = vec!["solve", f.to_str().unwrap(), "--no-plots", "--out"];
+        let out = dir.join("out");
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let (code, _, stderr) = tandem(&args);
+        assert_eq!(code, 1, "{name}: {stderr}");
+        for e in expects {
+            assert!(stderr.contains(e), "{name}: expected '{e}' in: {stderr}");
+        }
+    }
+    // --method on the command line: the same message, for the bundled scenario.
+    let (code, _, stderr) = tandem(&["solve", "scenarios/moon_ahmad_5_1.toml", "--method", "dp"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("--method dp: planner 'dp' plans a single arm; this scenario describes cooperating arms carrying an object, planned with lpp-ni, lpp-ra, old, old-ni")
+            && !stderr.contains("NaN"),
+        "{stderr}"
+    );
+}

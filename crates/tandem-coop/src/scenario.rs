@@ -320,18 +320,9 @@ pub fn load_scenario(path: impl AsRef<Path>) -> Result<LoadedScenario> {
 
 /// Parses scenario text (`origin` names it in messages).
 pub fn parse_scenario(text: &str, origin: &str) -> Result<CoopScenario> {
-    toml::from_str(text).map_err(|e| {
-        let location = match e.span() {
-            Some(span) => {
-                let (line, col) = tandem_model::chain::line_col(text, span.start);
-                format!("{origin}:{line}:{col}")
-            }
-            None => origin.to_string(),
-        };
-        CoopError::File {
-            location,
-            message: e.message().to_string(),
-        }
+    tandem_model::chain::from_toml(text, origin).map_err(|e| CoopError::File {
+        location: e.location,
+        message: e.message,
     })
 }
 

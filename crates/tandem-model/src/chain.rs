@@ -272,28 +272,247 @@ pub fn model_from_toml_str(text: &str) -> Result<Model> {
 }
 
 fn model_from_toml_named(text: &str, source: &str) -> Result<Model> {
-    let spec: ChainSpec = toml::from_str(text).map_err(|e| {
-        let location = match e.span() {
-            Some(span) => {
-                let (line, col) = line_col(text, span.start);
-                format!("{source}:{line}:{col}")
-            }
-            None => source.to_string(),
-        };
-        ModelError::ModelFileSyntax {
-            location,
-            message: e.message().to_string(),
-        }
+    let spec: ChainSpec = from_toml(text, source).map_err(|e| ModelError::ModelFileSyntax {
+        location: e.location,
+        message: e.message,
     })?;
     spec.build()
 }
 
-/// 1-based line and column of byte offset `at` in `text`.
+/// 1-based line and column (in characters) of byte offset `at` in `text`.
 pub fn line_col(text: &str, at: usize) -> (usize, usize) {
-    let before = &text[..at.min(text.len())];
+    let mut at = at.min(text.len());
+    while at > 0 && !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let before = &text[..at];
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
+}
+
+/// A TOML file that does not read: where (`origin:line:column`) and what, naming the field
+/// path and the value (`limits.acceleration[0] = nan: not a number`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TomlError {
+    /// `origin:line:column` (or `origin` when the position is unknown).
+    pub location: String,
+    /// What is wrong, with the field path and the value.
+    pub message: String,
+}
+
+impl std::fmt::Display for TomlError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.location, self.message)
+    }
+}
+
+type Span = std::ops::Range<usize>;
+type Node<'i> = toml::Spanned<toml::de::DeValue<'i>>;
+
+/// Reads TOML `text` (named `origin` in messages) into `T`. Besides the TOML and serde checks,
+/// a NaN anywhere is refused, and every message names the line, column, field path
+/// (`arm[1].model`, `limits.acceleration[0]`) and value; a key or section given twice names its
+/// first line. Shared by the model, scenario, cooperative and table files.
+pub fn from_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+) -> std::result::Result<T, TomlError> {
+    let at = |span: Option<Span>| match span {
+        Some(s) => {
+            let (line, col) = line_col(text, s.start);
+            format!("{origin}:{line}:{col}")
+        }
+        None => origin.to_string(),
+    };
+    let (tree, errors) = toml::de::DeTable::parse_recoverable(text);
+    if let Some(e) = errors.first() {
+        let message = e.message().trim();
+        let message = match e.span() {
+            Some(span) if message.starts_with("duplicate key") => {
+                duplicate_message(text, span.start)
+            }
+            _ => message.to_string(),
+        };
+        return Err(TomlError {
+            location: at(e.span()),
+            message,
+        });
+    }
+    if let Some((path, span)) = tree
+        .get_ref()
+        .iter()
+        .find_map(|(k, v)| find_nan(v, k.get_ref()))
+    {
+        return Err(TomlError {
+            message: format!(
+                "{path} = {}: not a number; give a finite number",
+                text.get(span.clone()).unwrap_or("nan").trim()
+            ),
+            location: at(Some(span)),
+        });
+    }
+    toml::from_str(text).map_err(|e| {
+        let raw = e.message().trim().to_string();
+        let message = match e.span().and_then(|s| path_at(tree.get_ref(), "", s.start)) {
+            Some((path, key, span)) => with_path(&raw, &path, &key, value_text(text, &span)),
+            None => raw,
+        };
+        TomlError {
+            location: at(e.span()),
+            message,
+        }
+    })
+}
+
+fn join(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
+/// The path and span of the first NaN float in a value.
+fn find_nan(v: &Node<'_>, path: &str) -> Option<(String, Span)> {
+    use toml::de::DeValue;
+    match v.get_ref() {
+        DeValue::Float(f) => f
+            .as_str()
+            .to_ascii_lowercase()
+            .contains("nan")
+            .then(|| (path.to_string(), v.span())),
+        DeValue::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| find_nan(x, &format!("{path}[{i}]"))),
+        DeValue::Table(t) => t
+            .iter()
+            .find_map(|(k, x)| find_nan(x, &join(path, k.get_ref()))),
+        _ => None,
+    }
+}
+
+/// The deepest field of `table` whose key or value contains byte `at`: its path, its own key
+/// and the span of its value.
+fn path_at(
+    table: &toml::de::DeTable<'_>,
+    prefix: &str,
+    at: usize,
+) -> Option<(String, String, Span)> {
+    table.iter().find_map(|(k, v)| {
+        let path = join(prefix, k.get_ref());
+        value_path_at(v, &path, k.get_ref(), at).or_else(|| {
+            k.span()
+                .contains(&at)
+                .then(|| (path.clone(), k.get_ref().to_string(), v.span()))
+        })
+    })
+}
+
+fn value_path_at(v: &Node<'_>, path: &str, key: &str, at: usize) -> Option<(String, String, Span)> {
+    use toml::de::DeValue;
+    let inner = match v.get_ref() {
+        DeValue::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| value_path_at(x, &format!("{path}[{i}]"), key, at)),
+        DeValue::Table(t) => path_at(t, path, at),
+        _ => None,
+    };
+    inner.or_else(|| {
+        v.span()
+            .contains(&at)
+            .then(|| (path.to_string(), key.to_string(), v.span()))
+    })
+}
+
+/// The text of a value for a message: one line of at most 60 characters, else None.
+fn value_text<'a>(text: &'a str, span: &Span) -> Option<&'a str> {
+    let v = text.get(span.clone())?.trim();
+    (!v.is_empty() && !v.contains('\n') && v.chars().count() <= 60).then_some(v)
+}
+
+/// Puts the field path (and the value, when the message does not name it) in front of a serde
+/// message; serde's "invalid type: X, expected Y" becomes "expected Y, found X".
+fn with_path(message: &str, path: &str, key: &str, value: Option<&str>) -> String {
+    let message = match message
+        .strip_prefix("invalid type: ")
+        .and_then(|m| m.split_once(", expected "))
+    {
+        Some((found, expected)) => {
+            let expected = match expected {
+                "f64" | "f32" => "a number",
+                "usize" | "u64" | "u32" | "i64" | "i32" => "a whole number",
+                "bool" => "true or false",
+                other => other,
+            };
+            format!("expected {expected}, found {found}")
+        }
+        None => message.to_string(),
+    };
+    if message.starts_with("unknown field") || message.starts_with("missing field") {
+        return format!("{path}: {message}");
+    }
+    if let Some(rest) = message.strip_prefix(&format!("{key} = ")) {
+        return format!("{path} = {rest}");
+    }
+    let first_clause = message.split(':').next().unwrap_or_default();
+    match value {
+        Some(v) if !first_clause.contains(" = ") => format!("{path} = {v}: {message}"),
+        _ => format!("{path}: {message}"),
+    }
+}
+
+/// The name inside a section header line (`[limits]`, `[[arm]]`, `[planner.dp]`).
+fn header_name(line: &str) -> String {
+    line.trim_start_matches('[')
+        .split(']')
+        .next()
+        .unwrap_or_default()
+        .replace([' ', '"'], "")
+}
+
+/// "section [limits] is given twice (first at line 5)" for a duplicate key at byte `at`.
+fn duplicate_message(text: &str, at: usize) -> String {
+    let line_start = text[..at.min(text.len())].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next().unwrap_or_default().trim();
+    let key_of = |l: &str| {
+        l.split('=')
+            .next()
+            .unwrap_or_default()
+            .replace([' ', '"'], "")
+    };
+    let before: Vec<(usize, &str)> = text[..line_start]
+        .lines()
+        .map(str::trim)
+        .enumerate()
+        .collect();
+    // A section header names its path whole; a key is relative to the section above it.
+    let (what, first) = if line.starts_with('[') {
+        let name = header_name(line);
+        let first = before
+            .iter()
+            .find(|(_, l)| l.starts_with('[') && header_name(l) == name)
+            .map(|(k, _)| k + 1);
+        (format!("section [{name}]"), first)
+    } else {
+        let key = key_of(line);
+        let section = before.iter().rposition(|(_, l)| l.starts_with('['));
+        let from = section.map_or(0, |k| k + 1);
+        let first = before[from..]
+            .iter()
+            .find(|(_, l)| !l.starts_with('#') && l.contains('=') && key_of(l) == key)
+            .map(|(k, _)| k + 1);
+        let name = section
+            .map(|k| header_name(before[k].1))
+            .unwrap_or_default();
+        (join(&name, &key), first)
+    };
+    match first {
+        Some(l) => format!("{what} is given twice (first at line {l}); give it once"),
+        None => format!("{what} is given twice; give it once"),
+    }
 }
 
 impl ChainSpec {
@@ -540,5 +759,57 @@ impl JointSpec {
                 torque_speed,
             },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Doc {
+        a: Option<Inner>,
+        list: Option<Vec<Inner>>,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Inner {
+        x: Option<Vec<f64>>,
+        n: Option<usize>,
+    }
+
+    fn message(text: &str) -> String {
+        from_toml::<Doc>(text, "f.toml").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn toml_errors_name_the_line_the_field_path_and_the_value() {
+        assert_eq!(
+            message("[a]\nx = [1.0, nan]\n"),
+            "f.toml:2:11: a.x[1] = nan: not a number; give a finite number"
+        );
+        assert_eq!(
+            message("[a]\nx = [1.0, \"fast\"]\n"),
+            "f.toml:2:11: a.x[1] = \"fast\": expected a number, found string \"fast\""
+        );
+        assert_eq!(
+            message("[[list]]\nn = 1\n[[list]]\nn = \"many\"\n"),
+            "f.toml:4:5: list[1].n = \"many\": expected a whole number, found string \"many\""
+        );
+        let m = message("[a]\nnn = 3\n");
+        assert!(m.starts_with("f.toml:2:1: a.nn: unknown field `nn`"), "{m}");
+        assert_eq!(
+            message("[a]\nn = 1\n\n[a]\nn = 2\n"),
+            "f.toml:4:2: section [a] is given twice (first at line 1); give it once"
+        );
+        assert_eq!(
+            message("[a]\nn = 1\nn = 2\n"),
+            "f.toml:3:1: a.n is given twice (first at line 2); give it once"
+        );
+        assert!(from_toml::<Doc>("[a]\nx = [1.0]\n", "f.toml").is_ok());
     }
 }

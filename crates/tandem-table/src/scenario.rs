@@ -326,32 +326,13 @@ pub struct TableScenario {
     pub file: PathBuf,
 }
 
-/// `file:line:column` of a byte offset in `text`.
-fn location(file: &Path, text: &str, at: usize) -> String {
-    let mut at = at.min(text.len());
-    while at > 0 && !text.is_char_boundary(at) {
-        at -= 1;
-    }
-    let before = &text[..at];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rsplit('\n')
-        .next()
-        .map(|l| l.chars().count())
-        .unwrap_or(0)
-        + 1;
-    format!("{}:{line}:{col}", file.display())
-}
-
 /// Parses a scenario from its text (`file` names it in errors and resolves relative paths).
 pub fn parse_table_scenario(text: &str, file: &Path) -> Result<TableScenario> {
-    let spec: TableScenarioSpec = toml::from_str(text).map_err(|e| TableError::Scenario {
-        location: match e.span() {
-            Some(span) => location(file, text, span.start),
-            None => file.display().to_string(),
-        },
-        message: e.message().trim().to_string(),
-    })?;
+    let spec: TableScenarioSpec = tandem_model::chain::from_toml(text, &file.display().to_string())
+        .map_err(|e| TableError::Scenario {
+            location: e.location,
+            message: e.message,
+        })?;
     Ok(TableScenario {
         spec,
         file: file.to_path_buf(),

@@ -10,13 +10,17 @@ use crate::error::{Result, ToppError};
 use crate::problem::Problem;
 use crate::rows::Discretization;
 use serde::Deserialize;
+use serde::de::IgnoredAny;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tandem_model::{Model, model_from_urdf_file};
 use tandem_path::{CubicSpline, PiecewisePolynomial};
 
-/// The fields Tandem reads from a problem file (others are descriptive and ignored).
+/// A problem file. Every field of the format is known: the descriptive ones (what the problem
+/// is, how its waypoints were drawn) are read and not used; any other name is an error, so
+/// that a misspelled constraint is not silently dropped.
 #[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ProblemSpec {
     /// Problem id.
     pub name: String,
@@ -40,10 +44,29 @@ pub struct ProblemSpec {
     /// Grid information (the N values the references use).
     #[serde(default)]
     pub grid: Option<GridSpec>,
+    /// What the problem is (text).
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The robot's name (text; the URDF is `urdf`).
+    #[serde(default)]
+    pub robot: Option<String>,
+    /// Seed of the waypoint draw (descriptive).
+    #[serde(default)]
+    pub waypoint_seed: Option<IgnoredAny>,
+    /// How the waypoints were drawn (descriptive).
+    #[serde(default)]
+    pub waypoint_sampling: Option<IgnoredAny>,
+    /// Smallest distance of the path to the position limits (rad, descriptive).
+    #[serde(default)]
+    pub path_min_margin_to_position_limits_rad: Option<IgnoredAny>,
+    /// The traversal-time formula of the references (descriptive).
+    #[serde(default)]
+    pub duration_formula: Option<IgnoredAny>,
 }
 
 /// `path` of a problem file.
 #[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PathSpec {
     /// Spline knots of the waypoints.
     #[serde(default)]
@@ -57,10 +80,23 @@ pub struct PathSpec {
     /// End conditions (only `not-a-knot` is read from waypoints).
     #[serde(default)]
     pub bc_type: Option<String>,
+    /// The kind of path (descriptive: `cubic_spline`).
+    #[serde(default, rename = "type")]
+    pub kind: Option<IgnoredAny>,
+    /// Which implementation made the coefficients (descriptive).
+    #[serde(default)]
+    pub implementation: Option<IgnoredAny>,
+    /// The path's domain (descriptive; the breakpoints or knots define it).
+    #[serde(default)]
+    pub domain: Option<IgnoredAny>,
+    /// The layout of `coefficients` (descriptive: scipy's).
+    #[serde(default)]
+    pub coefficients_layout: Option<IgnoredAny>,
 }
 
 /// Lower and upper bounds per joint.
 #[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BoundsSpec {
     /// Lower bounds.
     pub lower: Vec<Real>,
@@ -69,10 +105,20 @@ pub struct BoundsSpec {
     /// `collocation` or `interpolation`.
     #[serde(default)]
     pub discretization: Option<String>,
+    /// Where the values come from (descriptive).
+    #[serde(default)]
+    pub source: Option<IgnoredAny>,
+    /// The dynamics model of a torque limit (descriptive).
+    #[serde(default)]
+    pub dynamics: Option<IgnoredAny>,
+    /// Dry friction per joint (N m): only zeros, Tandem's problem files model no friction.
+    #[serde(default)]
+    pub dry_friction_coef: Option<Vec<Real>>,
 }
 
 /// `constraints` of a problem file.
 #[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
 pub struct ConstraintsSpec {
     /// Joint velocity limits (rad/s).
     pub joint_velocity: Option<BoundsSpec>,
@@ -84,6 +130,7 @@ pub struct ConstraintsSpec {
 
 /// `boundary` of a problem file.
 #[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
 pub struct BoundarySpec {
     /// Path speed at the start.
     #[serde(default)]
@@ -95,10 +142,17 @@ pub struct BoundarySpec {
 
 /// `grid` of a problem file.
 #[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
 pub struct GridSpec {
     /// The numbers of stages the references were computed with.
     #[serde(default, rename = "N_values")]
     pub n_values: Vec<usize>,
+    /// Grid spacing (descriptive: `uniform`).
+    #[serde(default)]
+    pub spacing: Option<IgnoredAny>,
+    /// What N means (descriptive).
+    #[serde(default)]
+    pub definition: Option<IgnoredAny>,
 }
 
 /// A loaded benchmark problem.
@@ -143,15 +197,162 @@ fn discretization(
     }
 }
 
+/// A JSON error at `file:line:column` with the field path (`constraints.joint_velocity.upper[0]`)
+/// and, where serde names none, the value.
+fn json_error(file: &Path, text: &str, e: &serde_json::Error) -> ToppError {
+    let full = e.to_string();
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    let message = full.strip_suffix(&suffix).unwrap_or(&full);
+    let offset = byte_offset(text, e.line(), e.column());
+    let (path, value) = json_path_at(text, offset);
+    let message = match message
+        .strip_prefix("invalid type: ")
+        .and_then(|m| m.split_once(", expected "))
+    {
+        Some((found, expected)) => {
+            let expected = match expected {
+                "f64" => "a number",
+                "usize" | "u64" => "a whole number",
+                other => other,
+            };
+            format!("expected {expected}, found {found}")
+        }
+        None => message.to_string(),
+    };
+    let message = match (path.is_empty(), value) {
+        (true, _) => message,
+        (false, Some(v)) if !message.starts_with("unknown field") => {
+            format!("{path} = {v}: {message}")
+        }
+        (false, _) => format!("{path}: {message}"),
+    };
+    ToppError::File {
+        location: format!("{}:{}:{}", file.display(), e.line(), e.column()),
+        message,
+    }
+}
+
+/// Byte offset of a 1-based line and column (in characters; serde_json's position).
+fn byte_offset(text: &str, line: usize, column: usize) -> usize {
+    let start: usize = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum();
+    let rest = &text[start.min(text.len())..];
+    start
+        + rest
+            .char_indices()
+            .nth(column)
+            .map_or(rest.len(), |(i, _)| i)
+}
+
+/// The field path (`constraints.joint_velocity.upper[0]`) of the JSON value being read at byte
+/// `offset`, and the text of that value when it ends before `offset`.
+fn json_path_at(text: &str, offset: usize) -> (String, Option<String>) {
+    enum Frame {
+        Object(Option<String>),
+        Array(usize),
+    }
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut value_start: Option<usize> = None;
+    let mut expect_key = false;
+    let bytes = text.as_bytes();
+    let end = offset.min(bytes.len());
+    let mut i = 0;
+    while i < end {
+        match bytes[i] {
+            b'"' => {
+                let start = i;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                let s = text.get(start + 1..i.min(text.len())).unwrap_or_default();
+                match stack.last_mut() {
+                    Some(Frame::Object(key)) if expect_key => {
+                        *key = Some(s.to_string());
+                        expect_key = false;
+                    }
+                    _ => value_start = Some(start),
+                }
+            }
+            b'{' => {
+                stack.push(Frame::Object(None));
+                expect_key = true;
+                value_start = None;
+            }
+            b'[' => {
+                stack.push(Frame::Array(0));
+                value_start = None;
+            }
+            b'}' | b']' => {
+                stack.pop();
+                value_start = None;
+            }
+            b',' => {
+                match stack.last_mut() {
+                    Some(Frame::Object(key)) => {
+                        *key = None;
+                        expect_key = true;
+                    }
+                    Some(Frame::Array(k)) => *k += 1,
+                    None => {}
+                }
+                value_start = None;
+            }
+            b':' => value_start = None,
+            c if c.is_ascii_whitespace() => {}
+            _ => {
+                if value_start.is_none() {
+                    value_start = Some(i);
+                }
+            }
+        }
+        i += 1;
+    }
+    let mut path = String::new();
+    for f in &stack {
+        match f {
+            Frame::Object(Some(k)) => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+            }
+            Frame::Object(None) => {}
+            Frame::Array(k) => path.push_str(&format!("[{k}]")),
+        }
+    }
+    let value = value_start
+        .and_then(|s| text.get(s..end))
+        .map(|v| v.trim().trim_end_matches(',').trim().to_string())
+        .filter(|v| !v.is_empty() && v.len() <= 60 && !v.contains('\n'));
+    (path, value)
+}
+
 /// Reads a problem file.
 pub fn load_problem_file(file: impl AsRef<Path>) -> Result<LoadedProblem> {
     let file = file.as_ref();
     let text = std::fs::read_to_string(file)
         .map_err(|e| file_error(file, "", format!("cannot read: {e}")))?;
-    let spec: ProblemSpec = serde_json::from_str(&text).map_err(|e| ToppError::File {
-        location: format!("{}:{}:{}", file.display(), e.line(), e.column()),
-        message: e.to_string(),
-    })?;
+    let spec: ProblemSpec = serde_json::from_str(&text).map_err(|e| json_error(file, &text, &e))?;
+    let c = &spec.constraints;
+    for (name, b) in [
+        ("joint_velocity", &c.joint_velocity),
+        ("joint_acceleration", &c.joint_acceleration),
+        ("joint_torque", &c.joint_torque),
+    ] {
+        let friction = b.as_ref().and_then(|b| b.dry_friction_coef.as_ref());
+        if let Some((j, v)) = friction.and_then(|f| f.iter().enumerate().find(|(_, v)| **v != 0.0))
+        {
+            return Err(file_error(
+                file,
+                &format!("constraints.{name}.dry_friction_coef[{j}]"),
+                format!("{v}: dry friction is not modelled in problem files; only 0 is accepted"),
+            ));
+        }
+    }
     let dir = file.parent().unwrap_or(Path::new("."));
     let urdf = dir.join(&spec.urdf);
     let model =

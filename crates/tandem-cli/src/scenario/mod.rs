@@ -12,7 +12,10 @@
 
 mod values;
 
-pub use values::{GridpointsSpec, JointValues, LimitSpec, OneOrMany, TorqueSpeedChoice};
+pub use values::{
+    GridpointsSpec, JointValues, LimitSpec, MIN_STAGES, OneOrMany, TorqueSpeedChoice,
+    min_stages_reason,
+};
 
 use crate::exit::CliError;
 use serde::Deserialize;
@@ -340,37 +343,18 @@ impl Scenario {
 
 /// 1-based line and column (in characters) of a byte offset.
 pub fn line_col(text: &str, at: usize) -> (usize, usize) {
-    let mut at = at.min(text.len());
-    while at > 0 && !text.is_char_boundary(at) {
-        at -= 1;
-    }
-    let before = &text[..at];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rsplit('\n')
-        .next()
-        .map(|l| l.chars().count())
-        .unwrap_or(0)
-        + 1;
-    (line, col)
+    tandem_model::chain::line_col(text, at)
 }
 
 /// Reads and parses a scenario file. Errors: the file cannot be read, or a parse error at
-/// `file:line:column` (unknown fields with the nearest valid name).
+/// `file:line:column` naming the field path and value (unknown fields with the nearest valid
+/// name, see [`CliError::input`]).
 pub fn load_scenario(file: &Path) -> Result<Scenario, CliError> {
     let text = std::fs::read_to_string(file).map_err(|e| {
         CliError::input(format!("{}: cannot read the scenario: {e}", file.display()))
     })?;
-    let spec: ScenarioSpec = toml::from_str(&text).map_err(|e| {
-        let message = crate::suggest::improve_serde_message(e.message().trim());
-        match e.span() {
-            Some(span) => {
-                let (line, col) = line_col(&text, span.start);
-                CliError::input(format!("{}:{line}:{col}: {message}", file.display()))
-            }
-            None => CliError::input(format!("{}: {message}", file.display())),
-        }
-    })?;
+    let spec: ScenarioSpec = tandem_model::chain::from_toml(&text, &file.display().to_string())
+        .map_err(|e| CliError::input(e.to_string()))?;
     Ok(Scenario {
         spec,
         file: file.to_path_buf(),

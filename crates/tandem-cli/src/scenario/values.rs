@@ -65,14 +65,21 @@ impl<'de> Visitor<'de> for JointValuesVisitor {
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<JointValues, A::Error> {
         let mut out = Vec::new();
-        while let Some(v) = seq.next_element::<f64>()? {
-            out.push(
-                finite(v).map_err(|e: A::Error| {
-                    de::Error::custom(format!("entry {}: {e}", out.len()))
-                })?,
-            );
+        while let Some(Finite(v)) = seq.next_element::<Finite>()? {
+            out.push(v);
         }
         Ok(JointValues::Each(out))
+    }
+}
+
+/// One finite number of a list: checked as an element, so that an error points at the entry
+/// (`limits.acceleration[2]`), not at the whole list.
+struct Finite(f64);
+
+impl<'de> Deserialize<'de> for Finite {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = f64::deserialize(d)?;
+        Ok(Finite(finite(v)?))
     }
 }
 
@@ -308,6 +315,17 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
     }
 }
 
+/// Fewest stages of a uniform grid: on a single stage a path that starts and ends at rest
+/// has zero path speed at both ends, so it would take forever.
+pub const MIN_STAGES: usize = 2;
+
+/// Why a grid needs [`MIN_STAGES`] stages, for messages.
+pub fn min_stages_reason() -> String {
+    format!(
+        "a grid needs at least {MIN_STAGES} stages (on one stage the path speed is zero at both ends of a path that starts and ends at rest: the motion would take forever)"
+    )
+}
+
 /// `gridpoints` of `[planner]`: a number of stages or `"auto"`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GridpointsSpec {
@@ -323,12 +341,13 @@ impl<'de> Deserialize<'de> for GridpointsSpec {
         impl<'de> Visitor<'de> for V {
             type Value = GridpointsSpec;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number of stages (>= 1) or \"auto\"")
+                f.write_str("a number of stages (>= 2) or \"auto\"")
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<GridpointsSpec, E> {
-                if v < 1 {
+                if v < MIN_STAGES as i64 {
                     return Err(E::custom(format!(
-                        "gridpoints = {v}: a grid needs at least 1 stage"
+                        "gridpoints = {v}: {}",
+                        min_stages_reason()
                     )));
                 }
                 Ok(GridpointsSpec::Stages(v as usize))

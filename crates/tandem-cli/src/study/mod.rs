@@ -128,14 +128,59 @@ pub enum System {
     SingleArm(Box<SingleArm>),
 }
 
+/// `--gridpoints N` with N below [`crate::scenario::MIN_STAGES`]: bad input.
+fn check_gridpoints_override(over: &Overrides) -> Result<(), CliError> {
+    match over.gridpoints {
+        Some(n) if n < crate::scenario::MIN_STAGES => Err(CliError::input(format!(
+            "--gridpoints {n}: {}",
+            crate::scenario::min_stages_reason()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// The planners of single-arm scenarios.
+pub const SINGLE_ARM_METHODS: &str =
+    "ra (reachability), ni (phase-plane integration) or dp (dynamic programming)";
+/// The planners of cooperating arms (tandem-coop).
+pub const COOP_METHODS: &[&str] = &["lpp-ni", "lpp-ra", "old", "old-ni"];
+/// The planners of robot-and-table scenarios (tandem-table).
+pub const TABLE_METHODS: &[&str] = &["dp"];
+
+/// Why planner `name` does not apply to a system that is planned with `supported` (`system`
+/// says which, e.g. "cooperating arms carrying an object"): names the kind of system the planner belongs to, or
+/// suggests the nearest supported name.
+pub fn method_mismatch(name: &str, system: &str, supported: &[&str]) -> String {
+    let owner = if ["ra", "ni", "dp"].contains(&name) {
+        Some("a single arm")
+    } else if COOP_METHODS.contains(&name) {
+        Some("cooperating arms carrying an object")
+    } else {
+        None
+    };
+    let list = supported.join(", ");
+    match owner {
+        Some(o) => format!(
+            "planner '{name}' plans {o}; this scenario describes {system}, planned with {list}"
+        ),
+        None => format!(
+            "unknown planner '{name}': this scenario describes {system}, planned with {list}{}",
+            crate::suggest::did_you_mean(name, supported)
+        ),
+    }
+}
+
 /// Parses a planner name.
 pub fn parse_method(name: &str) -> Result<Method, String> {
     match name {
         "ra" => Ok(Method::Ra),
         "ni" => Ok(Method::Ni),
         "dp" => Ok(Method::Dp),
+        other if COOP_METHODS.contains(&other) => Err(format!(
+            "planner '{other}' plans cooperating arms carrying an object; a single arm is planned with {SINGLE_ARM_METHODS}"
+        )),
         other => Err(format!(
-            "unknown planner '{other}': expected ra (reachability), ni (phase-plane integration) or dp (dynamic programming){}",
+            "unknown planner '{other}': expected {SINGLE_ARM_METHODS}{}",
             crate::suggest::did_you_mean(other, &["ra", "ni", "dp"])
         )),
     }
@@ -163,11 +208,7 @@ pub fn build_study(scenario: &Scenario, over: &Overrides) -> Result<Study, CliEr
             )
         }
     };
-    if let GridChoice::Uniform(0) = grid {
-        return Err(CliError::input(
-            "--gridpoints: a grid needs at least 1 stage",
-        ));
-    }
+    check_gridpoints_override(over)?;
     let system = single_arm(scenario, stages_hint)?;
     let speed_dependent = system.problem.is_speed_dependent();
     let method = match (&over.method, &spec.planner.method) {
@@ -360,12 +401,8 @@ pub fn study_from_problem_file(
         ),
         torque_discretization: disc(&c.joint_torque, tandem_topp::Discretization::Collocation),
     };
+    check_gridpoints_override(over)?;
     let n = over.gridpoints.unwrap_or(DEFAULT_STAGES);
-    if n == 0 {
-        return Err(CliError::input(
-            "--gridpoints: a grid needs at least 1 stage",
-        ));
-    }
     let folder = over.out.clone();
     Ok(Study {
         name: loaded.spec.name.clone(),

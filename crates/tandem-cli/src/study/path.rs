@@ -13,6 +13,10 @@ use tandem_path::{
 };
 use toml::Spanned;
 
+/// Largest distance (m) between a Cartesian path's first point and the tool position at
+/// `path.start`.
+pub const START_TOLERANCE: f64 = 1e-6;
+
 /// The built path and what the user should know about it.
 pub struct BuiltPath {
     /// The joint path on [0, 1] (or the knots' domain).
@@ -294,6 +298,23 @@ fn cartesian_path(
         .collect();
     for (i, q) in points.get_ref().iter().enumerate() {
         check_finite(scenario, points, &format!("path.points[{i}]"), q)?;
+    }
+    // The robot is at `start` when the motion begins: a path that begins elsewhere would need
+    // a motion to its first point that nobody planned (inverse kinematics would silently move
+    // the start), so it is refused.
+    if let Some(first) = pts.first() {
+        let gap = (first - tool_start.pos).norm();
+        if gap > START_TOLERANCE {
+            let v = |p: &Vector3<f64>| format!("({:.6}, {:.6}, {:.6})", p.x, p.y, p.z);
+            return Err(scenario.error_at(
+                points,
+                format!(
+                    "path.points[0] = {} m is {gap:.6} m from the tool position {} m at path.start: the path must begin where the robot is; move path.start, or write the points as offsets from it with relative = true",
+                    v(first),
+                    v(&tool_start.pos)
+                ),
+            ));
+        }
     }
     let shape = p
         .shape
