@@ -27,7 +27,7 @@ pub struct SolveArgs {
     /// for cooperating arms lpp-ni, lpp-ra or old. Replaces the scenario's planner.method.
     #[arg(long)]
     pub method: Option<String>,
-    /// Number of stages N (N + 1 gridpoints, uniform); replaces planner.gridpoints.
+    /// Number of stages N (N + 1 gridpoints, uniform; at least 2); replaces planner.gridpoints.
     #[arg(long)]
     pub gridpoints: Option<usize>,
     /// Solve K times and report the median and minimum solve time.
