@@ -90,6 +90,24 @@ impl CliError {
         }
     }
 
+    /// Bad input about the value of field `what` (`object.com[0]`, `split.varying.knots`;
+    /// text after the path is ignored) in the TOML scenario `file`, found after reading it:
+    /// the message gets the file, line and column where the field (or its nearest enclosing
+    /// section) is written, as the readers' messages have.
+    pub fn input_at(file: &std::path::Path, what: &str, message: impl fmt::Display) -> Self {
+        let path = what.split([' ', '(']).next().unwrap_or_default();
+        let at = std::fs::read_to_string(file)
+            .ok()
+            .and_then(|text| tandem_model::chain::field_location(&text, path));
+        let message = message.to_string();
+        let shown = file.display().to_string();
+        Self::input(match at {
+            _ if message.starts_with(&shown) => message,
+            Some((line, col)) => format!("{shown}:{line}:{col}: {message}"),
+            None => format!("{shown}: {message}"),
+        })
+    }
+
     /// An infeasible problem (exit code 2), with the JSON report to print.
     pub fn infeasible(message: impl Into<String>, json: serde_json::Value) -> Self {
         Self {

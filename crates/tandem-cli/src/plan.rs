@@ -141,7 +141,7 @@ fn stalled_stage(outcome: Outcome) -> Outcome {
         constraint: None,
         cause: None,
         message: format!(
-            "on this grid of {stages} stages the path speed is zero at both ends of stage {i} (s in [{a:.6}, {b:.6}]): the motion would never get across it; use more gridpoints"
+            "on this grid of {stages} stages the path speed is zero at both ends of stage {i} (s in [{a:.6}, {b:.6}]): the motion would never get across it: the grid is too coarse for the limits there (use more gridpoints), or the limits allow almost no path acceleration at rest (a tiny bound)"
         ),
     })
 }

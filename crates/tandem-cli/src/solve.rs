@@ -700,17 +700,66 @@ fn solve_single_arm(
     let summary = summary_text(
         study, arm, &main, &others, profile, &report, en, &shares, folder, &files,
     );
+    // The planner's profile must pass the checker where the planner imposed the limits (the
+    // gridpoints); one that does not is no plan, whatever the planner said: exit 2, with the
+    // files kept for inspection.
+    let (status, message) = match gridpoint_failure(&report) {
+        None => (Status::Optimal, String::new()),
+        Some(m) => {
+            if let Some(obj) = value.as_object_mut() {
+                obj.insert("status".into(), json!("infeasible"));
+                obj.insert("cause".into(), json!("plan_fails_check"));
+                obj.insert("message".into(), json!(m));
+            }
+            if let Some(r) = results.as_mut()
+                && let Some(obj) = r.summary.as_object_mut()
+            {
+                obj.insert("status".into(), json!("infeasible"));
+                obj.insert("cause".into(), json!("plan_fails_check"));
+                obj.insert("message".into(), json!(m));
+            }
+            (Status::Infeasible, m)
+        }
+    };
     Ok(Solved {
-        status: Status::Optimal,
+        status,
         json: value,
         summary,
-        message: String::new(),
+        message,
         duration,
         check: Some(report.max_violation.max()),
         solve_ms: main.timing.solve_ms_median,
         results,
         resumed: false,
     })
+}
+
+/// The checker's finding when the plan exceeds a limit at the gridpoints, where the planners
+/// impose them (between gridpoints a grid planner's plan may exceed them slightly; the summary
+/// says by how much).
+fn gridpoint_failure(report: &CheckReport) -> Option<String> {
+    if report.ok || report.ok_at_gridpoints == Some(true) {
+        return None;
+    }
+    let at_grid = report
+        .at_gridpoints
+        .as_ref()
+        .map_or_else(|| report.max_violation.max(), |f| f.max_violation.max());
+    let worst = report
+        .worst
+        .as_ref()
+        .map(|w| match w.extreme.s {
+            Some(s) => format!(" (worst: {}[{}] at s = {s:.6})", w.constraint, w.label),
+            None => format!(
+                " (worst: {}[{}] at t = {:.4} s)",
+                w.constraint, w.label, w.extreme.t
+            ),
+        })
+        .unwrap_or_default();
+    Some(format!(
+        "the planner's profile exceeds the limits at its gridpoints by up to {}{worst}: the checker rejects it, so there is no valid plan; the limits may allow almost no motion (a tiny bound), or the grid is too coarse",
+        pct(at_grid)
+    ))
 }
 
 #[allow(clippy::too_many_arguments)]

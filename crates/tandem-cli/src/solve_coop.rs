@@ -16,6 +16,14 @@ fn input(e: impl std::fmt::Display) -> CliError {
     CliError::input(e.to_string())
 }
 
+/// A system or settings error, at its field in the scenario `file` where it names one.
+fn input_in(file: &Path, e: tandem_coop::CoopError) -> CliError {
+    match &e {
+        tandem_coop::CoopError::BadValue { what, .. } => CliError::input_at(file, what, &e),
+        _ => CliError::input_at(file, "", &e),
+    }
+}
+
 /// Plans a cooperative scenario.
 pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
     let loaded = load_scenario(file).map_err(input)?;
@@ -41,11 +49,14 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
             "--gridpoints 0: a grid needs at least 1 stage",
         ));
     }
-    let sys = loaded.spec.build(&loaded.dir).map_err(input)?;
+    let sys = loaded
+        .spec
+        .build(&loaded.dir)
+        .map_err(|e| input_in(file, e))?;
     let (method, mut settings) = loaded
         .spec
         .plan_settings(over.method.as_deref())
-        .map_err(|e| CliError::input(format!("{}: {e}", file.display())))?;
+        .map_err(|e| input_in(file, e))?;
     if let Some(n) = over.gridpoints {
         settings.stages = n;
     }
@@ -63,7 +74,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     let plans: Vec<CoopPlan> = (0..opts.repeats.max(1))
         .map(|_| plan(&sys, method, &settings))
         .collect::<Result<_, _>>()
-        .map_err(input)?;
+        .map_err(|e| input_in(file, e))?;
     spinner.finish_and_clear();
     let timing = Timing::from_plans(&plans.iter().collect::<Vec<_>>());
     let last = plans

@@ -16,6 +16,14 @@ fn input(e: impl std::fmt::Display) -> CliError {
     CliError::input(e.to_string())
 }
 
+/// A system or settings error, at its field in the scenario `file` where it names one.
+fn input_in(file: &Path, e: tandem_table::TableError) -> CliError {
+    match &e {
+        tandem_table::TableError::BadValue { what, .. } => CliError::input_at(file, what, &e),
+        _ => CliError::input_at(file, "", &e),
+    }
+}
+
 /// Plans a robot-and-table scenario.
 pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
     if over.method.is_some() || over.gridpoints.is_some() {
@@ -34,7 +42,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
             method_mismatch(m, "a robot with a positioning table", TABLE_METHODS)
         )));
     }
-    let mut plan = scenario.build().map_err(input)?;
+    let mut plan = scenario.build().map_err(|e| input_in(file, e))?;
     if let Some(out) = &over.out {
         plan.folder = out.clone();
     }
@@ -66,7 +74,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
             }
         }
     };
-    let report = run_scenario(&plan, &progress).map_err(input)?;
+    let report = run_scenario(&plan, &progress).map_err(|e| input_in(file, e))?;
     if let Ok(mut b) = bar.lock()
         && let Some((_, pb)) = b.take()
     {

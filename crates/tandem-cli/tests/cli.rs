@@ -1170,3 +1170,93 @@ fn model_coop_and_table_files_name_the_field_path() {
         "{stderr}"
     );
 }
+
+/// A plan whose profile exceeds a limit at the gridpoints (the planner imposes the limits
+/// there) is no plan: `tandem solve` must not end with exit 0 and call it solved. A 1e-300
+/// rad/s^2 acceleration bound on the last joint leaves almost no motion; each planner either
+/// reports it infeasible, or returns a plan the checker passes at the gridpoints.
+#[test]
+fn a_plan_the_checker_rejects_at_the_gridpoints_is_never_solved() {
+    let dir = temp_dir("check-rejects");
+    let text = std::fs::read_to_string(root().join("scenarios/panda_quickstart.toml")).unwrap();
+    let urdf = root().join("robots/panda.urdf").display().to_string();
+    let text = text
+        .replace("\"../robots/panda.urdf\"", &format!("{urdf:?}"))
+        .replace(
+            "[15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]",
+            "[15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 1e-300]",
+        );
+    assert!(text.contains("1e-300"));
+    let file = dir.join("tiny_acceleration.toml");
+    std::fs::write(&file, text).unwrap();
+    let runs = solve_with_each_planner(&file, &dir, &["--gridpoints", "24"]);
+    let mut rejected = 0;
+    for (code, stderr, v) in &runs {
+        match code {
+            0 => assert_eq!(v["check"]["ok_at_gridpoints"], true, "{v}"),
+            2 => {
+                assert_eq!(v["status"], "infeasible", "{v}");
+                let m = v["message"].as_str().unwrap();
+                assert!(!m.is_empty(), "{v}");
+                if v["cause"] == "plan_fails_check" {
+                    rejected += 1;
+                    assert!(m.contains("joint_acceleration[panda_joint7]"), "{m}");
+                    assert_eq!(v["check"]["ok_at_gridpoints"], false, "{v}");
+                }
+            }
+            _ => panic!("exit {code}: {stderr}"),
+        }
+    }
+    // NI integrates through the tiny bound and returns a profile the checker rejects.
+    assert!(rejected >= 1, "{runs:?}");
+}
+
+/// Values of cooperative and robot-and-table scenarios that read but are not admissible
+/// (found when the system is built) are bad input that names file, line, column, field and
+/// value, never an internal error or a panic: a centre of mass 1e300 m away, and more knots
+/// than a varying split can search.
+#[test]
+fn coop_and_table_values_out_of_range_name_file_line_and_field() {
+    let dir = temp_dir("values-in-range");
+    for model in [
+        "moon_ahmad_3r.toml",
+        "jouaneh_robot.toml",
+        "jouaneh_table.toml",
+    ] {
+        std::fs::copy(root().join("scenarios").join(model), dir.join(model)).unwrap();
+    }
+    let cases = [
+        (
+            "moon_ahmad_free_internal.toml",
+            "com = [0.0, 0.0, 0.0]",
+            "com = [-1e300, 0.0, 0.0]",
+            "object.com[0] = -1e300: the centre of mass is more than 1000 m from the object frame",
+        ),
+        (
+            "jouaneh_corner90.toml",
+            "knots = 4",
+            "knots = 9223372036854775807",
+            "split.varying.knots = 9.223372036854776e18: needs 2 to 1000 knots",
+        ),
+    ];
+    for (name, from, to, expect) in cases {
+        let text = std::fs::read_to_string(root().join("scenarios").join(name)).unwrap();
+        assert!(text.contains(from), "{name}");
+        let text = text.replacen(from, to, 1);
+        let line = text.lines().position(|l| l.contains(to)).unwrap() + 1;
+        let file = dir.join(name);
+        std::fs::write(&file, &text).unwrap();
+        let out = dir.join("out");
+        let (code, _, stderr) = tandem(&[
+            "solve",
+            file.to_str().unwrap(),
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "{name}: {stderr}");
+        assert!(stderr.contains(expect), "{name}: {stderr}");
+        let at = format!("{}:{line}:", file.display());
+        assert!(stderr.contains(&at), "{name}: expected '{at}' in {stderr}");
+    }
+}

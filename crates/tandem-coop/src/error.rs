@@ -9,7 +9,7 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum CoopError {
     /// A value out of its admissible range (NaN, negative mass, ...).
-    #[error("{what} = {value}: {reason}")]
+    #[error("{what} = {}: {reason}", tandem_model::Number(*.value))]
     BadValue {
         /// The field, with its index (`object.mass`, `arm[1].torque_limits[2]`).
         what: String,

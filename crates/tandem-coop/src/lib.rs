@@ -97,7 +97,7 @@ pub use error::{CoopError, Result};
 pub use figures::{FigureData, figure_data};
 pub use forces::{Component, ForceLimit, ForceModel, WrenchSpace};
 pub use json::{Timing, solve_json};
-pub use object::{Object, ObjectPath, ObjectPoint, RequiredWrench};
+pub use object::{MAX_COM_OFFSET, Object, ObjectPath, ObjectPoint, RequiredWrench};
 pub use oracle::{Bounder, CoopOracle, Engine, OneBound, PointBounds};
 pub use plan::{CoopMethod, CoopPlan, PlanSettings, engine_for, plan, plan_with};
 pub use report::{

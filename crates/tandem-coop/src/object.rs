@@ -5,6 +5,11 @@ use crate::error::{CoopError, Result, check_finite};
 use nalgebra::{Matrix3, Vector3, Vector6};
 use tandem_path::PosePath;
 
+/// Largest distance of an object's centre of mass from its frame, per axis (m). Beyond it the
+/// value is surely in the wrong unit, and the force problems lose all precision (their moment
+/// rows grow with the offset).
+pub const MAX_COM_OFFSET: Real = 1e3;
+
 /// A rigid object: mass, centre of mass and inertia tensor.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Object {
@@ -28,8 +33,8 @@ impl Object {
         }
     }
 
-    /// Checks the parameters: positive finite mass, finite centre of mass, symmetric positive
-    /// semi-definite inertia satisfying the triangle inequality.
+    /// Checks the parameters: positive finite mass, a centre of mass within [`MAX_COM_OFFSET`]
+    /// of the object frame, symmetric positive semi-definite inertia satisfying the triangle inequality.
     pub fn validate(&self) -> Result<()> {
         if !(self.mass.is_finite() && self.mass > 0.0) {
             return Err(CoopError::BadValue {
@@ -39,6 +44,20 @@ impl Object {
             });
         }
         check_finite("object.com", self.com.as_slice())?;
+        if let Some((i, v)) = self
+            .com
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.abs() > MAX_COM_OFFSET)
+        {
+            return Err(CoopError::BadValue {
+                what: format!("object.com[{i}]"),
+                value: *v,
+                reason: format!(
+                    "the centre of mass is more than {MAX_COM_OFFSET} m from the object frame (metres expected)"
+                ),
+            });
+        }
         check_finite("object.inertia", self.inertia.as_slice())?;
         let asym = (self.inertia - self.inertia.transpose()).abs().max();
         let scale = self.inertia.abs().max().max(1e-12);

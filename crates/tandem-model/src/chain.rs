@@ -365,6 +365,44 @@ pub fn from_toml<T: serde::de::DeserializeOwned>(
     })
 }
 
+/// Where a field is written in TOML `text`: `(line, column)` of the value at `path`
+/// (`object.com[0]`, `arm[1].base.xyz`, `split.varying.knots`), or of the nearest enclosing
+/// field written in the file when the path goes deeper than the file does (a default, or a
+/// value computed from it). `None` when not even the first key is in the file. For messages
+/// about values that read but are not admissible, found after reading.
+pub fn field_location(text: &str, path: &str) -> Option<(usize, usize)> {
+    use toml::de::DeValue;
+    let tree = toml::de::DeTable::parse(text).ok()?;
+    let mut found: Option<Span> = None;
+    let mut table: Option<&toml::de::DeTable<'_>> = Some(tree.get_ref());
+    for segment in path.split('.') {
+        let mut parts = segment.split('[');
+        let key = parts.next().unwrap_or_default();
+        let Some(mut node) = table.and_then(|t| t.get(key)) else {
+            break;
+        };
+        found = Some(node.span());
+        for index in parts {
+            let Some(i) = index.strip_suffix(']').and_then(|i| i.parse::<usize>().ok()) else {
+                break;
+            };
+            let DeValue::Array(a) = node.get_ref() else {
+                break;
+            };
+            let Some(x) = a.get(i) else {
+                break;
+            };
+            found = Some(x.span());
+            node = x;
+        }
+        table = match node.get_ref() {
+            DeValue::Table(t) => Some(t),
+            _ => None,
+        };
+    }
+    found.map(|span| line_col(text, span.start))
+}
+
 fn join(prefix: &str, key: &str) -> String {
     if prefix.is_empty() {
         key.to_string()
@@ -765,6 +803,17 @@ impl JointSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn field_location_finds_values_in_sections_lists_and_arrays_of_tables() {
+        let text = "[object]\nmass = 2.0\ncom = [0.0, 5.0, 0.0]\n\n[[arm]]\nname = \"a\"\n\n[[arm]]\nname = \"b\"\nbase = { xyz = [1.0, 2.0, 3.0] }\n";
+        assert_eq!(field_location(text, "object.com[1]"), Some((3, 13)));
+        assert_eq!(field_location(text, "arm[1].base.xyz[2]"), Some((10, 27)));
+        assert_eq!(field_location(text, "arm[1].name"), Some((9, 8)));
+        // Deeper than the file: the nearest enclosing value written.
+        assert_eq!(field_location(text, "object.com[7]"), Some((3, 7)));
+        assert_eq!(field_location(text, "planner.method"), None);
+    }
 
     #[derive(Debug, Deserialize)]
     #[serde(deny_unknown_fields)]

@@ -76,7 +76,7 @@ pub enum ModelError {
         got: usize,
     },
     /// A vector argument holds NaN or an infinite value.
-    #[error("{what}[{index}] (joint '{joint}') is {value}, expected a finite number")]
+    #[error("{what}[{index}] (joint '{joint}') is {}, expected a finite number", crate::Number(*.value))]
     NonFinite {
         /// Argument name.
         what: &'static str,

@@ -48,6 +48,7 @@ mod dynamics;
 mod error;
 mod kinematics;
 mod model;
+mod number;
 pub mod sample;
 pub mod spatial;
 mod urdf;
@@ -68,6 +69,7 @@ pub use model::{
     Body, DEFAULT_GRAVITY, Frame, FrameId, INERTIA_TOLERANCE, Joint, JointKind, JointLimits, Model,
     ModelBuilder, Parent, validate_inertia,
 };
+pub use number::Number;
 pub use spatial::{Force, Motion, SpatialInertia, Transform};
 pub use urdf::{model_from_urdf_file, model_from_urdf_str};
 

@@ -57,7 +57,7 @@ pub enum PathError {
         value: Real,
     },
     /// A scalar parameter out of its admissible range.
-    #[error("{what} = {value}: {reason}")]
+    #[error("{what} = {}: {reason}", tandem_model::Number(*.value))]
     BadParameter {
         /// Which parameter (`radius`, `sharpness`, `samples`, ...).
         what: &'static str,

@@ -9,7 +9,7 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum TableError {
     /// A value is out of its allowed range.
-    #[error("{what} = {value}: {reason}")]
+    #[error("{what} = {}: {reason}", tandem_model::Number(*.value))]
     BadValue {
         /// The field (and index), e.g. `split.a[3]`.
         what: String,

@@ -102,8 +102,8 @@ pub use plan::{
 pub use run::{Best, CrossCheck, ProfileEntry, Report, Timing, VaryingReport, run_scenario};
 pub use scenario::{TableScenario, load_table_scenario, parse_table_scenario};
 pub use search::{
-    CornerEntry, GridSearch, ParetoEntry, Phase, Progress, ProgressFn, RefineSettings, Refinement,
-    SplitGrid, Study, VaryingOutcome, VaryingSettings, best_index, no_progress,
+    CornerEntry, GridSearch, MAX_KNOTS, ParetoEntry, Phase, Progress, ProgressFn, RefineSettings,
+    Refinement, SplitGrid, Study, VaryingOutcome, VaryingSettings, best_index, no_progress,
 };
 pub use split::{AtRest, DeviceMotion, FRACTION_BOUND, Split};
 pub use system::{

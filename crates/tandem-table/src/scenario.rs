@@ -472,6 +472,9 @@ impl TableScenario {
                 ..d
             }
         });
+        if let Some(v) = &varying {
+            v.validate()?;
+        }
         let sharp_corner = if sp.sharpness.is_empty() {
             None
         } else {

@@ -158,10 +158,14 @@ pub struct Refinement {
     pub rounds: usize,
 }
 
+/// Most knots of a varying split's spline: a round of the search plans up to `4 * knots`
+/// splits, and finer splines than this only cost time.
+pub const MAX_KNOTS: usize = 1000;
+
 /// Settings of the varying-split optimization (a compass search over the knot values).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct VaryingSettings {
-    /// Knots of each fraction's spline (uniform in `s`, >= 2). Default 4 (a cubic).
+    /// Knots of each fraction's spline (uniform in `s`, 2 to [`MAX_KNOTS`]). Default 4 (a cubic).
     pub knots: usize,
     /// First step of the knot values. Default 0.1.
     pub step: Real,
@@ -173,6 +177,24 @@ pub struct VaryingSettings {
     pub upper: Real,
     /// Most rounds (each evaluates up to `4 * knots` neighbours in parallel). Default 30.
     pub max_rounds: usize,
+}
+
+impl VaryingSettings {
+    /// Checks the settings: 2 to [`MAX_KNOTS`] knots, a finite box `lower <= upper`, and
+    /// `0 < min_step <= step`.
+    pub fn validate(&self) -> Result<()> {
+        check_box(self.lower, self.upper, self.step, self.min_step)?;
+        if !(2..=MAX_KNOTS).contains(&self.knots) {
+            return Err(TableError::BadValue {
+                what: "split.varying.knots".into(),
+                value: self.knots as Real,
+                reason: format!(
+                    "needs 2 to {MAX_KNOTS} knots (each search round plans up to 4 x knots splits)"
+                ),
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for VaryingSettings {
@@ -408,19 +430,7 @@ impl Study {
         settings: &VaryingSettings,
         progress: ProgressFn,
     ) -> Result<VaryingOutcome> {
-        check_box(
-            settings.lower,
-            settings.upper,
-            settings.step,
-            settings.min_step,
-        )?;
-        if settings.knots < 2 {
-            return Err(TableError::BadValue {
-                what: "split.varying.knots".into(),
-                value: settings.knots as Real,
-                reason: "needs at least 2 knots".into(),
-            });
-        }
+        settings.validate()?;
         if !start.is_solved() {
             return Err(TableError::BadValue {
                 what: "varying split start".into(),

@@ -19,7 +19,7 @@ pub enum ToppError {
         got: usize,
     },
     /// A value is out of its allowed range (NaN, negative limit, lower > upper, ...).
-    #[error("{what} = {value}: {reason}")]
+    #[error("{what} = {}: {reason}", tandem_model::Number(*.value))]
     BadValue {
         /// What (field and index, e.g. `joint_torque.upper[3] (panda_joint4)`).
         what: String,
