@@ -4,7 +4,7 @@
 For each problem file in --problems and each N, in one run and interleaved (toppra, then Tandem,
 for the same problem and N):
 
-* toppra, in this process, exactly as the shared fixtures' `call` field records it:
+* toppra, in this process, exactly as the reference toppra results' `call` field records it (`crates/tandem-fixtures/data/topp/toppra/`):
   ``toppra.algorithm.TOPPRA(constraints, path, gridpoints, solver_wrapper='seidel',
   parametrizer='ParametrizeSpline').compute_parameterization(sd_start, sd_end, return_data=True)``
   with ``path = toppra.SplineInterpolator(ss_waypoints, waypoints)`` (scipy not-a-knot cubic),

@@ -1,8 +1,7 @@
 //! Solving a study: plan, sample the trajectory, check it, write the results, summarize.
 //!
-//! The result of every study is a [`Solved`]: the JSON object `--json` prints (the fields of
-//! issue 4: `status`, `method`, `duration`, `gridpoints`, `sd_sq`, `switch_points`, `timing`,
-//! `check`, plus the scenario's extras) and the readable summary. Other kinds of system add a
+//! The result of every study is a [`Solved`]: the JSON object `--json` prints (`status`,
+//! `method`, `duration`, `gridpoints`, `sd_sq`, `switch_points`, `timing`, `check`, plus the scenario's extras) and the readable summary. Other kinds of system add a
 //! `solve_*` function here that returns the same.
 
 use crate::exit::CliError;

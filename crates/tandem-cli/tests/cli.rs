@@ -135,7 +135,7 @@ fn quickstart_plans_checks_and_writes_results() {
 }
 
 #[test]
-fn solve_json_has_the_issue_4_fields_for_scenarios_and_problem_files() {
+fn solve_json_has_the_report_fields_for_scenarios_and_problem_files() {
     let out = temp_dir("json");
     let o = out.to_str().unwrap();
     for input in [

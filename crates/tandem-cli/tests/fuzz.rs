@@ -12,8 +12,8 @@
 //! plans a scenario that uses the file, with few gridpoints (`--gridpoints 24`) so that a case
 //! takes well under a second; one case in eight also draws the plots.
 //!
-//! Every case has its own random generator, seeded from the campaign seed and the case number,
-//! so any case is reproduced alone. Settings (environment variables):
+//! The random choices come from proptest's generator (`TestRng`, ChaCha). Every case has its
+//! own, seeded from the campaign seed and the case number, so any case is reproduced alone. Settings (environment variables):
 //!
 //! * `TANDEM_FUZZ_CASES` (default 400, one to two minutes): how many cases;
 //! * `TANDEM_FUZZ_SEED` (default 20261222): the campaign seed;
@@ -28,8 +28,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use proptest::prelude::RngExt;
+use proptest::test_runner::{RngAlgorithm, TestRng};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -146,7 +146,7 @@ const NAN: &str = "__fuzz_nan__";
 const INF: &str = "__fuzz_inf__";
 const NINF: &str = "__fuzz_ninf__";
 
-fn special_number(rng: &mut ChaCha8Rng, old: f64) -> (Value, String) {
+fn special_number(rng: &mut TestRng, old: f64) -> (Value, String) {
     let v = match rng.random_range(0..12) {
         0 => Value::from(NAN),
         1 => Value::from(INF),
@@ -171,7 +171,7 @@ fn special_number(rng: &mut ChaCha8Rng, old: f64) -> (Value, String) {
 }
 
 /// One change to the node at `path`; returns what it did.
-fn mutate_node(rng: &mut ChaCha8Rng, node: &mut Value, path: &str) -> String {
+fn mutate_node(rng: &mut TestRng, node: &mut Value, path: &str) -> String {
     match node {
         Value::Number(n) => {
             let old = n.as_f64().unwrap_or(1.0);
@@ -308,7 +308,7 @@ fn node_paths(v: &Value, at: &str, out: &mut Vec<String>) {
 
 /// A change on the parsed tree of a TOML or JSON file; None when the text does not parse (or
 /// the result cannot be written in the format).
-fn mutate_tree(rng: &mut ChaCha8Rng, text: &str, format: Format) -> Option<(String, String)> {
+fn mutate_tree(rng: &mut TestRng, text: &str, format: Format) -> Option<(String, String)> {
     let mut tree: Value = match format {
         Format::Toml => toml::from_str(text).ok()?,
         Format::Json => serde_json::from_str(text).ok()?,
@@ -370,7 +370,7 @@ fn numbers(text: &str) -> Vec<(usize, usize)> {
 
 /// A change on the text: a number replaced, a line deleted, duplicated or swapped, the text
 /// truncated, a list turned into a scalar.
-fn mutate_text(rng: &mut ChaCha8Rng, text: &str, format: Format) -> (String, String) {
+fn mutate_text(rng: &mut TestRng, text: &str, format: Format) -> (String, String) {
     let lines: Vec<&str> = text.lines().collect();
     let nums = numbers(text);
     let pick = rng.random_range(0..7);
@@ -482,7 +482,7 @@ fn mutate_text(rng: &mut ChaCha8Rng, text: &str, format: Format) -> (String, Str
 }
 
 /// The mutated text and what was done.
-fn mutate(rng: &mut ChaCha8Rng, seed: &Seed) -> (String, Vec<String>) {
+fn mutate(rng: &mut TestRng, seed: &Seed) -> (String, Vec<String>) {
     let mut text = seed.text.clone();
     let mut done = Vec::new();
     let count = if rng.random_bool(0.6) {
@@ -665,8 +665,17 @@ fn complete_results(json: &Value) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The generator of case `number`: proptest's ChaCha generator, seeded from the campaign seed
+/// and the case number alone, so that a case is reproduced without the ones before it.
+fn case_rng(campaign: u64, number: u64) -> TestRng {
+    let mut seed = [0u8; 32];
+    seed[..8].copy_from_slice(&campaign.to_le_bytes());
+    seed[8..16].copy_from_slice(&number.to_le_bytes());
+    TestRng::from_seed(RngAlgorithm::ChaCha, &seed)
+}
+
 fn build_case(seeds: &[Seed], campaign: u64, number: u64, work: &Path) -> Case {
-    let mut rng = ChaCha8Rng::seed_from_u64(campaign ^ number.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let mut rng = case_rng(campaign, number);
     let seed = &seeds[rng.random_range(0..seeds.len())];
     let runner = seed.runners[rng.random_range(0..seed.runners.len())].clone();
     let (text, mutations) = mutate(&mut rng, seed);

@@ -169,7 +169,7 @@ pub enum TorqueSpeedSpec {
     Constant,
     /// Linear DC-motor law, given by one of: the joint-side no-load speed (rad/s or m/s); the
     /// motor-side no-load speed (rad/s); or the fraction of stall torque left at the joint's
-    /// velocity limit (seed 002: 0.5).
+    /// velocity limit (Jouaneh, Dornfeld & Tomizuka: 0.5).
     Linear {
         /// Joint-side no-load speed.
         no_load_speed: Option<Real>,
@@ -383,7 +383,10 @@ pub fn field_location(text: &str, path: &str) -> Option<(usize, usize)> {
         };
         found = Some(node.span());
         for index in parts {
-            let Some(i) = index.strip_suffix(']').and_then(|i| i.parse::<usize>().ok()) else {
+            let Some(i) = index
+                .strip_suffix(']')
+                .and_then(|i| i.parse::<usize>().ok())
+            else {
                 break;
             };
             let DeValue::Array(a) = node.get_ref() else {

@@ -80,7 +80,7 @@ pub struct TableSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PathSection {
-    /// `"line"` (2 points), `"polyline"` (>= 2 vertices) or `"corner"` (seed 002's symmetric
+    /// `"line"` (2 points), `"polyline"` (>= 2 vertices) or `"corner"` (Jouaneh, Dornfeld & Tomizuka's symmetric
     /// corner: `corner`, `angle_deg`, `length`, `opening`, `normal`).
     pub shape: String,
     /// Points of a line or polyline (m).
@@ -91,7 +91,7 @@ pub struct PathSection {
     pub corner: Option<[Real; 3]>,
     /// Interior angle of a `"corner"` (degrees, in (0, 180)).
     pub angle_deg: Option<Real>,
-    /// Total length of a `"corner"` (m; each leg is half). Default `0.3 sqrt(2)` (seed 002's).
+    /// Total length of a `"corner"` (m; each leg is half). Default `0.3 sqrt(2)` (Jouaneh, Dornfeld & Tomizuka's).
     pub length: Option<Real>,
     /// Direction from the corner into the angle (along its bisector). Default `[-1, 0, 0]`.
     pub opening: Option<[Real; 3]>,

@@ -15,7 +15,7 @@
 //! * Planners ([`planners`]) return an [`Outcome`]: a [`Profile`] or an [`Infeasibility`] that
 //!   says where and which limit; [`diagnose`] names its cause (limits that cannot hold at
 //!   rest, ends that are not admissible) and the remedy.
-//! * [`problem_file`] reads the JSON benchmark problems of the shared fixtures.
+//! * [`problem_file`] reads the JSON benchmark problems (`bench/problems/`).
 //!
 //! Notation and units: `docs/notation.md`.
 

@@ -1,5 +1,5 @@
-//! The JSON benchmark problem format of the shared fixtures (`topp/problems/*.json`, documented
-//! in `shared/fixtures/README.md`), shared with the peers' benchmarks.
+//! The JSON benchmark problem format (`bench/problems/*.json`, documented in
+//! `crates/tandem-fixtures/data/README.md`), shared with the peers' benchmarks.
 //!
 //! The path is the file's piecewise polynomial (scipy layout) when present, else a not-a-knot
 //! cubic spline through `waypoints` on `path.ss_waypoints`. `urdf` is relative to the file.

@@ -2,8 +2,8 @@
 //!
 //! [`build_study`] looks at which sections the scenario has and builds the matching study. Today
 //! there is one kind, [`SingleArm`] (`[robot]` + `[path]` + `[limits]`). Cooperating arms
-//! (issue 6: `[[arm]]`, `[object]`, `[[grasp]]`) and a robot with a positioning table (issue 7:
-//! `[table]`, `[split]`) each add a variant to [`Study`], a module here that builds it, and
+//! (`[[arm]]`, `[object]`, `[[grasp]]`) and a robot with a positioning table (`[table]`,
+//! `[split]`) each add a variant to [`Study`], a module here that builds it, and
 //! their own plots and JSON fields in [`crate::solve`]; the settings ([`PlannerChoice`],
 //! [`OutputChoice`]) and the device loading ([`device`]) are shared.
 
@@ -367,7 +367,7 @@ fn output_choice(
     })
 }
 
-/// The study of a JSON benchmark problem file (the format of the shared fixtures): its
+/// The study of a JSON benchmark problem file (the format of `bench/problems/`): its
 /// limits, RA by default, exactly N uniform stages; results are written only with `--out`.
 pub fn study_from_problem_file(
     loaded: &tandem_topp::problem_file::LoadedProblem,

@@ -1,5 +1,5 @@
 //! Dynamic programming over the path speed (Shin & McKay 1986; Jouaneh, Dornfeld & Tomizuka
-//! 1990, seed 002; the recursive refinement of Singh & Leu 1987).
+//! 1990; the recursive refinement of Singh & Leu 1987).
 //!
 //! # The discretized problem
 //!
@@ -15,7 +15,7 @@
 //! * rows that depend on the path speed (torque-speed laws, viscous friction) exactly, through
 //!   the oracle [`crate::PointRows::u_bounds`] with `sdot = sqrt(x)` at each end;
 //! * no motion reversal: `sdot >= 0`, and no stage with zero speed at both ends (it would take
-//!   forever; seed 002's condition (9)).
+//!   forever; their condition (9)).
 //!
 //! Per node the admissible `u` interval as a stage start and as a stage end is computed once,
 //! so each transition test is O(1) (plus O(joints) for the energy term). The boundary speeds
@@ -46,7 +46,7 @@
 //! * [`EnergyMeasure::PositiveWork`]: `sum_j max(0, tau_j_avg dq_j)`, the work the drives put
 //!   in; braking is free (a regenerative or dissipating drive).
 //!
-//! This is seed 002's `a2 tau^T dq` term made sign-definite (with the plain signed sum, the net
+//! This is Jouaneh, Dornfeld & Tomizuka's `a2 tau^T dq` term made sign-definite (with the plain signed sum, the net
 //! work is nearly fixed by the path: potential energy plus friction).
 //!
 //! **The torques** are the drive torques `tau = a u + b x + c` (+ viscous friction
@@ -70,7 +70,7 @@
 //!    towards it (`sdot = top (1 - (1 - k / (L - 1))^2)`, `k = 0 .. L - 1`: the optimum mostly
 //!    lies just below it). The envelope is the speed cap, lowered near the path's ends and its
 //!    zero-speed points by a maximum-acceleration arc forward from the start and a
-//!    maximum-deceleration arc backward from the end (as seed 002 starts from a triangular
+//!    maximum-deceleration arc backward from the end (as Jouaneh, Dornfeld & Tomizuka start from a triangular
 //!    profile: on a fine grid a lattice up to the cap has no level the first stage can reach
 //!    from rest). If no level sequence gets through, the pass is repeated once with
 //!    [`DpSettings::retry_factor`] times the levels.
@@ -82,7 +82,7 @@
 //!    spans all speeds are further apart than one stage can accelerate (`2 Delta u`), so that
 //!    lattice's paths cannot change level and the first pass is poor. If the band holds no way
 //!    through, the envelope lattice is used.
-//! 3. *Refinement* (Singh & Leu; seed 002 section IV). Around the incumbent `sdot` profile, a
+//! 3. *Refinement* (Singh & Leu; Jouaneh, Dornfeld & Tomizuka section IV). Around the incumbent `sdot` profile, a
 //!    band of half-width `w_i` with the same number of levels (the incumbent's own level
 //!    included, so the cost never rises; 0 and the cap are added where the band reaches them).
 //!    The first band is [`DpSettings::band`] first-pass spacings wide on each side; after each
@@ -113,7 +113,7 @@
 //! 25 levels with shrink 0.3 are closer at N = 1000 (7e-6) but not at N = 100, for 1.6 times the
 //! work (a pass costs `L^2` per stage); shrink 0.3 with 15 levels loses the optimum more often.
 //! The refinement, not the first lattice, sets the accuracy. A 30-stage solve takes well under
-//! a millisecond, far inside issue 7's 10 ms (`benches/dp.rs`).
+//! a millisecond, far inside a 10 ms budget (`benches/dp.rs`).
 
 mod pass;
 mod tables;

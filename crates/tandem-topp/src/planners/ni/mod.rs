@@ -1,5 +1,5 @@
 //! Phase-plane numerical integration (NI): Bobrow's and Shin & McKay's switching-point method
-//! (seed 001), with Pham's treatment of singular arcs, in continuous `s`.
+//! (Shin & McKay), with Pham's treatment of singular arcs, in continuous `s`.
 //!
 //! # The problem in the phase plane
 //!
@@ -41,7 +41,7 @@
 //! # Islands of inadmissibility
 //!
 //! With speed-dependent rows (torque-speed laws, viscous friction) `A(s)` can be a union of
-//! intervals (seed 001, section 3: each pair of friction-affected constraints can punch a hole
+//! intervals (Shin & McKay, section 3: each pair of friction-affected constraints can punch a hole
 //! into the admissible interval). NI computes `A(s)` exactly as a union of intervals (the
 //! quadratic roots of every pair of rows in `sdot`, see `sets.rs`), and the controllable sets are
 //! unions of intervals too: a profile can pass below or above an island, never through one at an

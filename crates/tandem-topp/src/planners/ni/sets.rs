@@ -11,7 +11,7 @@
 //! `sigma` and `b x = b sigma^2`. On each piece between kinks, the pairwise conditions
 //! `U_j(sigma) - L_i(sigma) >= 0` are quadratics; their real roots split the piece into
 //! sub-intervals on which admissibility cannot change, and the oracle decides each one at its
-//! midpoint. This finds every island of inadmissibility (seed 001) exactly, whatever its size.
+//! midpoint. This finds every island of inadmissibility (Shin & McKay) exactly, whatever its size.
 
 use crate::Real;
 use crate::error::{Result, ToppError};
