@@ -113,7 +113,10 @@ pub fn run_planner(
         last = Some((outcome, info));
     }
     let (outcome, dp) = last.ok_or_else(|| CliError::internal("no solve was run"))?;
-    let outcome = stalled_stage(outcome);
+    let outcome = match stalled_stage(&outcome) {
+        Some(stall) => Outcome::Infeasible(stall),
+        None => outcome,
+    };
     Ok(PlanRun {
         method,
         outcome,
@@ -124,18 +127,16 @@ pub fn run_planner(
 
 /// A profile with zero path speed at both ends of a stage never gets across it (an infinite
 /// traversal time): on a grid too coarse for the limits (the speed at an inner gridpoint
-/// forced to zero) the planners can return one. It is an infeasible outcome that says which
-/// stage and asks for more gridpoints.
-fn stalled_stage(outcome: Outcome) -> Outcome {
-    let Outcome::Solved(p) = &outcome else {
-        return outcome;
+/// forced to zero) the grid planners can return one. Such an outcome is infeasible on this
+/// grid: the infeasibility says which stage and what to try; `None` for any other outcome.
+pub fn stalled_stage(outcome: &Outcome) -> Option<Infeasibility> {
+    let Outcome::Solved(p) = outcome else {
+        return None;
     };
     let stages = p.u.len();
-    let Some(i) = (0..stages).find(|&i| p.x[i] <= 0.0 && p.x[i + 1] <= 0.0) else {
-        return outcome;
-    };
+    let i = (0..stages).find(|&i| p.x[i] <= 0.0 && p.x[i + 1] <= 0.0)?;
     let (a, b) = (p.grid[i], p.grid[i + 1]);
-    Outcome::Infeasible(Infeasibility {
+    Some(Infeasibility {
         s: a,
         gridpoint: Some(i),
         constraint: None,

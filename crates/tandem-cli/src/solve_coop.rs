@@ -71,11 +71,19 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         opts.progress,
         &format!("planning {} with {}", loaded.name, method.name()),
     );
-    let plans: Vec<CoopPlan> = (0..opts.repeats.max(1))
+    let mut plans: Vec<CoopPlan> = (0..opts.repeats.max(1))
         .map(|_| plan(&sys, method, &settings))
         .collect::<Result<_, _>>()
         .map_err(|e| input_in(file, e))?;
     spinner.finish_and_clear();
+    // A grid plan that never gets across a stage (infinite duration) is infeasible on this
+    // grid, as for a single arm. NI's duration comes from its fine profile, so a plan of
+    // finite duration stands whatever its coarse samples are.
+    for p in plans.iter_mut().filter(|p| !p.duration.is_finite()) {
+        if let Some(stall) = crate::plan::stalled_stage(&p.outcome) {
+            p.outcome = tandem_topp::Outcome::Infeasible(stall);
+        }
+    }
     let timing = Timing::from_plans(&plans.iter().collect::<Vec<_>>());
     let last = plans
         .last()
@@ -87,6 +95,24 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
     let mut value = solve_json(&loaded.name, &sys, last, rep.as_ref(), timing)
         .map_err(|e| CliError::internal(e.to_string()))?;
+    // A plan the checker rejects is no plan, whatever the planner said (exit 2; the files are
+    // written for inspection).
+    let check_failure = rep.as_ref().filter(|r| !r.check.ok).map(|r| {
+        let c = &r.check;
+        format!(
+            "the planner's plan fails the check (torque violation {:.3e}, internal-force violation {:.3e}, speed violation {:.3e}, acceleration violation {:.3e}, object equation residual {:.1e} N): there is no valid plan; the limits may allow almost no motion, or the grid is too coarse",
+            c.torque_violation,
+            c.force_limit_violation,
+            c.speed_violation,
+            c.acceleration_violation,
+            c.object_equation_residual
+        )
+    });
+    if let (Some(m), Some(obj)) = (&check_failure, value.as_object_mut()) {
+        obj.insert("status".into(), serde_json::json!("infeasible"));
+        obj.insert("cause".into(), serde_json::json!("plan_fails_check"));
+        obj.insert("message".into(), serde_json::json!(m));
+    }
     crate::results::prepare_folder(&folder)?;
     let mut files = Vec::new();
     let mut plot_count = 0;
@@ -121,8 +147,9 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     }
     let mut summary = String::new();
     let arms: Vec<&str> = sys.arms.iter().map(|a| a.name.as_str()).collect();
-    let solved = last.profile().is_some();
-    if solved {
+    let planned = last.profile().is_some();
+    let solved = planned && check_failure.is_none();
+    if planned {
         let _ = writeln!(
             summary,
             "{}: {} planned on {} stages: {} arms ({}) carrying an object",

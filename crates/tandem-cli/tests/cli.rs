@@ -1260,3 +1260,38 @@ fn coop_and_table_values_out_of_range_name_file_line_and_field() {
         assert!(stderr.contains(&at), "{name}: expected '{at}' in {stderr}");
     }
 }
+
+/// Cooperating arms on a single stage: the grid planners (LPP-RA, OLD) find zero path speed at
+/// both ends, a motion that never gets across; that is infeasible on this grid (exit 2), not a
+/// plan of infinite duration with exit 0. LPP-NI integrates in continuous s and still plans.
+#[test]
+fn a_coop_grid_plan_that_never_gets_across_a_stage_is_infeasible() {
+    let dir = temp_dir("coop-one-stage");
+    for (method, expect) in [("lpp-ra", 2), ("old", 2), ("lpp-ni", 0)] {
+        let out = dir.join(method);
+        let (code, stdout, stderr) = tandem(&[
+            "solve",
+            "scenarios/moon_ahmad_5_1.toml",
+            "--method",
+            method,
+            "--gridpoints",
+            "1",
+            "--json",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, expect, "{method}: {stderr}");
+        let v = json(&stdout);
+        if expect == 2 {
+            assert_eq!(v["status"], "infeasible", "{v}");
+            let m = v["message"].as_str().unwrap();
+            assert!(
+                m.contains("the path speed is zero at both ends of stage 0"),
+                "{m}"
+            );
+        } else {
+            assert!(v["duration"].as_f64().unwrap().is_finite(), "{v}");
+        }
+    }
+}
