@@ -1213,8 +1213,8 @@ fn a_plan_the_checker_rejects_at_the_gridpoints_is_never_solved() {
 
 /// Values of cooperative and robot-and-table scenarios that read but are not admissible
 /// (found when the system is built) are bad input that names file, line, column, field and
-/// value, never an internal error or a panic: a centre of mass 1e300 m away, and more knots
-/// than a varying split can search.
+/// value, never an internal error or a panic: a centre of mass 1e300 m away, more knots than
+/// a varying split can search, stage counts that cannot be allocated.
 #[test]
 fn coop_and_table_values_out_of_range_name_file_line_and_field() {
     let dir = temp_dir("values-in-range");
@@ -1237,6 +1237,24 @@ fn coop_and_table_values_out_of_range_name_file_line_and_field() {
             "knots = 4",
             "knots = 9223372036854775807",
             "split.varying.knots = 9.223372036854776e18: needs 2 to 1000 knots",
+        ),
+        (
+            "moon_ahmad_free_internal.toml",
+            "stages = 100",
+            "stages = 9223372036854775807",
+            "planner.stages = 9.223372036854776e18: needs 1 to 10000000 stages",
+        ),
+        (
+            "jouaneh_corner90.toml",
+            "corner_stages = 300",
+            "corner_stages = 9223372036854775807",
+            "split.corner_stages = 9.223372036854776e18: needs 1 to 10000000 stages",
+        ),
+        (
+            "jouaneh_corner90.toml",
+            "gridpoints = 30",
+            "gridpoints = 9223372036854775807",
+            "planner.gridpoints = 9.223372036854776e18: needs 1 to 10000000 stages",
         ),
     ];
     for (name, from, to, expect) in cases {

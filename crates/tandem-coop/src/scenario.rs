@@ -492,6 +492,13 @@ impl CoopScenario {
             ..BuildSettings::default()
         };
         if let Some(n) = self.planner.stages {
+            if !(1..=tandem_topp::MAX_UNIFORM_STAGES).contains(&n) {
+                return Err(CoopError::BadValue {
+                    what: "planner.stages".into(),
+                    value: n as Real,
+                    reason: format!("needs 1 to {} stages", tandem_topp::MAX_UNIFORM_STAGES),
+                });
+            }
             // Make the joint paths exact on the output grid.
             settings.lift.extra_knots = (0..=n).map(|k| k as Real / n as Real).collect();
         }

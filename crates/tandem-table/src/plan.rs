@@ -35,11 +35,11 @@ impl Default for PlanSettings {
 impl PlanSettings {
     /// Checks every field; the error names it.
     pub fn validate(&self) -> Result<()> {
-        if self.stages == 0 {
+        if !(1..=tandem_topp::MAX_UNIFORM_STAGES).contains(&self.stages) {
             return Err(TableError::BadValue {
                 what: "planner.gridpoints".into(),
-                value: 0.0,
-                reason: "needs at least one stage".into(),
+                value: self.stages as Real,
+                reason: format!("needs 1 to {} stages", tandem_topp::MAX_UNIFORM_STAGES),
             });
         }
         self.dp.validate()?;

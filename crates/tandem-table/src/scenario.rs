@@ -447,8 +447,12 @@ impl TableScenario {
         let study = Study::new(system, relative, settings)?;
         let sp = &s.split;
         let corner_stages = sp.corner_stages.unwrap_or(study.settings.stages);
-        if corner_stages == 0 {
-            return Err(bad("split.corner_stages", 0.0, "needs at least one stage"));
+        if !(1..=tandem_topp::MAX_UNIFORM_STAGES).contains(&corner_stages) {
+            return Err(bad(
+                "split.corner_stages",
+                corner_stages as Real,
+                format!("needs 1 to {} stages", tandem_topp::MAX_UNIFORM_STAGES),
+            ));
         }
         let default_values = || Values((0..=10).map(|k| k as Real / 10.0).collect());
         let grid = SplitGrid {
