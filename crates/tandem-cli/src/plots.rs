@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 pub use tandem_plot::COLORS;
-use tandem_plot::{DrawResult, axis, err, finite_range, runs, write_formats};
+use tandem_plot::{DrawResult, axis, err, finite_range, on_chart, padded, runs, write_formats};
 
 const LIMIT_COLOR: RGBColor = RGBColor(200, 30, 30);
 const MVC_COLOR: RGBColor = RGBColor(60, 60, 60);
@@ -246,16 +246,16 @@ fn draw_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &JointPanel
         if let Some((lo, hi)) = &j.limits {
             vals.extend(lo.iter().chain(hi).copied().filter(|v| v.is_finite()));
         }
-        let (mut lo, mut hi) = finite_range(vals.into_iter());
-        let pad = 0.08 * (hi - lo);
-        lo -= pad;
-        hi += pad;
+        let (lo, hi) = finite_range(vals.into_iter());
+        let (lo, hi) = padded(lo, hi, 0.08);
+        let (xr, yr) = (axis(t0, t1), axis(lo, hi));
+        let at = |p: (f64, f64)| on_chart(&xr, &yr, p);
         let mut chart = ChartBuilder::on(area)
             .caption(&j.name, ("sans-serif", 20))
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(axis(t0, t1), axis(lo, hi))
+            .build_cartesian_2d(xr.clone(), yr.clone())
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -271,7 +271,7 @@ fn draw_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &JointPanel
         let color = COLORS[k % COLORS.len()];
         chart
             .draw_series(LineSeries::new(
-                f.t.iter().copied().zip(j.values.iter().copied()),
+                f.t.iter().copied().zip(j.values.iter().copied()).map(at),
                 color.stroke_width(2),
             ))
             .map_err(err)?;
@@ -280,7 +280,7 @@ fn draw_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &JointPanel
                 for run in runs(&f.t, side) {
                     chart
                         .draw_series(DashedLineSeries::new(
-                            run,
+                            run.into_iter().map(at),
                             8,
                             5,
                             LIMIT_COLOR.stroke_width(2),

@@ -1313,3 +1313,31 @@ fn a_coop_grid_plan_that_never_gets_across_a_stage_is_infeasible() {
         }
     }
 }
+
+/// A limit of -1e308 (how JSON writes minus infinity) must not break the plots: the padded
+/// axis overflowed to -inf and plotters overflowed mapping the far-off limit line to pixels
+/// (a panic, found by the fuzz campaign).
+#[test]
+fn plots_survive_a_limit_of_minus_1e308() {
+    let dir = temp_dir("plot-extreme");
+    let text =
+        std::fs::read_to_string(root().join("bench/problems/b2_panda_vat_tight.json")).unwrap();
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["urdf"] = Value::String(root().join("robots/panda.urdf").display().to_string());
+    v["constraints"]["joint_torque"]["lower"][0] = serde_json::json!(-1e308);
+    let file = dir.join("extreme_limit.json");
+    std::fs::write(&file, serde_json::to_string(&v).unwrap()).unwrap();
+    let out = dir.join("out");
+    let (code, _, stderr) = tandem(&[
+        "solve",
+        file.to_str().unwrap(),
+        "--gridpoints",
+        "24",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    for f in ["joint_torque.png", "joint_torque.svg", "phase_plane.png"] {
+        assert!(out.join(f).is_file(), "{f} missing: {stderr}");
+    }
+}

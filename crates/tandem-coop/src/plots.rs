@@ -71,16 +71,14 @@ fn draw_panel<DB: DrawingBackend>(
     if !(lo.is_finite() && hi > lo) {
         (lo, hi) = (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0);
     }
-    let pad = 0.05 * (hi - lo);
+    let (lo, hi) = tandem_plot::padded(lo, hi, 0.05);
+    let (xr, yr) = (tandem_plot::axis(0.0, 1.0), tandem_plot::axis(lo, hi));
     let mut chart = ChartBuilder::on(root)
         .caption(format!("{title}: {}", panel.title), ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(
-            tandem_plot::axis(0.0, 1.0),
-            tandem_plot::axis(lo - pad, hi + pad),
-        )
+        .build_cartesian_2d(xr.clone(), yr.clone())
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -97,7 +95,7 @@ fn draw_panel<DB: DrawingBackend>(
             s.x.iter()
                 .zip(&s.y)
                 .filter(|(_, y)| y.is_finite())
-                .map(|(x, y)| (*x, *y))
+                .map(|(x, y)| tandem_plot::on_chart(&xr, &yr, (*x, *y)))
                 .collect();
         if limit {
             let neg: Vec<(f64, f64)> = pts.iter().map(|(x, y)| (*x, -*y)).collect();

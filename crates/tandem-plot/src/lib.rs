@@ -167,6 +167,33 @@ pub fn log_axis(lo: f64, hi: f64) -> std::ops::Range<f64> {
     lo..hi
 }
 
+/// `(lo, hi)` widened by `fraction` of its span on each side, the ends first clamped to
+/// `+-AXIS_LIMIT` so that the span and the padding stay finite.
+pub fn padded(lo: f64, hi: f64, fraction: f64) -> (f64, f64) {
+    let (lo, hi) = (
+        lo.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+        hi.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+    );
+    let pad = fraction * (0.5 * hi - 0.5 * lo) * 2.0;
+    (lo - pad, hi + pad)
+}
+
+/// A point moved to within ten spans of the chart's ranges `x` and `y` (a point inside stays
+/// where it is). plotters maps a coordinate far off the chart to a pixel with an integer
+/// overflow; drawing is clipped to the chart, so only lines to such points change, and those
+/// leave the chart almost vertically anyway.
+pub fn on_chart(
+    x: &std::ops::Range<f64>,
+    y: &std::ops::Range<f64>,
+    (a, b): (f64, f64),
+) -> (f64, f64) {
+    let near = |v: f64, r: &std::ops::Range<f64>| {
+        let span = r.end - r.start;
+        v.clamp(r.start - 10.0 * span, r.end + 10.0 * span)
+    };
+    (near(a, x), near(b, y))
+}
+
 /// The points `(x, y)` split at non-finite values into drawable runs.
 pub fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     let mut out = Vec::new();
@@ -187,6 +214,17 @@ pub fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn padding_and_points_stay_drawable_at_extreme_values() {
+        let (lo, hi) = padded(-f64::MAX, 60.0, 0.08);
+        assert!(lo.is_finite() && hi.is_finite() && lo < -AXIS_LIMIT && hi > 60.0);
+        let (lo, hi) = padded(1.0, 3.0, 0.5);
+        assert_eq!((lo, hi), (0.0, 4.0));
+        let (x, y) = (0.0..1.0, -1.0..1.0);
+        assert_eq!(on_chart(&x, &y, (0.5, 0.25)), (0.5, 0.25));
+        assert_eq!(on_chart(&x, &y, (0.5, -f64::MAX)), (0.5, -21.0));
+    }
 
     #[test]
     fn ranges_and_runs_skip_non_finite_values() {

@@ -35,19 +35,8 @@ fn colormap(t: Real) -> RGBColor {
 }
 
 fn range(values: impl Iterator<Item = Real>) -> (Real, Real) {
-    let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if hi - lo < 1e-12 * (1.0 + hi.abs()) {
-        return (lo - 0.5 - 0.1 * lo.abs(), hi + 0.5 + 0.1 * hi.abs());
-    }
-    let pad = 0.05 * (hi - lo);
-    (lo - pad, hi + pad)
+    let (lo, hi) = tandem_plot::finite_range(values);
+    tandem_plot::padded(lo, hi, 0.05)
 }
 
 fn cell_width(v: &[Real]) -> Real {
