@@ -15,7 +15,7 @@
 //! The random choices come from proptest's generator (`TestRng`, ChaCha). Every case has its
 //! own, seeded from the campaign seed and the case number, so any case is reproduced alone. Settings (environment variables):
 //!
-//! * `TANDEM_FUZZ_CASES` (default 400, one to two minutes): how many cases;
+//! * `TANDEM_FUZZ_CASES` (default 400, about 30 s on two cores): how many cases;
 //! * `TANDEM_FUZZ_SEED` (default 20261222): the campaign seed;
 //! * `TANDEM_FUZZ_CASE`: run only this case number (to reproduce a failure);
 //! * `TANDEM_FUZZ_TIMEOUT_S` (default 60): a case running longer fails as a hang;
