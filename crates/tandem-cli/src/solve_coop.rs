@@ -95,19 +95,33 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
     let mut value = solve_json(&loaded.name, &sys, last, rep.as_ref(), timing)
         .map_err(|e| CliError::internal(e.to_string()))?;
-    // A plan the checker rejects is no plan, whatever the planner said (exit 2; the files are
-    // written for inspection).
-    let check_failure = rep.as_ref().filter(|r| !r.check.ok).map(|r| {
-        let c = &r.check;
-        format!(
-            "the planner's plan fails the check (torque violation {:.3e}, internal-force violation {:.3e}, speed violation {:.3e}, acceleration violation {:.3e}, object equation residual {:.1e} N): there is no valid plan; the limits may allow almost no motion, or the grid is too coarse",
-            c.torque_violation,
-            c.force_limit_violation,
-            c.speed_violation,
-            c.acceleration_violation,
-            c.object_equation_residual
-        )
-    });
+    // A plan that exceeds a limit at its gridpoints (beyond the checker's tolerance) is no
+    // plan, whatever the planner said (exit 2; the files are written for inspection). The
+    // object equation residual is reported, not judged here: it measures how well the arms'
+    // joint splines follow the object path, which a coarse grid makes worse, not a limit.
+    let tolerance = ReportSettings::default().violation_tolerance;
+    let check_failure = rep
+        .as_ref()
+        .map(|r| &r.check)
+        .filter(|c| {
+            [
+                c.torque_violation,
+                c.force_limit_violation,
+                c.speed_violation,
+                c.acceleration_violation,
+            ]
+            .iter()
+            .any(|v| *v > tolerance || v.is_nan())
+        })
+        .map(|c| {
+            format!(
+                "the planner's plan exceeds the limits at its gridpoints (relative violations: torque {:.3e}, internal force {:.3e}, speed {:.3e}, acceleration {:.3e}; tolerance {tolerance:.0e}): the checker rejects it, so there is no valid plan; the limits may allow almost no motion, or the grid is too coarse",
+                c.torque_violation,
+                c.force_limit_violation,
+                c.speed_violation,
+                c.acceleration_violation,
+            )
+        });
     if let (Some(m), Some(obj)) = (&check_failure, value.as_object_mut()) {
         obj.insert("status".into(), serde_json::json!("infeasible"));
         obj.insert("cause".into(), serde_json::json!("plan_fails_check"));

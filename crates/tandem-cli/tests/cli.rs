@@ -1341,3 +1341,38 @@ fn plots_survive_a_limit_of_minus_1e308() {
         assert!(out.join(f).is_file(), "{f} missing: {stderr}");
     }
 }
+
+/// On a coarse grid (24 stages) the cooperating arms' plans hold every limit, while the object
+/// equation residual grows past the 1e-9 N of the coop check's `ok` (the arms' joint splines
+/// follow the object path less closely): that is a plan (exit 0), not a rejected one; only a
+/// limit exceeded at the gridpoints rejects a plan.
+#[test]
+fn a_coarse_coop_plan_within_its_limits_is_solved() {
+    let dir = temp_dir("coop-coarse");
+    for method in ["lpp-ni", "lpp-ra", "old", "old-ni"] {
+        let out = dir.join(method);
+        let (code, stdout, stderr) = tandem(&[
+            "solve",
+            "scenarios/moon_ahmad_5_1.toml",
+            "--method",
+            method,
+            "--gridpoints",
+            "24",
+            "--json",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{method}: {stderr}");
+        let v = json(&stdout);
+        let c = &v["check"];
+        for k in [
+            "torque_violation",
+            "force_limit_violation",
+            "speed_violation",
+            "acceleration_violation",
+        ] {
+            assert!(c[k].as_f64().unwrap() <= 1e-6, "{method}: {c}");
+        }
+    }
+}
