@@ -183,7 +183,7 @@ def draw_case(ctx, index):
         "constraints": constraints,
         "grid": {"N_values": [n], "spacing": "uniform"},
         "boundary": {"sd_start": 0.0, "sd_end": 0.0},
-        "soak": {"master_seed": ctx["seed"], "index": index, "robot": robot, "torque": torque},
+        "metadata": {"soak": {"master_seed": ctx["seed"], "index": index, "robot": robot, "torque": torque}},
     }
     with open(file, "w") as fh:
         json.dump(spec, fh, indent=1)

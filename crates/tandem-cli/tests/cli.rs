@@ -1376,3 +1376,40 @@ fn a_coarse_coop_plan_within_its_limits_is_solved() {
         }
     }
 }
+
+/// The soak's committed reproducers (problem files with a `metadata` object of provenance)
+/// read and plan: problem files refuse unknown fields, and `metadata` is the one place for
+/// what a generator wants to record.
+#[test]
+fn the_soak_reproducers_plan() {
+    let dir = temp_dir("soak-cases");
+    let cases = root().join("bench/peers/soak_cases");
+    let mut planned = 0;
+    for e in std::fs::read_dir(&cases).unwrap() {
+        let file = e.unwrap().path();
+        if file.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        assert!(
+            v["metadata"]["soak"]["master_seed"].is_u64(),
+            "{}",
+            file.display()
+        );
+        let out = dir.join(file.file_stem().unwrap());
+        let (code, stdout, stderr) = tandem(&[
+            "solve",
+            file.to_str().unwrap(),
+            "--method",
+            "ra",
+            "--json",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{}: {stderr}", file.display());
+        assert!(json(&stdout)["duration"].as_f64().unwrap() > 0.0);
+        planned += 1;
+    }
+    assert_eq!(planned, 3);
+}

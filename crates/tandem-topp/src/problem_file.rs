@@ -62,6 +62,10 @@ pub struct ProblemSpec {
     /// The traversal-time formula of the references (descriptive).
     #[serde(default)]
     pub duration_formula: Option<IgnoredAny>,
+    /// Anything a generator of problem files wants to record (provenance: seeds, settings);
+    /// not read. Every other unknown field is refused, so that a misspelt one is not ignored.
+    #[serde(default)]
+    pub metadata: Option<IgnoredAny>,
 }
 
 /// `path` of a problem file.
