@@ -663,6 +663,13 @@ fn solve_single_arm(
         "check": report,
         "compare": compare_json(arm, &others, duration),
     });
+    // The planner's profile must pass the checker where the planner imposed the limits (the
+    // gridpoints); one that does not is no plan, whatever the planner said: exit 2, with the
+    // files kept for inspection.
+    let rejection = gridpoint_failure(&report);
+    if let Some(m) = &rejection {
+        mark_rejected(&mut value, m);
+    }
     let mut results = None;
     if let Some(dir) = folder {
         let names: Vec<String> = files
@@ -699,26 +706,9 @@ fn solve_single_arm(
     let summary = summary_text(
         study, arm, &main, &others, profile, &report, en, &shares, folder, &files,
     );
-    // The planner's profile must pass the checker where the planner imposed the limits (the
-    // gridpoints); one that does not is no plan, whatever the planner said: exit 2, with the
-    // files kept for inspection.
-    let (status, message) = match gridpoint_failure(&report) {
+    let (status, message) = match rejection {
         None => (Status::Optimal, String::new()),
-        Some(m) => {
-            if let Some(obj) = value.as_object_mut() {
-                obj.insert("status".into(), json!("infeasible"));
-                obj.insert("cause".into(), json!("plan_fails_check"));
-                obj.insert("message".into(), json!(m));
-            }
-            if let Some(r) = results.as_mut()
-                && let Some(obj) = r.summary.as_object_mut()
-            {
-                obj.insert("status".into(), json!("infeasible"));
-                obj.insert("cause".into(), json!("plan_fails_check"));
-                obj.insert("message".into(), json!(m));
-            }
-            (Status::Infeasible, m)
-        }
+        Some(m) => (Status::Infeasible, m),
     };
     Ok(Solved {
         status,
@@ -731,6 +721,16 @@ fn solve_single_arm(
         results,
         resumed: false,
     })
+}
+
+/// Turns a planned result's JSON into that of a plan the checker rejects: status
+/// `infeasible`, cause `plan_fails_check`, and the checker's finding as the message.
+pub fn mark_rejected(value: &mut Value, message: &str) {
+    if let Some(obj) = value.as_object_mut() {
+        obj.insert("status".into(), json!("infeasible"));
+        obj.insert("cause".into(), json!("plan_fails_check"));
+        obj.insert("message".into(), json!(message));
+    }
 }
 
 /// The checker's finding when the plan exceeds a limit at the gridpoints, where the planners

@@ -88,9 +88,10 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     let last = plans
         .last()
         .ok_or_else(|| CliError::internal("no plan was run"))?;
+    let report_settings = ReportSettings::default();
     let rep = last
         .profile()
-        .map(|_| report(&sys, last, &ReportSettings::default()))
+        .map(|_| report(&sys, last, &report_settings))
         .transpose()
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
     let mut value = solve_json(&loaded.name, &sys, last, rep.as_ref(), timing)
@@ -99,7 +100,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     // plan, whatever the planner said (exit 2; the files are written for inspection). The
     // object equation residual is reported, not judged here: it measures how well the arms'
     // joint splines follow the object path, which a coarse grid makes worse, not a limit.
-    let tolerance = ReportSettings::default().violation_tolerance;
+    let tolerance = report_settings.violation_tolerance;
     let check_failure = rep
         .as_ref()
         .map(|r| &r.check)
@@ -122,10 +123,8 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
                 c.acceleration_violation,
             )
         });
-    if let (Some(m), Some(obj)) = (&check_failure, value.as_object_mut()) {
-        obj.insert("status".into(), serde_json::json!("infeasible"));
-        obj.insert("cause".into(), serde_json::json!("plan_fails_check"));
-        obj.insert("message".into(), serde_json::json!(m));
+    if let Some(m) = &check_failure {
+        crate::solve::mark_rejected(&mut value, m);
     }
     crate::results::prepare_folder(&folder)?;
     let mut files = Vec::new();

@@ -756,27 +756,30 @@ fn quickstart_with_torque_scale(dir: &Path, scale: f64) -> PathBuf {
     file
 }
 
-/// Solves `file` with each planner (`--json`, no output folder): exit code, stderr and the
-/// JSON report per planner.
+/// `tandem solve <file> --method <method> --json --no-plots --out <out> <extra>`: exit code,
+/// stderr and the JSON report.
+fn solve_json(file: &str, method: &str, out: &Path, extra: &[&str]) -> (i32, String, Value) {
+    let mut args = vec![
+        "solve",
+        file,
+        "--method",
+        method,
+        "--json",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let (code, stdout, stderr) = tandem(&args);
+    (code, stderr, json(&stdout))
+}
+
+/// Solves `file` with each planner (`--json`, results in `out/<planner>`): exit code, stderr
+/// and the JSON report per planner.
 fn solve_with_each_planner(file: &Path, out: &Path, extra: &[&str]) -> Vec<(i32, String, Value)> {
     ["ra", "ni", "dp"]
         .iter()
-        .map(|m| {
-            let o = out.join(m);
-            let mut args = vec![
-                "solve",
-                file.to_str().unwrap(),
-                "--method",
-                m,
-                "--json",
-                "--no-plots",
-                "--out",
-                o.to_str().unwrap(),
-            ];
-            args.extend_from_slice(extra);
-            let (code, stdout, stderr) = tandem(&args);
-            (code, stderr, json(&stdout))
-        })
+        .map(|m| solve_json(file.to_str().unwrap(), m, &out.join(m), extra))
         .collect()
 }
 
@@ -1286,21 +1289,13 @@ fn coop_and_table_values_out_of_range_name_file_line_and_field() {
 fn a_coop_grid_plan_that_never_gets_across_a_stage_is_infeasible() {
     let dir = temp_dir("coop-one-stage");
     for (method, expect) in [("lpp-ra", 2), ("old", 2), ("lpp-ni", 0)] {
-        let out = dir.join(method);
-        let (code, stdout, stderr) = tandem(&[
-            "solve",
+        let (code, stderr, v) = solve_json(
             "scenarios/moon_ahmad_5_1.toml",
-            "--method",
             method,
-            "--gridpoints",
-            "1",
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+            &dir.join(method),
+            &["--gridpoints", "1"],
+        );
         assert_eq!(code, expect, "{method}: {stderr}");
-        let v = json(&stdout);
         if expect == 2 {
             assert_eq!(v["status"], "infeasible", "{v}");
             let m = v["message"].as_str().unwrap();
@@ -1350,21 +1345,13 @@ fn plots_survive_a_limit_of_minus_1e308() {
 fn a_coarse_coop_plan_within_its_limits_is_solved() {
     let dir = temp_dir("coop-coarse");
     for method in ["lpp-ni", "lpp-ra", "old", "old-ni"] {
-        let out = dir.join(method);
-        let (code, stdout, stderr) = tandem(&[
-            "solve",
+        let (code, stderr, v) = solve_json(
             "scenarios/moon_ahmad_5_1.toml",
-            "--method",
             method,
-            "--gridpoints",
-            "24",
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+            &dir.join(method),
+            &["--gridpoints", "24"],
+        );
         assert_eq!(code, 0, "{method}: {stderr}");
-        let v = json(&stdout);
         let c = &v["check"];
         for k in [
             "torque_violation",
@@ -1397,18 +1384,9 @@ fn the_soak_reproducers_plan() {
             file.display()
         );
         let out = dir.join(file.file_stem().unwrap());
-        let (code, stdout, stderr) = tandem(&[
-            "solve",
-            file.to_str().unwrap(),
-            "--method",
-            "ra",
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, stderr, v) = solve_json(file.to_str().unwrap(), "ra", &out, &[]);
         assert_eq!(code, 0, "{}: {stderr}", file.display());
-        assert!(json(&stdout)["duration"].as_f64().unwrap() > 0.0);
+        assert!(v["duration"].as_f64().unwrap() > 0.0);
         planned += 1;
     }
     assert_eq!(planned, 3);

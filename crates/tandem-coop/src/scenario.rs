@@ -339,14 +339,7 @@ impl CoopScenario {
                 .unwrap_or("lpp-ni"),
         )?;
         let mut st = PlanSettings::default();
-        if let Some(n) = self.planner.stages {
-            if n == 0 {
-                return Err(CoopError::BadValue {
-                    what: "planner.stages".into(),
-                    value: 0.0,
-                    reason: "at least one stage".into(),
-                });
-            }
+        if let Some(n) = self.stages()? {
             st.stages = n;
         }
         if let Some(r) = self.planner.ni_refinement {
@@ -366,6 +359,19 @@ impl CoopScenario {
             };
         }
         Ok((m, st))
+    }
+
+    /// `planner.stages`, checked (1 to `tandem_topp::MAX_UNIFORM_STAGES`), if given.
+    fn stages(&self) -> Result<Option<usize>> {
+        let Some(n) = self.planner.stages else {
+            return Ok(None);
+        };
+        tandem_topp::check_stage_count(n).map_err(|reason| CoopError::BadValue {
+            what: "planner.stages".into(),
+            value: n as Real,
+            reason,
+        })?;
+        Ok(Some(n))
     }
 
     /// Builds the system; model files are looked up relative to `dir`.
@@ -491,14 +497,7 @@ impl CoopScenario {
             space,
             ..BuildSettings::default()
         };
-        if let Some(n) = self.planner.stages {
-            if !(1..=tandem_topp::MAX_UNIFORM_STAGES).contains(&n) {
-                return Err(CoopError::BadValue {
-                    what: "planner.stages".into(),
-                    value: n as Real,
-                    reason: format!("needs 1 to {} stages", tandem_topp::MAX_UNIFORM_STAGES),
-                });
-            }
+        if let Some(n) = self.stages()? {
             // Make the joint paths exact on the output grid.
             settings.lift.extra_knots = (0..=n).map(|k| k as Real / n as Real).collect();
         }

@@ -475,8 +475,10 @@ fn value_text<'a>(text: &'a str, span: &Span) -> Option<&'a str> {
 }
 
 /// Puts the field path (and the value, when the message does not name it) in front of a serde
-/// message; serde's "invalid type: X, expected Y" becomes "expected Y, found X".
-fn with_path(message: &str, path: &str, key: &str, value: Option<&str>) -> String {
+/// message; serde's "invalid type: X, expected Y" becomes "expected Y, found X". `key` is the
+/// field's own name (the last part of `path`), `value` the value's text as written. Shared by
+/// the TOML reader here and the JSON problem-file reader.
+pub fn with_path(message: &str, path: &str, key: &str, value: Option<&str>) -> String {
     let message = match message
         .strip_prefix("invalid type: ")
         .and_then(|m| m.split_once(", expected "))

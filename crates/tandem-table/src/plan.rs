@@ -35,13 +35,11 @@ impl Default for PlanSettings {
 impl PlanSettings {
     /// Checks every field; the error names it.
     pub fn validate(&self) -> Result<()> {
-        if !(1..=tandem_topp::MAX_UNIFORM_STAGES).contains(&self.stages) {
-            return Err(TableError::BadValue {
-                what: "planner.gridpoints".into(),
-                value: self.stages as Real,
-                reason: format!("needs 1 to {} stages", tandem_topp::MAX_UNIFORM_STAGES),
-            });
-        }
+        tandem_topp::check_stage_count(self.stages).map_err(|reason| TableError::BadValue {
+            what: "planner.gridpoints".into(),
+            value: self.stages as Real,
+            reason,
+        })?;
         self.dp.validate()?;
         Ok(())
     }

@@ -447,13 +447,8 @@ impl TableScenario {
         let study = Study::new(system, relative, settings)?;
         let sp = &s.split;
         let corner_stages = sp.corner_stages.unwrap_or(study.settings.stages);
-        if !(1..=tandem_topp::MAX_UNIFORM_STAGES).contains(&corner_stages) {
-            return Err(bad(
-                "split.corner_stages",
-                corner_stages as Real,
-                format!("needs 1 to {} stages", tandem_topp::MAX_UNIFORM_STAGES),
-            ));
-        }
+        tandem_topp::check_stage_count(corner_stages)
+            .map_err(|reason| bad("split.corner_stages", corner_stages as Real, reason))?;
         let default_values = || Values((0..=10).map(|k| k as Real / 10.0).collect());
         let grid = SplitGrid {
             a: sp.a.clone().unwrap_or_else(default_values).0,

@@ -39,6 +39,17 @@ impl Default for AutoGridSettings {
 /// take gigabytes, and a count such as `2^63` cannot be allocated at all.
 pub const MAX_UNIFORM_STAGES: usize = 10_000_000;
 
+/// Checks the stage count of a uniform grid against the bound [`Grid::uniform`] enforces (1 to
+/// [`MAX_UNIFORM_STAGES`]), before anything is allocated for it. `Err` is the reason
+/// (`"needs 1 to 10000000 stages"`), for messages that name the field the count came from.
+pub fn check_stage_count(stages: usize) -> std::result::Result<(), String> {
+    if (1..=MAX_UNIFORM_STAGES).contains(&stages) {
+        Ok(())
+    } else {
+        Err(format!("needs 1 to {MAX_UNIFORM_STAGES} stages"))
+    }
+}
+
 impl Grid {
     /// `stages` equal stages over `domain` (numpy's `linspace(a, b, stages + 1)`: the points
     /// are `a + i * (b - a) / stages`, the last exactly `b`).

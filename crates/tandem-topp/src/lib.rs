@@ -42,7 +42,7 @@ pub use constraint::{AsAny, Constraint, PathPoint, Scratch};
 pub use diagnose::{Cause, CauseKind, Remedy, RestViolation};
 pub use error::{Result, ToppError};
 pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows};
-pub use grid::{AutoGridSettings, Grid, MAX_UNIFORM_STAGES};
+pub use grid::{AutoGridSettings, Grid, MAX_UNIFORM_STAGES, check_stage_count};
 pub use oracle::{PhaseOracle, RowOracle, Side};
 pub use problem::Problem;
 pub use profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};

@@ -209,26 +209,11 @@ fn json_error(file: &Path, text: &str, e: &serde_json::Error) -> ToppError {
     let message = full.strip_suffix(&suffix).unwrap_or(&full);
     let offset = byte_offset(text, e.line(), e.column());
     let (path, value) = json_path_at(text, offset);
-    let message = match message
-        .strip_prefix("invalid type: ")
-        .and_then(|m| m.split_once(", expected "))
-    {
-        Some((found, expected)) => {
-            let expected = match expected {
-                "f64" => "a number",
-                "usize" | "u64" => "a whole number",
-                other => other,
-            };
-            format!("expected {expected}, found {found}")
-        }
-        None => message.to_string(),
-    };
-    let message = match (path.is_empty(), value) {
-        (true, _) => message,
-        (false, Some(v)) if !message.starts_with("unknown field") => {
-            format!("{path} = {v}: {message}")
-        }
-        (false, _) => format!("{path}: {message}"),
+    let message = if path.is_empty() {
+        message.to_string()
+    } else {
+        let key = path.rsplit('.').next().unwrap_or(&path);
+        tandem_model::chain::with_path(message, &path, key, value.as_deref())
     };
     ToppError::File {
         location: format!("{}:{}:{}", file.display(), e.line(), e.column()),
