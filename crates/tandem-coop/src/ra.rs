@@ -12,7 +12,9 @@
 //!   takes `min(u_max(x_i), (K_hi - x_i) / (2 Delta))`. Exact under the planners' common
 //!   assumption that each stage's feasible `x` form one interval.
 //!
-//! Both use collocation: the rows of gridpoint `i` hold with the stage's `(u_i, x_i)`.
+//! Both use collocation: the rows of gridpoint `i` hold with the stage's `(u_i, x_i)`, and both
+//! are stage implementations of tandem-topp's reachability passes (`tandem_topp::planners::reach`),
+//! which run the backward and forward passes and find the switching points for every system.
 
 use crate::Real;
 use crate::error::{CoopError, Result};
@@ -21,7 +23,8 @@ use crate::oracle::{Bounder, OneBound, PointBounds};
 use crate::rows::{LimitId, PointRows};
 use crate::system::CoopSystem;
 use tandem_lp::{Active, DenseLp, DenseProblem, DenseSettings, DenseStatus};
-use tandem_topp::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
+use tandem_topp::planners::{ReachStages, StageAnswer, StageBound, reach};
+use tandem_topp::{Grid, Outcome, RowId};
 
 /// Settings of the reachability planners.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,154 +58,33 @@ pub struct RaOutput {
     pub controllable_sets: Vec<[Real; 2]>,
 }
 
-fn infeasible(
-    sys: &CoopSystem,
-    g: &CoopGrid,
-    i: usize,
-    id: Option<LimitId>,
-    what: &str,
-) -> Outcome {
-    let constraint = id.map(|l| l.name(sys));
-    let s = g.s(i);
-    Outcome::Infeasible(Infeasibility {
-        s,
-        gridpoint: Some(i),
-        constraint: constraint.clone(),
-        message: format!(
-            "{what} at s = {s:.6} (gridpoint {i}){}",
-            constraint
-                .map(|c| format!("; binding limit: {c}"))
-                .unwrap_or_default()
-        ),
-        cause: None,
-    })
-}
-
 fn row_id(rows: &PointRows, k: Option<usize>) -> Option<LimitId> {
     k.and_then(|k| rows.rows.get(k)).map(|r| r.id)
 }
 
-/// Checks the end speed against the last gridpoint's speed bound.
-fn end_state(sys: &CoopSystem, g: &CoopGrid) -> std::result::Result<Real, Box<Outcome>> {
-    let n = g.stages();
-    let x_end = sys.sd_end * sys.sd_end;
-    let xh = g.rows[n].x_hi;
-    if x_end > xh * (1.0 + 1e-9) {
-        return Err(Box::new(infeasible(
-            sys,
-            g,
-            n,
-            g.rows[n].x_hi_id,
-            &format!(
-                "the end speed sd_end = {} exceeds the joint speed limits (sdot <= {:.6})",
-                sys.sd_end,
-                xh.sqrt()
-            ),
-        )));
-    }
-    Ok(x_end)
+fn topp_id(rows: &PointRows, k: Option<usize>) -> Option<RowId> {
+    row_id(rows, k).map(LimitId::to_row_id)
 }
 
-/// The start state `x_0 = sd_start^2` (clamped into `K_0` against rounding), or the
-/// infeasibility when it lies outside the controllable set `K_0 = k[0]`.
-fn start_state(
-    sys: &CoopSystem,
-    g: &CoopGrid,
-    k: &[[Real; 2]],
-) -> std::result::Result<Real, Box<Outcome>> {
-    let x0 = sys.sd_start * sys.sd_start;
-    let [lo, hi] = k[0];
-    if x0 > hi * (1.0 + 1e-9) + 1e-12 || x0 < lo * (1.0 - 1e-9) - 1e-12 {
-        return Err(Box::new(infeasible(
-            sys,
-            g,
-            0,
-            None,
-            &format!(
-                "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}]",
-                sys.sd_start,
-                lo.sqrt(),
-                hi.sqrt()
-            ),
-        )));
-    }
-    Ok(x0.clamp(lo, hi))
+/// The passes over `stages`, with coop's form of the answer.
+fn run<S: ReachStages>(stages: &mut S, sys: &CoopSystem) -> Result<RaOutput> {
+    let r = reach(stages, sys.sd_start, sys.sd_end)
+        .map_err(|e| CoopError::Unsupported(e.to_string()))?;
+    Ok(RaOutput {
+        outcome: match r.outcome {
+            Ok(p) => Outcome::Solved(p),
+            Err(inf) => Outcome::Infeasible(inf),
+        },
+        controllable_sets: r
+            .controllable_sets
+            .iter()
+            .map(|s| s.unwrap_or([Real::NAN, Real::NAN]))
+            .collect(),
+    })
 }
 
-/// Assembles the profile from the forward pass.
-fn finish(
-    g: &CoopGrid,
-    x: Vec<Real>,
-    binding: Vec<Binding>,
-    k: &[[Real; 2]],
-    velocity_at: &dyn Fn(usize) -> bool,
-) -> Profile {
-    let n = g.stages();
-    let u: Vec<Real> = (0..n)
-        .map(|i| (x[i + 1] - x[i]) / (2.0 * g.grid.delta(i)))
-        .collect();
-    let binding: Vec<Binding> = binding
-        .into_iter()
-        .enumerate()
-        .map(|(i, b)| match b {
-            Binding::Controllability if velocity_at(i + 1) => Binding::Velocity {
-                id: g.rows[i + 1]
-                    .x_hi_id
-                    .map(LimitId::to_row_id)
-                    .unwrap_or(tandem_topp::RowId {
-                        constraint: 3,
-                        row: 0,
-                    }),
-            },
-            b => b,
-        })
-        .collect();
-    let switch_points = switch_points(g.grid.points(), &binding);
-    Profile {
-        method: Method::Ra,
-        grid: g.grid.points().to_vec(),
-        x,
-        u,
-        switch_points,
-        binding,
-        controllable_sets: k.to_vec(),
-    }
-}
-
-/// Switching points from the binding pattern of a grid profile: where a maximum-acceleration arc
-/// (a row binds) gives way to the controllable boundary (deceleration) and back. Clusters within
-/// three stages (a profile grazing a limit curve) count once.
-pub fn switch_points(grid: &[Real], binding: &[Binding]) -> Vec<SwitchPoint> {
-    let accel = |b: &Binding| matches!(b, Binding::Row { .. } | Binding::None);
-    let mut out: Vec<SwitchPoint> = Vec::new();
-    for i in 1..binding.len() {
-        let (prev, cur) = (&binding[i - 1], &binding[i]);
-        let s = grid[i];
-        let kind = if accel(prev) && !accel(cur) {
-            if matches!(cur, Binding::Velocity { .. }) {
-                SwitchKind::VelocityLimit
-            } else {
-                SwitchKind::AccelToDecel
-            }
-        } else if !accel(prev) && accel(cur) {
-            SwitchKind::Tangent
-        } else {
-            continue;
-        };
-        let window = 3.0 * (grid[i] - grid[i - 1]) * (1.0 + 1e-9);
-        if let Some(last) = out.last_mut()
-            && s - last.s <= window
-            && kind != SwitchKind::VelocityLimit
-            && last.kind != SwitchKind::VelocityLimit
-        {
-            if last.kind == SwitchKind::AccelToDecel {
-                last.kind = kind;
-            }
-            continue;
-        }
-        out.push(SwitchPoint { s, kind });
-    }
-    out
+fn coop_err(e: CoopError) -> tandem_topp::ToppError {
+    tandem_topp::ToppError::Unsupported(e.to_string())
 }
 
 /// Stage-LP workspaces for [`solve_ra_lp`].
@@ -268,37 +150,44 @@ impl StageLp {
     }
 }
 
-/// Solves the problem of a free-form grid by reachability with the forces as stage variables.
-pub fn solve_ra_lp(sys: &CoopSystem, g: &CoopGrid, settings: &RaSettings) -> Result<RaOutput> {
-    if g.shares {
-        return Err(CoopError::Unsupported(
-            "solve_ra_lp needs free-form rows (free internal forces); use solve_ra_bounds for load shares".into(),
-        ));
+/// A limit's readable name from its `tandem_topp::RowId` form.
+fn limit_name(sys: &CoopSystem, id: RowId) -> String {
+    LimitId::from_row_id(id)
+        .map(|l| l.name(sys))
+        .unwrap_or_else(|| format!("row {}/{}", id.constraint, id.row))
+}
+
+/// The first-order bounds of gridpoint `i` as reachability reads them.
+fn x_range_of(g: &CoopGrid, i: usize) -> (Real, Real, Option<RowId>) {
+    let r = &g.rows[i];
+    (0.0, r.x_hi, r.x_hi_id.map(LimitId::to_row_id))
+}
+
+/// The stages of a free-form grid: one LP over `(u, x, z)` each.
+struct LpStages<'a> {
+    sys: &'a CoopSystem,
+    g: &'a CoopGrid,
+    settings: &'a RaSettings,
+    st: StageLp,
+}
+
+impl ReachStages for LpStages<'_> {
+    fn grid(&self) -> &Grid {
+        &self.g.grid
     }
-    let n = g.stages();
-    let nan = [Real::NAN, Real::NAN];
-    let mut k = vec![nan; n + 1];
-    let x_end = match end_state(sys, g) {
-        Ok(x) => x,
-        Err(o) => {
-            return Ok(RaOutput {
-                outcome: *o,
-                controllable_sets: k,
-            });
-        }
-    };
-    k[n] = [x_end, x_end];
-    let m = g.rows.iter().map(|r| r.rows.len()).max().unwrap_or(0);
-    let nz = g.rows[0].nz;
-    let mut st = StageLp::new(m, nz);
-    let culprit = |sol_culprit: Option<Active>, rows: &PointRows| match sol_culprit {
-        Some(Active::Row { index, .. }) => rows.rows.get(index).map(|r| r.id),
-        Some(Active::Bound { var: 1, .. }) => rows.x_hi_id,
-        _ => None,
-    };
-    for i in (0..n).rev() {
-        let rows = &g.rows[i];
-        st.assemble(rows, g.grid.delta(i), k[i + 1]);
+
+    fn x_range(&self, i: usize) -> (Real, Real, Option<RowId>) {
+        x_range_of(self.g, i)
+    }
+
+    fn controllable(
+        &mut self,
+        i: usize,
+        next: [Real; 2],
+    ) -> tandem_topp::Result<StageAnswer<[Real; 2]>> {
+        let rows = &self.g.rows[i];
+        let st = &mut self.st;
+        st.assemble(rows, self.g.grid.delta(i), next);
         let mut set = [0.0, 0.0];
         for dir in 0..2 {
             let (lp, c) = if dir == 0 {
@@ -314,30 +203,27 @@ pub fn solve_ra_lp(sys: &CoopSystem, g: &CoopGrid, settings: &RaSettings) -> Res
                 var_lo: &st.var_lo,
                 var_hi: &st.var_hi,
             };
-            let sol = lp.solve_warm(&p, &settings.lp)?;
+            let sol = lp
+                .solve_warm(&p, &self.settings.lp)
+                .map_err(|e| coop_err(e.into()))?;
             match sol.status {
                 DenseStatus::Optimal => set[1 - dir] = sol.y[1].max(0.0),
                 DenseStatus::Infeasible => {
-                    let id = culprit(sol.culprit, rows);
-                    return Ok(RaOutput {
-                        outcome: infeasible(
-                            sys,
-                            g,
-                            i,
-                            id,
-                            "no path speed can be brought to the end within the limits",
-                        ),
-                        controllable_sets: k,
-                    });
+                    let culprit = match sol.culprit {
+                        Some(Active::Row { index, .. }) => rows.rows.get(index).map(|r| r.id),
+                        Some(Active::Bound { var: 1, .. }) => rows.x_hi_id,
+                        _ => None,
+                    };
+                    return Ok(Err(culprit.map(LimitId::to_row_id)));
                 }
                 DenseStatus::Unbounded => {
-                    return Err(CoopError::Unsupported(format!(
+                    return Err(tandem_topp::ToppError::Unsupported(format!(
                         "no limit bounds the path speed at s = {} (gridpoint {i}): give torque or speed limits",
-                        g.s(i)
+                        self.g.s(i)
                     )));
                 }
                 s => {
-                    return Err(CoopError::Unsupported(format!(
+                    return Err(tandem_topp::ToppError::Unsupported(format!(
                         "stage LP at gridpoint {i} failed: {s:?}"
                     )));
                 }
@@ -346,27 +232,21 @@ pub fn solve_ra_lp(sys: &CoopSystem, g: &CoopGrid, settings: &RaSettings) -> Res
         if set[0] > set[1] {
             set = [set[1], set[1]];
         }
-        k[i] = set;
+        Ok(Ok(set))
     }
-    // Forward pass.
-    let x0 = match start_state(sys, g, &k) {
-        Ok(x) => x,
-        Err(o) => {
-            return Ok(RaOutput {
-                outcome: *o,
-                controllable_sets: k,
-            });
-        }
-    };
-    let mut x = vec![0.0; n + 1];
-    x[0] = x0;
-    let mut binding = Vec::with_capacity(n);
-    for i in 0..n {
-        let rows = &g.rows[i];
-        let delta = g.grid.delta(i);
-        st.assemble(rows, delta, k[i + 1]);
-        st.var_lo[1] = x[i];
-        st.var_hi[1] = x[i];
+
+    fn greedy(
+        &mut self,
+        i: usize,
+        x: Real,
+        next: [Real; 2],
+    ) -> tandem_topp::Result<StageAnswer<(Real, StageBound)>> {
+        let rows = &self.g.rows[i];
+        let delta = self.g.grid.delta(i);
+        let st = &mut self.st;
+        st.assemble(rows, delta, next);
+        st.var_lo[1] = x;
+        st.var_hi[1] = x;
         let p = DenseProblem {
             c: &st.c_u,
             a: &st.a,
@@ -375,67 +255,73 @@ pub fn solve_ra_lp(sys: &CoopSystem, g: &CoopGrid, settings: &RaSettings) -> Res
             var_lo: &st.var_lo,
             var_hi: &st.var_hi,
         };
-        let sol = st.lp_u.solve_warm(&p, &settings.lp)?;
-        let (u, b) = match sol.status {
-            DenseStatus::Optimal => {
-                let strip = st.row_lo.len() - 1;
-                let at_strip = matches!(sol.row_state[strip], tandem_lp::ConstraintState::AtUpper)
-                    || sol.row_dual[strip].abs()
-                        >= sol
-                            .row_dual
-                            .iter()
-                            .take(strip)
-                            .fold(0.0, |m: Real, d| m.max(d.abs()));
-                let b = if at_strip {
-                    Binding::Controllability
-                } else {
-                    let mut best = (0.0, None);
-                    for (kk, d) in sol.row_dual.iter().take(strip).enumerate() {
-                        if d.abs() > best.0 {
-                            best = (d.abs(), Some(kk));
-                        }
-                    }
-                    match row_id(rows, best.1) {
-                        Some(id) => Binding::Row { id: id.to_row_id() },
-                        None => Binding::None,
-                    }
-                };
-                (sol.y[0], b)
-            }
-            _ => {
-                // Rounding at the boundary of K: take the largest u within the rows alone.
-                let mut b = Bounder::new(crate::oracle::Engine::Lp, sys.n_arms());
-                match b.bounds(rows, x[i])? {
-                    PointBounds::Admissible { hi, .. } => (
-                        hi.min((k[i + 1][1] - x[i]) / (2.0 * delta)),
-                        Binding::Controllability,
-                    ),
-                    PointBounds::Inadmissible { row, .. } => {
-                        return Ok(RaOutput {
-                            outcome: infeasible(
-                                sys,
-                                g,
-                                i,
-                                row_id(rows, row),
-                                "numerical failure in the forward pass",
-                            ),
-                            controllable_sets: k,
-                        });
+        let sol = st
+            .lp_u
+            .solve_warm(&p, &self.settings.lp)
+            .map_err(|e| coop_err(e.into()))?;
+        if sol.status == DenseStatus::Optimal {
+            let strip = st.row_lo.len() - 1;
+            let at_strip = matches!(sol.row_state[strip], tandem_lp::ConstraintState::AtUpper)
+                || sol.row_dual[strip].abs()
+                    >= sol
+                        .row_dual
+                        .iter()
+                        .take(strip)
+                        .fold(0.0, |m: Real, d| m.max(d.abs()));
+            let bound = if at_strip {
+                StageBound::Next
+            } else {
+                // The limit with the largest dual is the one that binds.
+                let mut best = (0.0, None);
+                for (kk, d) in sol.row_dual.iter().take(strip).enumerate() {
+                    if d.abs() > best.0 {
+                        best = (d.abs(), Some(kk));
                     }
                 }
+                topp_id(rows, best.1).map_or(StageBound::Free, StageBound::Row)
+            };
+            return Ok(Ok((sol.y[0], bound)));
+        }
+        // Rounding at the boundary of K: the largest u within the rows alone.
+        let mut b = Bounder::new(crate::oracle::Engine::Lp, self.sys.n_arms());
+        Ok(match b.bounds(rows, x).map_err(coop_err)? {
+            PointBounds::Admissible { hi, .. } => {
+                Ok((hi.min((next[1] - x) / (2.0 * delta)), StageBound::Next))
             }
-        };
-        x[i + 1] = (x[i] + 2.0 * delta * u).clamp(k[i + 1][0].max(0.0), k[i + 1][1]);
-        binding.push(b);
+            PointBounds::Inadmissible { row, .. } => Err(topp_id(rows, row)),
+        })
     }
-    let profile = finish(g, x, binding, &k, &|i| {
-        let r = &g.rows[i];
-        r.x_hi.is_finite() && (k[i][1] - r.x_hi).abs() <= 1e-9 * r.x_hi.max(1e-12)
-    });
-    Ok(RaOutput {
-        outcome: Outcome::Solved(profile),
-        controllable_sets: k,
-    })
+
+    fn back_off(
+        &mut self,
+        _i: usize,
+        _x: Real,
+        _next: [Real; 2],
+    ) -> tandem_topp::Result<Option<Real>> {
+        Ok(None)
+    }
+
+    fn limit_name(&self, id: RowId) -> String {
+        limit_name(self.sys, id)
+    }
+}
+
+/// Solves the problem of a free-form grid by reachability with the forces as stage variables.
+pub fn solve_ra_lp(sys: &CoopSystem, g: &CoopGrid, settings: &RaSettings) -> Result<RaOutput> {
+    if g.shares {
+        return Err(CoopError::Unsupported(
+            "solve_ra_lp needs free-form rows (free internal forces); use solve_ra_bounds for load shares".into(),
+        ));
+    }
+    let m = g.rows.iter().map(|r| r.rows.len()).max().unwrap_or(0);
+    let nz = g.rows[0].nz;
+    let mut stages = LpStages {
+        sys,
+        g,
+        settings,
+        st: StageLp::new(m, nz),
+    };
+    run(&mut stages, sys)
 }
 
 /// The stage's feasibility margin at `x` (units of `u`): `min((K_hi - x) / (2 Delta) - u_min(x),
@@ -463,31 +349,21 @@ fn stage_margin(
     }
 }
 
-/// Solves the problem on a grid by reachability with any admissible-acceleration engine.
-pub fn solve_ra_bounds(
-    sys: &CoopSystem,
-    g: &CoopGrid,
-    bounder: &mut Bounder,
-    settings: &RaSettings,
-) -> Result<RaOutput> {
-    let n = g.stages();
-    let nan = [Real::NAN, Real::NAN];
-    let mut k = vec![nan; n + 1];
-    let x_end = match end_state(sys, g) {
-        Ok(x) => x,
-        Err(o) => {
-            return Ok(RaOutput {
-                outcome: *o,
-                controllable_sets: k,
-            });
-        }
-    };
-    k[n] = [x_end, x_end];
-    let tol = settings.root_tolerance;
-    for i in (0..n).rev() {
+/// The stages of any grid through an admissible-acceleration engine (root search per stage).
+struct BoundStages<'a, 'b> {
+    sys: &'a CoopSystem,
+    g: &'a CoopGrid,
+    settings: &'a RaSettings,
+    bounder: &'b mut Bounder,
+}
+
+impl BoundStages<'_, '_> {
+    /// `K_i` by root finding on the stage margin.
+    fn stage_set(&mut self, i: usize, next: [Real; 2]) -> Result<StageAnswer<[Real; 2]>> {
+        let (g, bounder) = (self.g, &mut *self.bounder);
+        let tol = self.settings.root_tolerance;
         let rows = &g.rows[i];
         let delta = g.grid.delta(i);
-        let next = k[i + 1];
         let cap = rows.x_hi;
         let margin = |x: Real, b: &mut Bounder| stage_margin(b, rows, x, delta, next);
         // Smallest x: 0 in the usual case (a cheap sufficient test first).
@@ -519,16 +395,7 @@ pub fn solve_ra_bounds(
                 }
             }
             let Some((xf, _)) = feasible else {
-                return Ok(RaOutput {
-                    outcome: infeasible(
-                        sys,
-                        g,
-                        i,
-                        row_id(rows, r0),
-                        "no path speed can be brought to the end within the limits",
-                    ),
-                    controllable_sets: k,
-                });
+                return Ok(Err(topp_id(rows, r0)));
             };
             // Bisection for the smallest feasible x in [0, xf].
             let (mut a, mut b) = (0.0, xf);
@@ -609,70 +476,79 @@ pub fn solve_ra_bounds(
                 }
             }
         };
-        k[i] = [lo, hi.max(lo)];
+        Ok(Ok([lo, hi.max(lo)]))
     }
-    // Forward pass.
-    let x0 = match start_state(sys, g, &k) {
-        Ok(x) => x,
-        Err(o) => {
-            return Ok(RaOutput {
-                outcome: *o,
-                controllable_sets: k,
-            });
-        }
+}
+
+impl ReachStages for BoundStages<'_, '_> {
+    fn grid(&self) -> &Grid {
+        &self.g.grid
+    }
+
+    fn x_range(&self, i: usize) -> (Real, Real, Option<RowId>) {
+        x_range_of(self.g, i)
+    }
+
+    fn controllable(
+        &mut self,
+        i: usize,
+        next: [Real; 2],
+    ) -> tandem_topp::Result<StageAnswer<[Real; 2]>> {
+        self.stage_set(i, next).map_err(coop_err)
+    }
+
+    fn greedy(
+        &mut self,
+        i: usize,
+        x: Real,
+        next: [Real; 2],
+    ) -> tandem_topp::Result<StageAnswer<(Real, StageBound)>> {
+        let rows = &self.g.rows[i];
+        let strip = (next[1] - x) / (2.0 * self.g.grid.delta(i));
+        Ok(match self.bounder.one(rows, x, true).map_err(coop_err)? {
+            OneBound::Bounded { u: hi, row } if hi <= strip => Ok((
+                hi,
+                topp_id(rows, row).map_or(StageBound::Free, StageBound::Row),
+            )),
+            OneBound::Bounded { .. } => Ok((strip, StageBound::Next)),
+            OneBound::Inadmissible { row, .. } => Err(topp_id(rows, row)),
+        })
+    }
+
+    /// Rounding at the top of `K_i`: one step back by the recovery tolerance.
+    fn back_off(
+        &mut self,
+        i: usize,
+        x: Real,
+        _next: [Real; 2],
+    ) -> tandem_topp::Result<Option<Real>> {
+        let xr = x * (1.0 - self.settings.recovery_tolerance);
+        let ok = matches!(
+            self.bounder
+                .one(&self.g.rows[i], xr, true)
+                .map_err(coop_err)?,
+            OneBound::Bounded { .. }
+        );
+        Ok(ok.then_some(xr))
+    }
+
+    fn limit_name(&self, id: RowId) -> String {
+        limit_name(self.sys, id)
+    }
+}
+
+/// Solves the problem on a grid by reachability with any admissible-acceleration engine.
+pub fn solve_ra_bounds(
+    sys: &CoopSystem,
+    g: &CoopGrid,
+    bounder: &mut Bounder,
+    settings: &RaSettings,
+) -> Result<RaOutput> {
+    let mut stages = BoundStages {
+        sys,
+        g,
+        settings,
+        bounder,
     };
-    let mut x = vec![0.0; n + 1];
-    x[0] = x0;
-    let mut binding = Vec::with_capacity(n);
-    for i in 0..n {
-        let rows = &g.rows[i];
-        let delta = g.grid.delta(i);
-        let next = k[i + 1];
-        let strip = (next[1] - x[i]) / (2.0 * delta);
-        let (u, b) = match bounder.one(rows, x[i], true)? {
-            OneBound::Bounded { u: hi, row } => {
-                if hi <= strip {
-                    let b = match row_id(rows, row) {
-                        Some(id) => Binding::Row { id: id.to_row_id() },
-                        None => Binding::None,
-                    };
-                    (hi, b)
-                } else {
-                    (strip, Binding::Controllability)
-                }
-            }
-            OneBound::Inadmissible { row, .. } => {
-                // Rounding at the top of K_i: step back within the recovery tolerance.
-                let xr = x[i] * (1.0 - settings.recovery_tolerance);
-                match bounder.one(rows, xr, true)? {
-                    OneBound::Bounded { u: hi, .. } => {
-                        x[i] = xr;
-                        (hi.min(strip), Binding::Controllability)
-                    }
-                    OneBound::Inadmissible { .. } => {
-                        return Ok(RaOutput {
-                            outcome: infeasible(
-                                sys,
-                                g,
-                                i,
-                                row_id(rows, row),
-                                "numerical failure in the forward pass",
-                            ),
-                            controllable_sets: k,
-                        });
-                    }
-                }
-            }
-        };
-        x[i + 1] = (x[i] + 2.0 * delta * u).clamp(next[0].max(0.0), next[1]);
-        binding.push(b);
-    }
-    let profile = finish(g, x, binding, &k, &|i| {
-        let r = &g.rows[i];
-        r.x_hi.is_finite() && (k[i][1] - r.x_hi).abs() <= 1e-9 * r.x_hi.max(1e-12)
-    });
-    Ok(RaOutput {
-        outcome: Outcome::Solved(profile),
-        controllable_sets: k,
-    })
+    run(&mut stages, sys)
 }

@@ -6,11 +6,14 @@
 //!   optimum (DP finds it).
 //! * [`ni`]: phase-plane numerical integration, in continuous `s`; exact for speed-dependent
 //!   limits.
+//! * [`reach`]: the two passes of reachability, generic over how a stage's sets are computed
+//!   (single-arm rows here, cooperating arms in tandem-coop).
 //! * [`dp`]: dynamic programming over discretized path speeds, with time and energy costs.
 
 pub mod dp;
 pub mod ni;
 pub mod ra;
+pub mod reach;
 
 pub use dp::{
     DpPass, DpResult, DpSettings, DriveRows, EnergyMeasure, ParetoPoint, TorqueSource, solve_dp,
@@ -21,3 +24,4 @@ pub use ni::{
     solve_ni_detailed,
 };
 pub use ra::{RaResult, RaSettings, solve_ra, solve_ra_rows};
+pub use reach::{Reach, ReachStages, StageAnswer, StageBound, reach, switch_points};

@@ -9,13 +9,14 @@
 //! is the exact greedy one, and slight numerical infeasibility (a gap of at most
 //! [`RaSettings::recovery_tolerance`]) is resolved by taking the midpoint of the crossed bounds.
 
+use super::reach::{ReachStages, StageAnswer, StageBound, k_hi, reach};
 use crate::Real;
 use crate::diagnose::{check_ends_on_grid, explain, infeasible_ends};
 use crate::error::{Result, ToppError};
 use crate::evaluator::GridRows;
 use crate::grid::Grid;
 use crate::problem::Problem;
-use crate::profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
+use crate::profile::{Method, Outcome, SwitchKind};
 use crate::rows::RowId;
 use tandem_lp::{Active, Lp2Settings, Lp2Status, Row2, solve_lp2_warm};
 
@@ -69,192 +70,21 @@ pub fn solve_ra_rows(
             "RA needs constraints linear in (sddot, sdot^2); this problem has speed-dependent torque limits or viscous friction: use the NI or DP planner".into(),
         ));
     }
-    let mut ra = Stage::new(rows, settings);
-    let n = rows.grid.stages();
-    let mut k: Vec<Option<[Real; 2]>> = vec![None; n + 1];
     if let Some(cause) = check_ends_on_grid(problem, rows) {
         return Ok(RaResult {
             outcome: Outcome::Infeasible(infeasible_ends(problem, rows, Method::Ra, cause)),
-            controllable_sets: k,
+            controllable_sets: vec![None; rows.grid.stages() + 1],
         });
     }
-    let x_end = problem.sd_end * problem.sd_end;
-    let tol_n = 1e-9 * rows.x_hi[n].abs().max(1.0);
-    if x_end > rows.x_hi[n] + tol_n || x_end < rows.x_lo[n] - tol_n {
-        let message = format!(
-            "the end speed sd_end = {} exceeds what the limits allow at the end of the path (sdot <= {:.6})",
-            problem.sd_end,
-            rows.x_hi[n].max(0.0).sqrt()
-        );
-        return Ok(RaResult {
-            outcome: Outcome::Infeasible(explain(
-                problem,
-                rows,
-                Method::Ra,
-                Infeasibility {
-                    s: rows.grid.points()[n],
-                    gridpoint: Some(n),
-                    constraint: rows.x_hi_row[n].map(|id| problem.row_name(id)),
-                    message,
-                    cause: None,
-                },
-            )),
-            controllable_sets: k,
-        });
-    }
-    k[n] = Some([x_end, x_end]);
-    for i in (0..n).rev() {
-        let next = k[i + 1].unwrap_or([x_end, x_end]);
-        match ra.controllable(i, next)? {
-            Ok(set) => k[i] = Some(set),
-            Err(culprit) => {
-                let constraint = culprit.map(|id| problem.row_name(id));
-                let message = format!(
-                    "no path speed at s = {:.6} (gridpoint {i}) can be brought to the end within the limits{}",
-                    rows.grid.points()[i],
-                    constraint
-                        .as_ref()
-                        .map(|c| format!("; binding: {c}"))
-                        .unwrap_or_default()
-                );
-                return Ok(RaResult {
-                    outcome: Outcome::Infeasible(explain(
-                        problem,
-                        rows,
-                        Method::Ra,
-                        Infeasibility {
-                            s: rows.grid.points()[i],
-                            gridpoint: Some(i),
-                            constraint,
-                            message,
-                            cause: None,
-                        },
-                    )),
-                    controllable_sets: k,
-                });
-            }
-        }
-    }
-    let k0 = k[0].unwrap_or([0.0, 0.0]);
-    let x0 = problem.sd_start * problem.sd_start;
-    let tol0 = 1e-9 * k0[1].abs().max(1.0);
-    if x0 > k0[1] + tol0 || x0 < k0[0] - tol0 {
-        let message = format!(
-            "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}] of path speeds at s = {}",
-            problem.sd_start,
-            k0[0].max(0.0).sqrt(),
-            k0[1].max(0.0).sqrt(),
-            rows.grid.points()[0]
-        );
-        return Ok(RaResult {
-            outcome: Outcome::Infeasible(explain(
-                problem,
-                rows,
-                Method::Ra,
-                Infeasibility {
-                    s: rows.grid.points()[0],
-                    gridpoint: Some(0),
-                    constraint: None,
-                    message,
-                    cause: None,
-                },
-            )),
-            controllable_sets: k,
-        });
-    }
-    let mut x = vec![0.0; n + 1];
-    let mut u = vec![0.0; n];
-    let mut binding = Vec::with_capacity(n);
-    x[0] = x0.clamp(k0[0], k0[1]);
-    let k_max = k.iter().flatten().fold(0.0, |m: Real, s| m.max(s[1]));
-    let stop_tol = 1e-12 * k_max.max(1e-300);
-    for i in 0..n {
-        let next = k[i + 1].unwrap_or([x_end, x_end]);
-        let mut attempt = ra.greedy(i, x[i], next);
-        if attempt.is_err()
-            && let Some(backed) = ra.back_off(i, x[i], next)
-        {
-            // x_i sits above the exact vertex by the LP's tolerance, where the admissible u
-            // interval is a sliver: step down to the vertex itself (as toppra backs off).
-            x[i] = backed;
-            attempt = ra.greedy(i, x[i], next);
-        }
-        let (ui, bind) = match attempt {
-            Ok(v) => v,
-            Err(culprit) => {
-                let constraint = culprit.map(|id| problem.row_name(id));
-                return Ok(RaResult {
-                    outcome: Outcome::Infeasible(explain(
-                        problem,
-                        rows,
-                        Method::Ra,
-                        Infeasibility {
-                            s: rows.grid.points()[i],
-                            gridpoint: Some(i),
-                            constraint,
-                            message: format!(
-                                "numerical failure in the forward pass at gridpoint {i} (s = {:.6}): the controllable set was not reachable",
-                                rows.grid.points()[i]
-                            ),
-                            cause: None,
-                        },
-                    )),
-                    controllable_sets: k,
-                });
-            }
-        };
-        u[i] = ui;
-        let delta = rows.grid.delta(i);
-        x[i + 1] = (x[i] + 2.0 * delta * ui).clamp(next[0].max(0.0), next[1]);
-        if x[i] <= stop_tol && x[i + 1] <= stop_tol && k_hi(&k, i).max(k_hi(&k, i + 1)) > stop_tol {
-            // The greedy pass is stuck at rest for a whole stage (infinite time) although slower
-            // earlier speeds would keep it moving: re-plan a window of stages before it.
-            if let Some(j0) = ra.repair(&k, &mut x, i + 1, stop_tol) {
-                for b in binding.iter_mut().skip(j0) {
-                    *b = Binding::Controllability;
-                }
-            }
-        }
-        binding.push(match bind {
-            Bound::Row(id) => Binding::Row { id },
-            Bound::Next => {
-                let at_velocity = rows.x_hi_row[i + 1].filter(|_| {
-                    (next[1] - rows.x_hi[i + 1]).abs() <= 1e-9 * rows.x_hi[i + 1].abs().max(1e-12)
-                });
-                match at_velocity {
-                    Some(id) => Binding::Velocity { id },
-                    None => Binding::Controllability,
-                }
-            }
-            Bound::Free => Binding::None,
-        });
-    }
-    // Recompute u from the final x so that x_(i+1) = x_i + 2 Delta u_i holds exactly.
-    for i in 0..n {
-        u[i] = (x[i + 1] - x[i]) / (2.0 * rows.grid.delta(i));
-    }
-    let switch_points = switch_points(rows, &binding);
-    let profile = Profile {
-        method: Method::Ra,
-        grid: rows.grid.points().to_vec(),
-        x,
-        u,
-        switch_points,
-        binding,
-        controllable_sets: k
-            .iter()
-            .map(|s| s.unwrap_or([Real::NAN, Real::NAN]))
-            .collect(),
-    };
+    let mut stages = Stage::new(problem, rows, settings);
+    let r = reach(&mut stages, problem.sd_start, problem.sd_end)?;
     Ok(RaResult {
-        outcome: Outcome::Solved(profile),
-        controllable_sets: k,
+        outcome: match r.outcome {
+            Ok(profile) => Outcome::Solved(profile),
+            Err(inf) => Outcome::Infeasible(explain(problem, rows, Method::Ra, inf)),
+        },
+        controllable_sets: r.controllable_sets,
     })
-}
-
-/// The upper end of `K_i` (0 when unknown).
-fn k_hi(k: &[Option<[Real; 2]>], i: usize) -> Real {
-    k.get(i).copied().flatten().map_or(0.0, |s| s[1])
 }
 
 /// Largest relative step down of a gridpoint speed that the forward pass takes to recover from
@@ -264,16 +94,9 @@ const BACK_OFF: Real = 1e-6;
 /// Stages a repair window reaches back, tried in order.
 const REPAIR_WINDOWS: [usize; 3] = [4, 16, 64];
 
-/// What gives the largest admissible `u` of a stage.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Bound {
-    Row(RowId),
-    Next,
-    Free,
-}
-
 /// Per-stage LP assembly, with buffers reused across stages.
 struct Stage<'r> {
+    problem: &'r Problem,
     rows: &'r GridRows,
     settings: &'r RaSettings,
     lp_rows: Vec<Row2>,
@@ -284,7 +107,7 @@ struct Stage<'r> {
 }
 
 impl<'r> Stage<'r> {
-    fn new(rows: &'r GridRows, settings: &'r RaSettings) -> Self {
+    fn new(problem: &'r Problem, rows: &'r GridRows, settings: &'r RaSettings) -> Self {
         // The layout of a stage's LP is the same for every stage: each row, its interpolated
         // copy at the stage's end when it has one, then the K row.
         let mut origin = Vec::with_capacity(2 * rows.m + 1);
@@ -296,6 +119,7 @@ impl<'r> Stage<'r> {
         }
         origin.push(None);
         Self {
+            problem,
             rows,
             settings,
             lp_rows: Vec::with_capacity(origin.len()),
@@ -337,7 +161,7 @@ impl<'r> Stage<'r> {
     }
 
     /// `K_i` from `K_(i+1) = next`, or the culprit row when the stage is infeasible.
-    fn controllable(
+    fn stage_set(
         &mut self,
         i: usize,
         next: [Real; 2],
@@ -424,7 +248,7 @@ impl<'r> Stage<'r> {
     /// profile keeps moving through gridpoint `j1`. Returns `j0` when the window moved. The
     /// stage rows are linear in the gridpoint speeds once `u_i = (x_(i+1) - x_i) / (2 Delta_i)`
     /// is substituted.
-    fn repair(
+    fn repair_window(
         &mut self,
         k: &[Option<[Real; 2]>],
         x: &mut [Real],
@@ -498,7 +322,7 @@ impl<'r> Stage<'r> {
 
     /// The largest admissible `x <= x_i` of stage `i` by the full LP, if it is within
     /// [`BACK_OFF`] of `x_i` (a numerical, not a real, infeasibility).
-    fn back_off(&mut self, i: usize, x_i: Real, next: [Real; 2]) -> Option<Real> {
+    fn back_off_lp(&mut self, i: usize, x_i: Real, next: [Real; 2]) -> Option<Real> {
         self.assemble(i, next);
         let g = self.rows;
         let bounds = [
@@ -591,23 +415,18 @@ impl<'r> Stage<'r> {
 
     /// Largest `u_i` at `x_i = x` keeping `x_(i+1)` in `next`, and what bounds it. Reads the
     /// grid rows directly (no LP assembly).
-    fn greedy(
-        &mut self,
-        i: usize,
-        x: Real,
-        next: [Real; 2],
-    ) -> std::result::Result<(Real, Bound), Option<RowId>> {
+    fn greedy_u(&mut self, i: usize, x: Real, next: [Real; 2]) -> StageAnswer<(Real, StageBound)> {
         let g = self.rows;
         let delta = g.grid.delta(i);
         let mut lo = UEnd {
             value: Real::NEG_INFINITY,
-            from: Bound::Free,
+            from: StageBound::Free,
         };
         let mut hi = UEnd {
             value: Real::INFINITY,
-            from: Bound::Free,
+            from: StageBound::Free,
         };
-        let mut add = |a: Real, rest: Real, r_lo: Real, r_hi: Real, from: Bound| {
+        let mut add = |a: Real, rest: Real, r_lo: Real, r_hi: Real, from: StageBound| {
             if a == 0.0 {
                 return; // rows without u were enforced on x by the backward pass
             }
@@ -630,7 +449,7 @@ impl<'r> Stage<'r> {
         let (rlo, rhi) = (&g.lo[here.clone()], &g.hi[here]);
         let left = stage_end_is_left(g, i);
         for k in 0..m {
-            let from = Bound::Row(g.ids[k]);
+            let from = StageBound::Row(g.ids[k]);
             add(ra[k], rb[k] * x + rc[k], rlo[k], rhi[k], from);
             if g.interpolated[k] {
                 let r = if left {
@@ -641,21 +460,80 @@ impl<'r> Stage<'r> {
                 add(r.a + 2.0 * delta * r.b, r.b * x + r.c, r.lo, r.hi, from);
             }
         }
-        add(2.0 * delta, x, next[0], next[1], Bound::Next);
+        add(2.0 * delta, x, next[0], next[1], StageBound::Next);
         if lo.value > hi.value {
             let scale = lo.value.abs().max(hi.value.abs()).max(1.0);
             if lo.value - hi.value > self.settings.recovery_tolerance * scale {
                 return Err(match (lo.from, hi.from) {
-                    (Bound::Row(id), _) | (_, Bound::Row(id)) => Some(id),
+                    (StageBound::Row(id), _) | (_, StageBound::Row(id)) => Some(id),
                     _ => None,
                 });
             }
             return Ok((0.5 * (lo.value + hi.value), hi.from));
         }
         if !hi.value.is_finite() {
-            return Ok((0.0, Bound::Free));
+            return Ok((0.0, StageBound::Free));
         }
         Ok((hi.value, hi.from))
+    }
+}
+
+impl ReachStages for Stage<'_> {
+    fn grid(&self) -> &Grid {
+        &self.rows.grid
+    }
+
+    fn x_range(&self, i: usize) -> (Real, Real, Option<RowId>) {
+        (self.rows.x_lo[i], self.rows.x_hi[i], self.rows.x_hi_row[i])
+    }
+
+    fn controllable(&mut self, i: usize, next: [Real; 2]) -> Result<StageAnswer<[Real; 2]>> {
+        self.stage_set(i, next)
+    }
+
+    fn greedy(
+        &mut self,
+        i: usize,
+        x: Real,
+        next: [Real; 2],
+    ) -> Result<StageAnswer<(Real, StageBound)>> {
+        Ok(self.greedy_u(i, x, next))
+    }
+
+    fn back_off(&mut self, i: usize, x: Real, next: [Real; 2]) -> Result<Option<Real>> {
+        Ok(self.back_off_lp(i, x, next))
+    }
+
+    fn repair(
+        &mut self,
+        k: &[Option<[Real; 2]>],
+        x: &mut [Real],
+        j1: usize,
+        stop_tol: Real,
+    ) -> Option<usize> {
+        self.repair_window(k, x, j1, stop_tol)
+    }
+
+    /// Singular where the binding row's `a` nearly vanishes, discontinuous where the velocity
+    /// bound jumps, else tangent.
+    fn rejoin_kind(&self, i: usize, id: RowId) -> SwitchKind {
+        let rows = self.rows;
+        let k = rows.ids.iter().position(|r| *r == id).unwrap_or(0);
+        let a = rows.a.get(i * rows.m + k).copied().unwrap_or(1.0);
+        let scale = rows.a[i * rows.m..(i + 1) * rows.m]
+            .iter()
+            .fold(0.0, |m: Real, v| m.max(v.abs()));
+        if a.abs() <= 1e-3 * scale.max(1e-12) {
+            SwitchKind::Singular
+        } else if (rows.x_hi[i] - rows.x_hi[i - 1]).abs() > 0.1 * rows.x_hi[i].abs().max(1e-12) {
+            SwitchKind::Discontinuous
+        } else {
+            SwitchKind::Tangent
+        }
+    }
+
+    fn limit_name(&self, id: RowId) -> String {
+        self.problem.row_name(id)
     }
 }
 
@@ -669,7 +547,7 @@ fn stage_end_is_left(g: &GridRows, i: usize) -> bool {
 #[derive(Clone, Copy)]
 struct UEnd {
     value: Real,
-    from: Bound,
+    from: StageBound,
 }
 
 /// Whether `y` satisfies the LP row exactly.
@@ -677,81 +555,4 @@ struct UEnd {
 fn contains(r: &Row2, y: [Real; 2]) -> bool {
     let v = r.coef[0] * y[0] + r.coef[1] * y[1];
     v >= r.lo && v <= r.hi
-}
-
-/// Switching points from the binding pattern: where the profile leaves a maximum-acceleration
-/// arc for the controllable boundary (acceleration to deceleration) and back.
-fn switch_points(rows: &GridRows, binding: &[Binding]) -> Vec<SwitchPoint> {
-    let accel = |b: &Binding| matches!(b, Binding::Row { .. } | Binding::None);
-    let mut out = Vec::new();
-    for i in 1..binding.len() {
-        let (prev, cur) = (&binding[i - 1], &binding[i]);
-        let s = rows.grid.points()[i];
-        if accel(prev) && !accel(cur) {
-            let kind = if matches!(cur, Binding::Velocity { .. }) {
-                SwitchKind::VelocityLimit
-            } else {
-                SwitchKind::AccelToDecel
-            };
-            out.push(SwitchPoint { s, kind });
-        } else if !accel(prev) && accel(cur) {
-            let kind = match cur {
-                Binding::Row { id } => {
-                    let k = rows.ids.iter().position(|r| r == id).unwrap_or(0);
-                    let a = rows.a.get(i * rows.m + k).copied().unwrap_or(1.0);
-                    let scale = rows.a[i * rows.m..(i + 1) * rows.m]
-                        .iter()
-                        .fold(0.0, |m: Real, v| m.max(v.abs()));
-                    if a.abs() <= 1e-3 * scale.max(1e-12) {
-                        SwitchKind::Singular
-                    } else if (rows.x_hi[i] - rows.x_hi[i - 1]).abs()
-                        > 0.1 * rows.x_hi[i].abs().max(1e-12)
-                    {
-                        SwitchKind::Discontinuous
-                    } else {
-                        SwitchKind::Tangent
-                    }
-                }
-                _ => SwitchKind::Tangent,
-            };
-            // A deceleration arc of a single stage is the profile touching the limit curve:
-            // one switching point, not two.
-            if let Some(last) = out.last()
-                && last.kind == SwitchKind::AccelToDecel
-                && (s - last.s) <= rows.grid.delta(i - 1) * (1.0 + 1e-9)
-            {
-                out.pop();
-                out.push(SwitchPoint {
-                    s: rows.grid.points()[i - 1],
-                    kind,
-                });
-                continue;
-            }
-            out.push(SwitchPoint { s, kind });
-        }
-    }
-    merge_touches(out, rows)
-}
-
-/// Where the profile grazes the limit curve, the discrete binding pattern alternates for a few
-/// stages; report such a cluster (points within three stages of each other, none of them a
-/// velocity-limit arc) as one tangent switching point.
-fn merge_touches(points: Vec<SwitchPoint>, rows: &GridRows) -> Vec<SwitchPoint> {
-    let mut out: Vec<SwitchPoint> = Vec::with_capacity(points.len());
-    let (a, b) = rows.grid.domain();
-    let window = 3.0 * (b - a) / rows.grid.stages() as Real * (1.0 + 1e-9);
-    for p in points {
-        if let Some(last) = out.last_mut()
-            && p.kind != SwitchKind::VelocityLimit
-            && last.kind != SwitchKind::VelocityLimit
-            && p.s - last.s <= window
-        {
-            if last.kind == SwitchKind::AccelToDecel {
-                last.kind = p.kind;
-            }
-            continue;
-        }
-        out.push(p);
-    }
-    out
 }
