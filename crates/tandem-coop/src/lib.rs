@@ -25,12 +25,12 @@
 //!   variables left after solving the object equation for pivot force variables. Load shares
 //!   (`F_i = alpha_i P + F_Ii`, the reading of "zero internal forces" in docs/coop.md):
 //!   `lo <= a u + b x + c + alpha_i (p u + q x + r) <= hi`.
-//! * **Admissible accelerations at `(s, x)`** ([`Bounder`], [`CoopOracle`], which implements
-//!   `tandem_topp::PhaseOracle`): [`Engine::Lp`] (LPP: two dense LPs over `(u, z)`),
+//! * **Admissible accelerations at `(s, x)`** ([`Bounder`]; [`CoopModel`] and [`CoopPoint`]
+//!   make the system a `tandem_topp::phase::PhaseModel`): [`Engine::Lp`] (LPP: two dense LPs over `(u, z)`),
 //!   [`Engine::LineSearch`] (OLD for two arms, Algorithms 4.1-4.4 in [`shares`]),
 //!   [`Engine::Simplex`] (load shares for any number of arms, exact on the simplex).
 //! * **Planners** ([`plan()`], [`CoopMethod`]): `lpp-ni` / `old-ni` integrate the phase plane
-//!   ([`ni`]); `lpp-ra` is reachability with the forces as stage variables ([`ra::solve_ra_lp`]:
+//!   with tandem-topp's NI over [`CoopModel`] ([`phase`]); `lpp-ra` is reachability with the forces as stage variables ([`ra::solve_ra_lp`]:
 //!   one small LP over `(u, x, z)` per stage, warm-started) or, for load shares, whose stage set
 //!   is not a polyhedron, the stage bounds by root finding ([`ra::solve_ra_bounds`]); `old` is
 //!   the latter with OLD's line search.
@@ -50,8 +50,7 @@
 //! share model's stage sets are bilinear in `(u, x, alpha)`, so reachability for them finds each
 //! stage's bounds by root finding on the exact admissible interval, not by one LP. Torque
 //! limits must be constant (no torque-speed laws, no viscous friction: they make the rows depend
-//! on `sqrt(x)`). The phase-plane integrator here ([`ni`]) is used until `tandem-topp`'s NI
-//! planner accepts a `PhaseOracle`.
+//! on `sqrt(x)`).
 //!
 //! Brent's root finder ([`roots`]) is written here (a few dozen lines) rather than taken from a
 //! crate: it needs a feasibility-bracket variant that maps inadmissible points to `-inf`.
@@ -78,9 +77,9 @@ mod forces;
 pub mod grid;
 pub mod json;
 pub mod lpp;
-pub mod ni;
 mod object;
 pub mod oracle;
+pub mod phase;
 pub mod plan;
 #[cfg(feature = "plots")]
 pub mod plots;
@@ -98,7 +97,8 @@ pub use figures::{FigureData, figure_data};
 pub use forces::{Component, ForceLimit, ForceModel, WrenchSpace};
 pub use json::{Timing, solve_json};
 pub use object::{MAX_COM_OFFSET, Object, ObjectPath, ObjectPoint, RequiredWrench};
-pub use oracle::{Bounder, CoopOracle, Engine, OneBound, PointBounds};
+pub use oracle::{Bounder, Engine, OneBound, PointBounds};
+pub use phase::{CoopModel, CoopPoint};
 pub use plan::{CoopMethod, CoopPlan, PlanSettings, engine_for, plan, plan_with};
 pub use report::{
     CheckReport, CoopReport, GridpointState, ReportSettings, choose_forces, max_velocity_curve,

@@ -1,18 +1,16 @@
 //! The admissible path acceleration at a phase-plane point `(s, x)` for every cooperative
-//! method, and the `tandem_topp::PhaseOracle` implementation that phase-plane integration (NI)
-//! consumes.
+//! method (the engines behind reachability and behind [`crate::phase`], which NI integrates).
 
 use crate::Real;
 use crate::arm::Contact;
 use crate::error::{CoopError, Result};
 use crate::lpp::LpEngine;
-use crate::rows::{LimitId, PointRows, build_rows};
+use crate::rows::PointRows;
 use crate::shares::{
     LineScratch, OldAlgorithm, ShareBound, ShareRow, ShareSettings, line_search_max_with,
     share_rows_at, simplex_max,
 };
-use crate::system::{CoopSystem, SystemPoint, Workspace};
-use tandem_topp::{Inadmissible, PhaseOracle, RowId, Side, UBounds};
+use crate::system::CoopSystem;
 
 /// How the admissible accelerations are computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -283,148 +281,4 @@ pub(crate) fn check_engine(sys: &CoopSystem, engine: Engine) -> Result<bool> {
         ));
     }
     Ok(shares)
-}
-
-/// The phase-plane oracle of a cooperative system: `tandem_topp::PhaseOracle` for NI.
-pub struct CoopOracle<'s> {
-    sys: &'s CoopSystem,
-    shares: bool,
-    ws: Workspace,
-    pt: SystemPoint,
-    rows: PointRows,
-    cached: Option<(Real, Side)>,
-    /// The engine and its warm starts.
-    pub bounder: Bounder,
-}
-
-impl<'s> CoopOracle<'s> {
-    /// The oracle of `sys` with `engine`.
-    pub fn new(sys: &'s CoopSystem, engine: Engine) -> Result<Self> {
-        let shares = check_engine(sys, engine)?;
-        Ok(Self {
-            sys,
-            shares,
-            ws: sys.workspace(),
-            pt: SystemPoint::new(sys),
-            rows: PointRows::default(),
-            cached: None,
-            bounder: Bounder::new(engine, sys.n_arms()),
-        })
-    }
-
-    /// The system.
-    pub fn system(&self) -> &CoopSystem {
-        self.sys
-    }
-
-    /// The rows at `s` (evaluated once per distinct `(s, side)`).
-    pub fn rows_at(&mut self, s: Real, side: Side) -> Result<&PointRows> {
-        if self.cached != Some((s, side)) {
-            self.sys
-                .eval_point(s, side == Side::Left, &mut self.ws, &mut self.pt)?;
-            build_rows(self.sys, &self.pt, self.shares, &mut self.rows)?;
-            self.cached = Some((s, side));
-        }
-        Ok(&self.rows)
-    }
-
-    /// The admissible interval at `(s, x)`.
-    pub fn bounds(&mut self, s: Real, x: Real, side: Side) -> Result<PointBounds> {
-        self.rows_at(s, side)?;
-        self.bounder.bounds(&self.rows, x)
-    }
-
-    fn row_id(&self, k: Option<usize>) -> Option<RowId> {
-        k.and_then(|k| self.rows.rows.get(k))
-            .map(|r| r.id.to_row_id())
-    }
-}
-
-fn to_topp(e: Result<()>) -> tandem_topp::Result<()> {
-    e.map_err(|e| tandem_topp::ToppError::Unsupported(e.to_string()))
-}
-
-impl PhaseOracle for CoopOracle<'_> {
-    fn domain(&self) -> (Real, Real) {
-        (0.0, 1.0)
-    }
-
-    fn breakpoints(&self) -> Vec<Real> {
-        self.sys.breakpoints()
-    }
-
-    fn is_corner(&mut self, s: Real) -> tandem_topp::Result<bool> {
-        for p in &self.sys.paths {
-            let n = tandem_path::Path::dof(p.as_ref());
-            let (mut q, mut dl, mut dr, mut dd) =
-                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-            tandem_path::Path::eval_left(p.as_ref(), s, &mut q, &mut dl, &mut dd);
-            tandem_path::Path::eval(p.as_ref(), s, &mut q, &mut dr, &mut dd);
-            let scale = dl
-                .iter()
-                .chain(&dr)
-                .fold(0.0, |m: Real, v| m.max(v.abs()))
-                .max(1.0);
-            let jump = dl
-                .iter()
-                .zip(&dr)
-                .fold(0.0, |m: Real, (l, r)| m.max((l - r).abs()));
-            if jump > tandem_topp::CORNER_TOLERANCE * scale {
-                return Ok(true);
-            }
-        }
-        Ok(false)
-    }
-
-    fn x_upper(&mut self, s: Real, side: Side) -> tandem_topp::Result<(Real, Option<RowId>)> {
-        to_topp(self.rows_at(s, side).map(|_| ()))?;
-        Ok((self.rows.x_hi, self.rows.x_hi_id.map(LimitId::to_row_id)))
-    }
-
-    fn u_bounds(
-        &mut self,
-        s: Real,
-        x: Real,
-        side: Side,
-    ) -> tandem_topp::Result<std::result::Result<UBounds, Inadmissible>> {
-        let b = self
-            .bounds(s, x, side)
-            .map_err(|e| tandem_topp::ToppError::Unsupported(e.to_string()))?;
-        Ok(match b {
-            PointBounds::Admissible {
-                lo,
-                hi,
-                lo_row,
-                hi_row,
-            } => Ok(UBounds {
-                lo,
-                hi,
-                lo_row: self.row_id(lo_row),
-                hi_row: self.row_id(hi_row),
-            }),
-            PointBounds::Inadmissible { row, speed } => {
-                if speed {
-                    Err(Inadmissible::Speed {
-                        row: self.rows.x_hi_id.map(LimitId::to_row_id),
-                    })
-                } else {
-                    let id = self.row_id(row);
-                    Err(Inadmissible::Acceleration {
-                        lo_row: id,
-                        hi_row: id,
-                    })
-                }
-            }
-        })
-    }
-
-    fn boundary_speeds(&self) -> (Real, Real) {
-        (self.sys.sd_start, self.sys.sd_end)
-    }
-
-    fn row_name(&self, id: RowId) -> String {
-        LimitId::from_row_id(id)
-            .map(|l| l.name(self.sys))
-            .unwrap_or_else(|| format!("row {}/{}", id.constraint, id.row))
-    }
 }

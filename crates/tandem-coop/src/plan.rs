@@ -3,13 +3,14 @@
 use crate::Real;
 use crate::error::{CoopError, Result};
 use crate::grid::CoopGrid;
-use crate::ni::{NiSettings, integrate};
-use crate::oracle::{Bounder, CoopOracle, Engine, check_engine};
+use crate::oracle::{Bounder, Engine, PointBounds, check_engine};
+use crate::phase::CoopModel;
 use crate::ra::{RaSettings, solve_ra_bounds, solve_ra_lp};
 use crate::shares::OldAlgorithm;
 use crate::system::CoopSystem;
 use std::time::Instant;
-use tandem_topp::{Grid, Outcome, Profile};
+use tandem_topp::planners::ni::{ArcKind, NiCurve, NiSettings, solve_ni_model};
+use tandem_topp::{Binding, Grid, Method, Outcome, Profile};
 
 /// The cooperative planners.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -74,7 +75,8 @@ pub struct PlanSettings {
     pub stages: usize,
     /// Integration steps per output stage for the NI methods. Default 10.
     pub ni_refinement: usize,
-    /// NI settings (its `steps` is set from `stages * ni_refinement`).
+    /// NI settings (tandem-topp's; `min_substeps` and `max_step` are set from
+    /// `ni_refinement`).
     pub ni: NiSettings,
     /// RA settings.
     pub ra: RaSettings,
@@ -163,47 +165,7 @@ pub fn plan_with(
     let stages = settings.stages.max(1);
     let grid = Grid::uniform((0.0, 1.0), stages)?;
     if method.is_ni() {
-        let refine = settings.ni_refinement.max(1);
-        let mut ni = settings.ni;
-        ni.steps = stages * refine;
-        let t0 = Instant::now();
-        let mut oracle = CoopOracle::new(sys, engine)?;
-        let out = integrate(&mut oracle, &ni)?;
-        let solve_seconds = t0.elapsed().as_secs_f64();
-        let evaluations = oracle.bounder.evaluations;
-        let (outcome, duration, gridpoint_u, fine) = match out.outcome {
-            Outcome::Solved(p) => {
-                let duration = p.duration();
-                let x: Vec<Real> = (0..=stages).map(|i| p.x[i * refine]).collect();
-                let gu: Vec<Real> = (0..=stages).map(|i| out.node_u[i * refine]).collect();
-                let u = (0..stages)
-                    .map(|i| (x[i + 1] - x[i]) / (2.0 * grid.delta(i)))
-                    .collect();
-                let binding = (0..stages).map(|i| p.binding[i * refine]).collect();
-                let coarse = Profile {
-                    method: p.method,
-                    grid: grid.points().to_vec(),
-                    x,
-                    u,
-                    switch_points: p.switch_points.clone(),
-                    binding,
-                    controllable_sets: Vec::new(),
-                };
-                (Outcome::Solved(coarse), duration, gu, Some(p))
-            }
-            o => (o, Real::INFINITY, Vec::new(), None),
-        };
-        return Ok(CoopPlan {
-            method,
-            engine,
-            outcome,
-            duration,
-            gridpoint_u,
-            fine,
-            rows_seconds: 0.0,
-            solve_seconds,
-            evaluations,
-        });
+        return plan_ni(sys, method, engine, &grid, settings);
     }
     let t0 = Instant::now();
     let g = CoopGrid::build(sys, &grid, shares)?;
@@ -238,5 +200,80 @@ pub fn plan_with(
         rows_seconds,
         solve_seconds,
         evaluations,
+    })
+}
+
+/// The NI methods: tandem-topp's phase-plane integration over the system's [`CoopModel`], with
+/// `settings.ni_refinement` integration steps per output stage.
+fn plan_ni(
+    sys: &CoopSystem,
+    method: CoopMethod,
+    engine: Engine,
+    grid: &Grid,
+    settings: &PlanSettings,
+) -> Result<CoopPlan> {
+    let mut ni = settings.ni;
+    ni.min_substeps = settings.ni_refinement.max(1);
+    ni.max_step = 1.0;
+    let t0 = Instant::now();
+    let mut model = CoopModel::new(sys, engine, settings.ra.lp)?;
+    let out =
+        solve_ni_model(&mut model, grid, &ni).map_err(|e| CoopError::Unsupported(e.to_string()))?;
+    let solve_seconds = t0.elapsed().as_secs_f64();
+    let (duration, gridpoint_u, fine) = match (&out.outcome, &out.curve) {
+        (Outcome::Solved(_), Some(curve)) => {
+            let gu = curve
+                .gridpoints
+                .iter()
+                .map(|&k| node_u(&mut model, curve, k))
+                .collect::<Result<Vec<Real>>>()?;
+            let m = curve.arcs.len();
+            let fine = Profile {
+                method: Method::Ni,
+                grid: curve.s.clone(),
+                x: curve.x.clone(),
+                u: (0..m)
+                    .map(|k| (curve.x[k + 1] - curve.x[k]) / (2.0 * (curve.s[k + 1] - curve.s[k])))
+                    .collect(),
+                switch_points: out
+                    .outcome
+                    .profile()
+                    .map(|p| p.switch_points.clone())
+                    .unwrap_or_default(),
+                binding: vec![Binding::None; m],
+                controllable_sets: Vec::new(),
+            };
+            (curve.duration(), gu, Some(fine))
+        }
+        _ => (Real::INFINITY, Vec::new(), None),
+    };
+    Ok(CoopPlan {
+        method,
+        engine,
+        outcome: out.outcome,
+        duration,
+        gridpoint_u,
+        fine,
+        rows_seconds: 0.0,
+        solve_seconds,
+        evaluations: model.evaluations(),
+    })
+}
+
+/// The path acceleration the integrated curve uses at integration point `k`: the largest
+/// admissible on acceleration arcs, the smallest on deceleration arcs (and into the end), the
+/// step's own on the limit curves (within the admissible interval).
+fn node_u(model: &mut CoopModel<'_>, curve: &NiCurve, k: usize) -> Result<Real> {
+    let m = curve.arcs.len();
+    let step = k.min(m - 1);
+    let chord = (curve.x[step + 1] - curve.x[step]) / (2.0 * (curve.s[step + 1] - curve.s[step]));
+    let p = model.point(curve.s[k])?;
+    Ok(match p.u_bounds(curve.x[k].max(0.0))? {
+        PointBounds::Admissible { lo, hi, .. } => match curve.arcs[step] {
+            ArcKind::Accel if k < m => hi,
+            ArcKind::Decel | ArcKind::End | ArcKind::Corner => lo,
+            _ => chord.clamp(lo, hi),
+        },
+        PointBounds::Inadmissible { .. } => chord,
     })
 }

@@ -87,8 +87,9 @@ fn coop_err(e: CoopError) -> tandem_topp::ToppError {
     tandem_topp::ToppError::Unsupported(e.to_string())
 }
 
-/// Stage-LP workspaces for [`solve_ra_lp`].
-struct StageLp {
+/// Stage-LP workspaces for [`solve_ra_lp`] and NI's implicit steps.
+#[derive(Clone, Debug)]
+pub(crate) struct StageLp {
     lp_max: DenseLp,
     lp_min: DenseLp,
     lp_u: DenseLp,
@@ -103,7 +104,7 @@ struct StageLp {
 }
 
 impl StageLp {
-    fn new(m: usize, nz: usize) -> Self {
+    pub(crate) fn new(m: usize, nz: usize) -> Self {
         let n = nz + 2;
         let mut c_max = vec![0.0; n];
         c_max[1] = -1.0;
@@ -151,7 +152,7 @@ impl StageLp {
 }
 
 /// A limit's readable name from its `tandem_topp::RowId` form.
-fn limit_name(sys: &CoopSystem, id: RowId) -> String {
+pub(crate) fn limit_name(sys: &CoopSystem, id: RowId) -> String {
     LimitId::from_row_id(id)
         .map(|l| l.name(sys))
         .unwrap_or_else(|| format!("row {}/{}", id.constraint, id.row))
@@ -161,6 +162,63 @@ fn limit_name(sys: &CoopSystem, id: RowId) -> String {
 fn x_range_of(g: &CoopGrid, i: usize) -> (Real, Real, Option<RowId>) {
     let r = &g.rows[i];
     (0.0, r.x_hi, r.x_hi_id.map(LimitId::to_row_id))
+}
+
+/// The stage set by two LPs over `(u, x, z)`: the `x` of the point `rows` from which some
+/// admissible `u` gives `x + 2 h u` in `target` (`h` may be negative: then what can be reached
+/// from `target` over a step that ends at the point), or the limit that empties it.
+pub(crate) fn lp_stage_set(
+    st: &mut StageLp,
+    rows: &PointRows,
+    h: Real,
+    target: [Real; 2],
+    settings: &DenseSettings,
+) -> Result<StageAnswer<[Real; 2]>> {
+    st.assemble(rows, h, target);
+    let mut set = [0.0, 0.0];
+    for dir in 0..2 {
+        let (lp, c) = if dir == 0 {
+            (&mut st.lp_max, &st.c_max)
+        } else {
+            (&mut st.lp_min, &st.c_min)
+        };
+        let p = DenseProblem {
+            c,
+            a: &st.a,
+            row_lo: &st.row_lo,
+            row_hi: &st.row_hi,
+            var_lo: &st.var_lo,
+            var_hi: &st.var_hi,
+        };
+        let sol = lp.solve_warm(&p, settings)?;
+        match sol.status {
+            DenseStatus::Optimal => set[1 - dir] = sol.y[1].max(0.0),
+            DenseStatus::Infeasible => {
+                let culprit = match sol.culprit {
+                    Some(Active::Row { index, .. }) => rows.rows.get(index).map(|r| r.id),
+                    Some(Active::Bound { var: 1, .. }) => rows.x_hi_id,
+                    _ => None,
+                };
+                return Ok(Err(culprit.map(LimitId::to_row_id)));
+            }
+            DenseStatus::Unbounded => {
+                return Err(CoopError::Unsupported(format!(
+                    "no limit bounds the path speed at s = {}: give torque or speed limits",
+                    rows.s
+                )));
+            }
+            s => {
+                return Err(CoopError::Unsupported(format!(
+                    "stage LP at s = {} failed: {s:?}",
+                    rows.s
+                )));
+            }
+        }
+    }
+    if set[0] > set[1] {
+        set = [set[1], set[1]];
+    }
+    Ok(Ok(set))
 }
 
 /// The stages of a free-form grid: one LP over `(u, x, z)` each.
@@ -185,54 +243,14 @@ impl ReachStages for LpStages<'_> {
         i: usize,
         next: [Real; 2],
     ) -> tandem_topp::Result<StageAnswer<[Real; 2]>> {
-        let rows = &self.g.rows[i];
-        let st = &mut self.st;
-        st.assemble(rows, self.g.grid.delta(i), next);
-        let mut set = [0.0, 0.0];
-        for dir in 0..2 {
-            let (lp, c) = if dir == 0 {
-                (&mut st.lp_max, &st.c_max)
-            } else {
-                (&mut st.lp_min, &st.c_min)
-            };
-            let p = DenseProblem {
-                c,
-                a: &st.a,
-                row_lo: &st.row_lo,
-                row_hi: &st.row_hi,
-                var_lo: &st.var_lo,
-                var_hi: &st.var_hi,
-            };
-            let sol = lp
-                .solve_warm(&p, &self.settings.lp)
-                .map_err(|e| coop_err(e.into()))?;
-            match sol.status {
-                DenseStatus::Optimal => set[1 - dir] = sol.y[1].max(0.0),
-                DenseStatus::Infeasible => {
-                    let culprit = match sol.culprit {
-                        Some(Active::Row { index, .. }) => rows.rows.get(index).map(|r| r.id),
-                        Some(Active::Bound { var: 1, .. }) => rows.x_hi_id,
-                        _ => None,
-                    };
-                    return Ok(Err(culprit.map(LimitId::to_row_id)));
-                }
-                DenseStatus::Unbounded => {
-                    return Err(tandem_topp::ToppError::Unsupported(format!(
-                        "no limit bounds the path speed at s = {} (gridpoint {i}): give torque or speed limits",
-                        self.g.s(i)
-                    )));
-                }
-                s => {
-                    return Err(tandem_topp::ToppError::Unsupported(format!(
-                        "stage LP at gridpoint {i} failed: {s:?}"
-                    )));
-                }
-            }
-        }
-        if set[0] > set[1] {
-            set = [set[1], set[1]];
-        }
-        Ok(Ok(set))
+        lp_stage_set(
+            &mut self.st,
+            &self.g.rows[i],
+            self.g.grid.delta(i),
+            next,
+            &self.settings.lp,
+        )
+        .map_err(coop_err)
     }
 
     fn greedy(
@@ -324,9 +342,10 @@ pub fn solve_ra_lp(sys: &CoopSystem, g: &CoopGrid, settings: &RaSettings) -> Res
     run(&mut stages, sys)
 }
 
-/// The stage's feasibility margin at `x` (units of `u`): `min((K_hi - x) / (2 Delta) - u_min(x),
-/// u_max(x) - (K_lo - x) / (2 Delta))`, `None` if `x` is inadmissible; with the row limiting
-/// `u_min`.
+/// The stage's feasibility margin at `x` (units of `u`): with the `u` that `x + 2 h u` in
+/// `next` needs, `[need_lo, need_hi]` (`h = Delta > 0`: `[(K_lo - x) / (2 Delta), (K_hi - x) /
+/// (2 Delta)]`; the ends swap for `h < 0`), `min(need_hi - u_min(x), u_max(x) - need_lo)`;
+/// `None` if `x` is inadmissible; with the row limiting `u_min`.
 fn stage_margin(
     b: &mut Bounder,
     rows: &PointRows,
@@ -338,8 +357,9 @@ fn stage_margin(
         OneBound::Bounded { u, row } => (u, row),
         OneBound::Inadmissible { row, .. } => return Ok((None, row)),
     };
-    let m1 = (next[1] - x) / (2.0 * delta) - lo;
-    let need = (next[0] - x) / (2.0 * delta);
+    let (e0, e1) = ((next[0] - x) / (2.0 * delta), (next[1] - x) / (2.0 * delta));
+    let (need, need_hi) = if delta > 0.0 { (e0, e1) } else { (e1, e0) };
+    let m1 = need_hi - lo;
     if need <= lo {
         return Ok((Some(m1), lo_row));
     }
@@ -357,22 +377,23 @@ struct BoundStages<'a, 'b> {
     bounder: &'b mut Bounder,
 }
 
-impl BoundStages<'_, '_> {
-    /// `K_i` by root finding on the stage margin.
-    fn stage_set(&mut self, i: usize, next: [Real; 2]) -> Result<StageAnswer<[Real; 2]>> {
-        let (g, bounder) = (self.g, &mut *self.bounder);
-        let tol = self.settings.root_tolerance;
-        let rows = &g.rows[i];
-        let delta = g.grid.delta(i);
+/// The stage set by root finding on the stage margin (any engine): the `x` of the point `rows`
+/// from which some admissible `u` gives `x + 2 delta u` in `next` (`delta < 0`: what can be
+/// reached from `next` over a step that ends at the point), or the limit that empties it.
+/// Exact when the stage's feasible `x` form one interval.
+pub(crate) fn share_stage_set(
+    bounder: &mut Bounder,
+    rows: &PointRows,
+    delta: Real,
+    next: [Real; 2],
+    tol: Real,
+) -> Result<StageAnswer<[Real; 2]>> {
+    {
         let cap = rows.x_hi;
         let margin = |x: Real, b: &mut Bounder| stage_margin(b, rows, x, delta, next);
         // Smallest x: 0 in the usual case (a cheap sufficient test first).
-        let quick = bounder.quick_feasible(
-            rows,
-            0.0,
-            (next[0] - 0.0) / (2.0 * delta),
-            (next[1] - 0.0) / (2.0 * delta),
-        );
+        let (e0, e1) = (next[0] / (2.0 * delta), next[1] / (2.0 * delta));
+        let quick = bounder.quick_feasible(rows, 0.0, e0.min(e1), e0.max(e1));
         let (m0, r0) = if quick {
             (Some(0.0), None)
         } else {
@@ -447,8 +468,8 @@ impl BoundStages<'_, '_> {
                                 step *= 4.0;
                                 if step > 1e15 {
                                     return Err(CoopError::Unsupported(format!(
-                                        "no limit bounds the path speed at s = {} (gridpoint {i})",
-                                        g.s(i)
+                                        "no limit bounds the path speed at s = {}",
+                                        rows.s
                                     )));
                                 }
                             }
@@ -494,7 +515,14 @@ impl ReachStages for BoundStages<'_, '_> {
         i: usize,
         next: [Real; 2],
     ) -> tandem_topp::Result<StageAnswer<[Real; 2]>> {
-        self.stage_set(i, next).map_err(coop_err)
+        share_stage_set(
+            self.bounder,
+            &self.g.rows[i],
+            self.g.grid.delta(i),
+            next,
+            self.settings.root_tolerance,
+        )
+        .map_err(coop_err)
     }
 
     fn greedy(

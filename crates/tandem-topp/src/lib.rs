@@ -12,6 +12,10 @@
 //! * A [`Problem`] is a path, constraints and boundary speeds; an [`Evaluator`] evaluates them
 //!   at any `s` (the admissible-acceleration oracle [`PointRows::u_bounds`] of NI and DP), and
 //!   [`GridRows`] on a whole [`Grid`] (what RA reads).
+//! * The planners' cores are written once for every system: [`phase`] is what NI integrates
+//!   ([`PhaseModel`], [`PhasePoint`]; single-arm rows are [`RowModel`], cooperating arms are
+//!   tandem-coop's), [`planners::reach`] the two passes of reachability over any
+//!   [`planners::ReachStages`].
 //! * Planners ([`planners`]) return an [`Outcome`]: a [`Profile`] or an [`Infeasibility`] that
 //!   says where and which limit; [`diagnose`] names its cause (limits that cannot hold at
 //!   rest, ends that are not admissible) and the remedy.
@@ -29,7 +33,7 @@ pub mod diagnose;
 mod error;
 mod evaluator;
 mod grid;
-pub mod oracle;
+pub mod phase;
 pub mod planners;
 mod problem;
 pub mod problem_file;
@@ -43,7 +47,7 @@ pub use diagnose::{Cause, CauseKind, Remedy, RestViolation};
 pub use error::{Result, ToppError};
 pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows};
 pub use grid::{AutoGridSettings, Grid, MAX_UNIFORM_STAGES, check_stage_count};
-pub use oracle::{PhaseOracle, RowOracle, Side};
+pub use phase::{BoundSide, PhaseModel, PhasePoint, RowModel};
 pub use problem::Problem;
 pub use profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
 pub use rows::{

@@ -4,16 +4,8 @@
 //! region still get a value), and one RK4 step of `dx/ds = 2 alpha` or `2 beta`.
 
 use crate::Real;
+use crate::phase::{BoundSide as Side, PhasePoint};
 use crate::rows::{PointRows, Row, SpeedDependence};
-
-/// Which bound of `u`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Side {
-    /// `alpha`: the largest lower bound (maximum deceleration).
-    Lower,
-    /// `beta`: the smallest upper bound (maximum acceleration).
-    Upper,
-}
 
 /// The bounds of `u` of row `r` at `(x, sdot)`: `(L, U)` (infinite when a side is open).
 #[inline]
@@ -68,7 +60,7 @@ pub(crate) fn slope(p: &PointRows, x: Real, side: Side) -> Option<Real> {
 }
 
 /// `d/dx` of row `k`'s bound on `side` at `x` (for the stiffness test).
-fn bound_slope(p: &PointRows, k: usize, x: Real, side: Side) -> Real {
+pub(crate) fn bound_slope(p: &PointRows, k: usize, x: Real, side: Side) -> Real {
     let r = &p.rows[k];
     match &p.speed[k] {
         None => -r.b / r.a,
@@ -100,35 +92,37 @@ pub(crate) enum Step {
 /// point with rows `p0` over the signed step `dh` to the point with rows `p1`; `pm` are the rows
 /// at the midpoint. A stage where `2 |dh| |df/dx|` exceeds `limit` (stiffness, near dynamic
 /// singularities) or whose value is not finite makes the step [`Step::Stiff`].
-pub(crate) fn rk4(
-    p0: &PointRows,
-    pm: &PointRows,
-    p1: &PointRows,
+pub(crate) fn rk4<P: PhasePoint>(
+    p0: &P,
+    pm: &P,
+    p1: &P,
     x: Real,
     dh: Real,
     side: Side,
     limit: Real,
 ) -> Step {
-    let stage = |p: &PointRows, x: Real| -> Option<Real> {
-        let (f, row) = bound(p, x, side);
-        let k = row?;
+    let judge = |(f, row, slope): (Real, Option<usize>, Option<Real>)| -> Option<Real> {
+        row?;
         if !f.is_finite() {
             return None;
         }
-        let slope = bound_slope(p, k, x, side);
-        (2.0 * dh.abs() * slope.abs() <= limit).then_some(f)
+        // A point that does not know the slope has no stiffness test.
+        slope
+            .is_none_or(|sl| 2.0 * dh.abs() * sl.abs() <= limit)
+            .then_some(f)
     };
+    let stage = |p: &P, x: Real| judge(p.bound_and_slope(x, side));
     // An open side at the start: the flow leaves for infinity at once, unless the other end
     // bounds it (all rows singular at the start): then the step is stiff.
-    let (f0, row0) = bound(p0, x, side);
-    if row0.is_none() {
-        return if bound(p1, x, side).1.is_none() && bound(pm, x, side).1.is_none() {
-            Step::Value(f0 * dh.signum())
+    let first = p0.bound_and_slope(x, side);
+    if first.1.is_none() {
+        return if p1.bound(x, side).1.is_none() && pm.bound(x, side).1.is_none() {
+            Step::Value(first.0 * dh.signum())
         } else {
             Step::Stiff
         };
     }
-    let Some(k1) = stage(p0, x) else {
+    let Some(k1) = judge(first) else {
         return Step::Stiff;
     };
     let Some(k2) = stage(pm, x + dh * k1) else {
@@ -150,12 +144,12 @@ pub(crate) fn rk4(
 
 /// The explicit collocation step from `(p0, x)` over `h > 0`: `[x + 2 h alpha, x + 2 h beta]`
 /// (RA's forward step), with the rows giving each end.
-pub(crate) fn explicit_reach(
-    p0: &PointRows,
+pub(crate) fn explicit_reach<P: PhasePoint>(
+    p0: &P,
     x: Real,
     h: Real,
 ) -> (Real, Real, Option<usize>, Option<usize>) {
-    let (a, ra) = bound(p0, x, Side::Lower);
-    let (b, rb) = bound(p0, x, Side::Upper);
+    let (a, ra) = p0.bound(x, Side::Lower);
+    let (b, rb) = p0.bound(x, Side::Upper);
     (x + 2.0 * h * a, x + 2.0 * h * b, ra, rb)
 }

@@ -78,16 +78,17 @@
 //! * At the end point `s_N` the rows must admit `x = sd_end^2` (NI solves the continuous
 //!   problem; RA, like toppra, does not impose the last gridpoint's own rows).
 
-mod field;
+pub(crate) mod field;
 mod gridfit;
 mod passes;
-mod sets;
+pub(crate) mod sets;
 
 use crate::Real;
 use crate::diagnose;
 use crate::error::{Result, ToppError};
 use crate::evaluator::{Evaluator, GridRows};
 use crate::grid::Grid;
+use crate::phase::{PhaseModel, RowModel};
 use crate::problem::Problem;
 use crate::profile::{Infeasibility, Method, Outcome, Profile};
 use crate::rows::PointRows;
@@ -290,42 +291,44 @@ pub fn solve_ni(problem: &Problem, grid: &Grid, settings: &NiSettings) -> Result
     Ok(solve_ni_detailed(problem, grid, settings)?.outcome)
 }
 
-/// [`solve_ni`] with the integrated curve and counters.
-///
-/// # Errors
-/// As [`solve_ni`].
-pub fn solve_ni_detailed(
-    problem: &Problem,
+/// The passes' answer on the integration grid.
+struct Integrated {
+    fg: FineGrid,
+    mvc: Vec<Real>,
+    fw: passes::Forward,
+}
+
+/// Both passes over `model`, with local refinement of the integration grid after numerical
+/// failures; `fg` is the first integration grid when the caller built it already.
+fn integrate<M: PhaseModel>(
+    mut model: M,
     grid: &Grid,
     settings: &NiSettings,
-) -> Result<NiResult> {
-    settings.validate()?;
-    problem.validate()?;
-    // The integration grid checks that `grid` lies in the path's domain before rows are built.
-    let mut first = Some(FineGrid::new(problem, grid, settings, &[])?);
-    let rows = GridRows::build(problem, grid)?;
-    let infeasible = |inf: Infeasibility, stats: NiStats| NiResult {
-        outcome: Outcome::Infeasible(inf),
-        curve: None,
-        stats,
-    };
-    if let Some(cause) = diagnose::check_ends_on_grid(problem, &rows) {
-        let inf = diagnose::infeasible_ends(problem, &rows, Method::Ni, cause);
-        return Ok(infeasible(inf, NiStats::default()));
-    }
+    mut fg: Option<FineGrid>,
+) -> Result<(std::result::Result<Integrated, Infeasibility>, NiStats)> {
     let mut zones: Vec<(Real, Real)> = Vec::new();
     let mut refinements = 0;
-    let (solver, ctl, fw) = loop {
-        let fg = match first.take() {
-            Some(fg) => fg,
-            None => FineGrid::new(problem, grid, settings, &zones)?,
+    loop {
+        let fine = match fg.take() {
+            Some(f) => f,
+            None => FineGrid::new(&model, grid, settings, &zones)?,
         };
-        let mut solver = Solver::new(problem, fg, settings)?;
+        let mut solver = Solver::new(model, fine, settings);
         solver.stats.steps = solver.fg.steps();
         solver.stats.refinements = refinements;
         let failure = match solver.backward()? {
             Ok(ctl) => match solver.forward(&ctl)? {
-                Ok(fw) => break (solver, ctl, fw),
+                Ok(fw) => {
+                    let stats = solver.stats;
+                    return Ok((
+                        Ok(Integrated {
+                            fg: solver.fg,
+                            mvc: ctl.mvc,
+                            fw,
+                        }),
+                        stats,
+                    ));
+                }
                 Err(f) => f,
             },
             Err(f) => f,
@@ -338,44 +341,114 @@ pub fn solve_ni_detailed(
                 let hi = solver.fg.s[(k + REFINE_STEPS).min(solver.fg.steps())];
                 zones.push((lo, hi));
                 refinements += 1;
+                model = solver.into_model();
             }
-            _ => {
-                let inf = diagnose::explain(problem, &rows, Method::Ni, failure.infeasibility);
-                return Ok(infeasible(inf, solver.stats));
-            }
+            _ => return Ok((Err(failure.infeasibility), solver.stats)),
         }
-    };
-    let fg = &solver.fg;
+    }
+}
+
+/// The profile sampled at the output gridpoints `x` (length N + 1) of an integration.
+fn output_profile(grid: &Grid, it: &Integrated, x: Vec<Real>) -> Profile {
     let n = grid.stages();
-    let mut x: Vec<Real> = fg.out.iter().map(|&k| fw.x[k]).collect();
-    let fit = gridfit::fit_to_grid(&rows, &mut x);
-    let mut stats = solver.stats;
-    stats.gridpoints_lowered = fit.lowered;
-    stats.unfit_stages = fit.unresolved;
     let u: Vec<Real> = (0..n)
         .map(|i| (x[i + 1] - x[i]) / (2.0 * grid.delta(i)))
         .collect();
-    let binding = (0..n).map(|i| fw.binding[fg.out[i]]).collect();
-    let profile = Profile {
+    Profile {
         method: Method::Ni,
         grid: grid.points().to_vec(),
         x,
         u,
-        switch_points: fw.switch_points,
-        binding,
+        switch_points: it.fw.switch_points.clone(),
+        binding: (0..n).map(|i| it.fw.binding[it.fg.out[i]]).collect(),
         controllable_sets: Vec::new(),
+    }
+}
+
+fn curve_of(it: Integrated) -> NiCurve {
+    NiCurve {
+        s: it.fg.s,
+        x: it.fw.x,
+        arcs: it.fw.arcs,
+        mvc: it.mvc,
+        gridpoints: it.fg.out,
+    }
+}
+
+/// [`solve_ni`] with the integrated curve and counters.
+///
+/// # Errors
+/// As [`solve_ni`].
+pub fn solve_ni_detailed(
+    problem: &Problem,
+    grid: &Grid,
+    settings: &NiSettings,
+) -> Result<NiResult> {
+    settings.validate()?;
+    problem.validate()?;
+    let model = RowModel::new(problem)?;
+    // The integration grid checks that `grid` lies in the path's domain before rows are built.
+    let first = FineGrid::new(&model, grid, settings, &[])?;
+    let rows = GridRows::build(problem, grid)?;
+    if let Some(cause) = diagnose::check_ends_on_grid(problem, &rows) {
+        let inf = diagnose::infeasible_ends(problem, &rows, Method::Ni, cause);
+        return Ok(NiResult {
+            outcome: Outcome::Infeasible(inf),
+            curve: None,
+            stats: NiStats::default(),
+        });
+    }
+    let (it, mut stats) = match integrate(model, grid, settings, Some(first))? {
+        (Ok(it), stats) => (it, stats),
+        (Err(inf), stats) => {
+            return Ok(NiResult {
+                outcome: Outcome::Infeasible(diagnose::explain(problem, &rows, Method::Ni, inf)),
+                curve: None,
+                stats,
+            });
+        }
     };
-    let curve = NiCurve {
-        s: fg.s.clone(),
-        x: fw.x,
-        arcs: fw.arcs,
-        mvc: ctl.mvc,
-        gridpoints: fg.out.clone(),
-    };
+    let mut x: Vec<Real> = it.fg.out.iter().map(|&k| it.fw.x[k]).collect();
+    let fit = gridfit::fit_to_grid(&rows, &mut x);
+    stats.gridpoints_lowered = fit.lowered;
+    stats.unfit_stages = fit.unresolved;
+    let profile = output_profile(grid, &it, x);
     Ok(NiResult {
         outcome: Outcome::Solved(profile),
-        curve: Some(curve),
+        curve: Some(curve_of(it)),
         stats,
+    })
+}
+
+/// NI over any [`PhaseModel`] (cooperating arms, for example): the integrated curve sampled at
+/// the gridpoints of `grid` (inside the model's domain), with its switching points and the
+/// binding limit of each stage. Unlike [`solve_ni_detailed`] the samples are not fitted to
+/// the grid (that needs canonical rows); the model's owner checks its own gridpoints.
+///
+/// # Errors
+/// Bad settings, a grid outside the model's domain, an unbounded path speed, or what the model
+/// reports.
+pub fn solve_ni_model<M: PhaseModel>(
+    model: M,
+    grid: &Grid,
+    settings: &NiSettings,
+) -> Result<NiResult> {
+    settings.validate()?;
+    let (it, stats) = integrate(model, grid, settings, None)?;
+    Ok(match it {
+        Ok(it) => {
+            let x: Vec<Real> = it.fg.out.iter().map(|&k| it.fw.x[k]).collect();
+            NiResult {
+                outcome: Outcome::Solved(output_profile(grid, &it, x)),
+                curve: Some(curve_of(it)),
+                stats,
+            }
+        }
+        Err(inf) => NiResult {
+            outcome: Outcome::Infeasible(inf),
+            curve: None,
+            stats,
+        },
     })
 }
 

@@ -1,19 +1,15 @@
 //! The integration grid, the backward pass (controllable sets as unions of intervals), the
 //! forward pass (the greedy maximal profile) and the extraction of switching points.
 
-use super::field::{Side, Step, bound, explicit_reach, rk4, slope};
-use super::sets::{
-    Edge, Interval, SetWork, TOUCH_TOLERANCE, TopSig, admissible, implicit_step, intersect,
-    normalize,
-};
+use super::field::{Step, explicit_reach, rk4};
+use super::sets::{Edge, Interval, SetWork, TOUCH_TOLERANCE, TopSig, intersect, normalize};
 use super::{ArcKind, NiSettings, NiStats};
 use crate::Real;
 use crate::error::{Result, ToppError};
-use crate::evaluator::{CORNER_TOLERANCE, Evaluator};
 use crate::grid::Grid;
-use crate::problem::Problem;
+use crate::phase::{BoundSide as Side, PhaseModel, PhasePoint};
 use crate::profile::{Binding, Infeasibility, SwitchKind, SwitchPoint};
-use crate::rows::{Inadmissible, PointRows, RowId};
+use crate::rows::RowId;
 
 /// The integration grid: every output gridpoint, every path breakpoint inside the domain, and
 /// equal substeps in between.
@@ -44,14 +40,13 @@ const NEAR_STOP: Real = 1e-3;
 const STOP: Real = 1e-8;
 
 /// Local minima of `|q'(s)|` (relative to its largest value) below [`NEAR_STOP`] at the
-/// integration points `s`, refined by golden-section search: `(s, |q'|, max |q'|)`.
-fn near_stops(path: &dyn tandem_path::Path, s: &[Real]) -> Vec<(Real, Real)> {
-    let n = path.dof();
-    let (mut q, mut dq, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut speed = |t: Real| -> Real {
-        path.eval(t, &mut q, &mut dq, &mut dd);
-        dq.iter().map(|v| v * v).sum::<Real>().sqrt()
-    };
+/// integration points `s`, refined by golden-section search: `(s, |q'|, max |q'|)`. Nothing for
+/// a model that does not evaluate stops.
+fn near_stops<M: PhaseModel>(model: &M, s: &[Real]) -> Vec<(Real, Real)> {
+    if model.stop_speed(s[0]).is_none() {
+        return Vec::new();
+    }
+    let speed = |t: Real| -> Real { model.stop_speed(t).unwrap_or(Real::NAN) };
     let v: Vec<Real> = s.iter().map(|&t| speed(t)).collect();
     let top = v.iter().cloned().fold(0.0, Real::max);
     let mut out = Vec::new();
@@ -95,8 +90,8 @@ impl FineGrid {
     /// Builds the integration grid for `grid` (see [`NiSettings`] for the step rule).
     /// `zones`: intervals of `s` where the steps are refined [`REFINE_FACTOR`]-fold, once per
     /// zone that contains a step's midpoint (after a numerical failure there).
-    pub fn new(
-        problem: &Problem,
+    pub fn new<M: PhaseModel>(
+        model: &M,
         grid: &Grid,
         settings: &NiSettings,
         zones: &[(Real, Real)],
@@ -104,7 +99,7 @@ impl FineGrid {
         let pts = grid.points();
         let n = grid.stages();
         let (a, b) = grid.domain();
-        let (pa, pb) = problem.path.domain();
+        let (pa, pb) = model.domain();
         let tol = 1e-12 * (b - a);
         if a < pa - tol || b > pb + tol {
             return Err(ToppError::Grid(format!(
@@ -112,8 +107,7 @@ impl FineGrid {
             )));
         }
         let hmax = settings.max_step * (b - a);
-        let bps: Vec<Real> = problem
-            .path
+        let bps: Vec<Real> = model
             .breakpoints()
             .into_iter()
             .filter(|&s| s > a + tol && s < b - tol)
@@ -181,7 +175,7 @@ impl FineGrid {
         }
         // Stops of the path (q' = 0: every row is singular there at once) become integration
         // points, so that the passes see the bound x <= x* that holds only at the stop itself.
-        let stops = near_stops(problem.path.as_ref(), &s);
+        let stops = near_stops(model, &s);
         let mut stop_points = Vec::new();
         for &(t, rel) in &stops {
             let k = s.partition_point(|&p| p < t);
@@ -207,31 +201,13 @@ impl FineGrid {
                 stop[k] = true;
             }
         }
-        let dof = problem.dof();
-        let (mut q, mut dl, mut dr, mut dd) = (
-            vec![0.0; dof],
-            vec![0.0; dof],
-            vec![0.0; dof],
-            vec![0.0; dof],
-        );
         for &bp in &bps {
             let k = s.partition_point(|&p| p < bp - tol);
             if k == 0 || k >= m - 1 || (s[k] - bp).abs() > tol {
                 continue;
             }
             breakpoint[k] = true;
-            problem.path.eval_left(s[k], &mut q, &mut dl, &mut dd);
-            problem.path.eval(s[k], &mut q, &mut dr, &mut dd);
-            let scale = dl
-                .iter()
-                .chain(&dr)
-                .fold(0.0, |acc: Real, v| acc.max(v.abs()))
-                .max(1.0);
-            let jump = dl
-                .iter()
-                .zip(&dr)
-                .fold(0.0, |acc: Real, (l, r)| acc.max((l - r).abs()));
-            corner[k] = jump > CORNER_TOLERANCE * scale;
+            corner[k] = model.is_corner(s[k]);
         }
         Ok(Self {
             s,
@@ -292,21 +268,20 @@ pub(crate) struct Failure {
 }
 
 /// The two passes with their buffers.
-pub(crate) struct Solver<'p> {
-    problem: &'p Problem,
-    ev: Evaluator<'p>,
+pub(crate) struct Solver<M: PhaseModel> {
+    model: M,
     pub fg: FineGrid,
     settings: NiSettings,
     w: SetWork,
     pub stats: NiStats,
-    p_start: PointRows,
-    p_mid: PointRows,
-    p_end: PointRows,
-    p_left: PointRows,
-    p_probe: PointRows,
+    p_start: M::Point,
+    p_mid: M::Point,
+    p_end: M::Point,
+    p_left: M::Point,
+    p_probe: M::Point,
     a_probe: Vec<Interval>,
-    p_sub: [PointRows; 3],
-    path_q: [Vec<Real>; 3],
+    /// Buffers of `substepped` (taken while it runs).
+    p_sub: Option<[M::Point; 3]>,
     a_set: Vec<Interval>,
     a_left: Vec<Interval>,
     a_tmp: Vec<Interval>,
@@ -318,62 +293,59 @@ fn top_of(set: &[Interval]) -> Real {
     set.last().map_or(Real::NAN, |iv| iv.hi)
 }
 
-impl<'p> Solver<'p> {
-    pub fn new(problem: &'p Problem, fg: FineGrid, settings: &NiSettings) -> Result<Self> {
-        Ok(Self {
-            problem,
-            ev: Evaluator::new(problem)?,
+impl<M: PhaseModel> Solver<M> {
+    pub fn new(model: M, fg: FineGrid, settings: &NiSettings) -> Self {
+        let pt = || model.new_point();
+        Self {
+            p_start: pt(),
+            p_mid: pt(),
+            p_end: pt(),
+            p_left: pt(),
+            p_probe: pt(),
+            p_sub: Some([pt(), pt(), pt()]),
+            model,
             fg,
             settings: *settings,
             w: SetWork::default(),
             stats: NiStats::default(),
-            p_start: PointRows::default(),
-            p_mid: PointRows::default(),
-            p_end: PointRows::default(),
-            p_left: PointRows::default(),
-            p_probe: PointRows::default(),
             a_probe: Vec::new(),
-            p_sub: Default::default(),
-            path_q: [
-                vec![0.0; problem.dof()],
-                vec![0.0; problem.dof()],
-                vec![0.0; problem.dof()],
-            ],
             a_set: Vec::new(),
             a_left: Vec::new(),
             a_tmp: Vec::new(),
             mapped: Vec::new(),
             tmp: Vec::new(),
-        })
+        }
     }
 
-    /// Rows at integration point `k` (with `q' = 0` at stops of the path).
+    /// The model (to take back after the passes).
+    pub fn into_model(self) -> M {
+        self.model
+    }
+
+    /// Limits at integration point `k` (with `q' = 0` at stops of the path).
     fn eval_point_k(&mut self, k: usize, which: Which) -> Result<()> {
         let s = self.fg.s[k];
         if !self.fg.stop[k] {
             return self.eval(s, which);
         }
         self.stats.evaluations += 1;
-        let [q, dq, ddq] = &mut self.path_q;
-        self.problem.path.eval(s, q, dq, ddq);
-        dq.iter_mut().for_each(|v| *v = 0.0);
         let out = match which {
             Which::Start => &mut self.p_start,
             Which::Left => &mut self.p_left,
             Which::Mid => &mut self.p_mid,
             Which::End | Which::EndLeft => &mut self.p_end,
         };
-        self.ev.eval_sample(s, q, dq, ddq, out)
+        self.model.eval_stop(s, out)
     }
 
     fn eval(&mut self, s: Real, which: Which) -> Result<()> {
         self.stats.evaluations += 1;
         match which {
-            Which::Start => self.ev.eval_point(s, &mut self.p_start),
-            Which::Mid => self.ev.eval_point(s, &mut self.p_mid),
-            Which::End => self.ev.eval_point(s, &mut self.p_end),
-            Which::EndLeft => self.ev.eval_point_left(s, &mut self.p_end),
-            Which::Left => self.ev.eval_point_left(s, &mut self.p_left),
+            Which::Start => self.model.eval_point(s, &mut self.p_start),
+            Which::Mid => self.model.eval_point(s, &mut self.p_mid),
+            Which::End => self.model.eval_point(s, &mut self.p_end),
+            Which::EndLeft => self.model.eval_point_left(s, &mut self.p_end),
+            Which::Left => self.model.eval_point_left(s, &mut self.p_left),
         }
     }
 
@@ -381,21 +353,9 @@ impl<'p> Solver<'p> {
         Infeasibility {
             s: self.fg.s[k],
             gridpoint: self.fg.gridpoint(k),
-            constraint: constraint.map(|id| self.problem.row_name(id)),
+            constraint: constraint.map(|id| self.model.limit_name(id)),
             message,
             cause: None,
-        }
-    }
-
-    /// Why no `x` is admissible at the point with rows `p`: the oracle's culprit at the
-    /// smallest `x` allowed by the first-order limits.
-    fn inadmissible_culprit(p: &PointRows) -> Option<RowId> {
-        let x = p.x_lo.max(0.0);
-        let probe = if x <= p.x_hi { x } else { p.x_hi.max(0.0) };
-        match p.u_bounds(probe) {
-            Err(Inadmissible::Speed { row }) => row.or(p.x_lo_row).or(p.x_hi_row),
-            Err(Inadmissible::Acceleration { lo_row, hi_row }) => hi_row.or(lo_row),
-            Ok(_) => None,
         }
     }
 
@@ -404,17 +364,17 @@ impl<'p> Solver<'p> {
     /// breakpoints). Returns the culprit row when the set is empty, and what gives the top of
     /// the set from the right and from the left (see [`TopSig`]).
     fn admissible_at(&mut self, k: usize) -> Result<(Option<RowId>, TopSig, TopSig)> {
-        let sig_right = admissible(&self.p_start, &mut self.w, &mut self.a_set)?;
+        let sig_right = self.p_start.admissible(&mut self.w, &mut self.a_set)?;
         let mut sig_left = sig_right;
         let mut culprit = None;
         if self.a_set.is_empty() {
-            culprit = Self::inadmissible_culprit(&self.p_start);
+            culprit = self.p_start.inadmissible_culprit();
         }
         if self.fg.breakpoint[k] {
             self.eval(self.fg.s[k], Which::Left)?;
-            sig_left = admissible(&self.p_left, &mut self.w, &mut self.a_left)?;
+            sig_left = self.p_left.admissible(&mut self.w, &mut self.a_left)?;
             if self.a_left.is_empty() && culprit.is_none() {
-                culprit = Self::inadmissible_culprit(&self.p_left);
+                culprit = self.p_left.inadmissible_culprit();
             }
             intersect(&self.a_set, &self.a_left, &mut self.a_tmp);
             std::mem::swap(&mut self.a_set, &mut self.a_tmp);
@@ -436,8 +396,8 @@ impl<'p> Solver<'p> {
     /// Top of the admissible set at `s` (inside a path segment), NaN where it is empty.
     fn top_at(&mut self, s: Real) -> Result<Real> {
         self.stats.evaluations += 1;
-        self.ev.eval_point(s, &mut self.p_probe)?;
-        admissible(&self.p_probe, &mut self.w, &mut self.a_probe)?;
+        self.model.eval_point(s, &mut self.p_probe)?;
+        self.p_probe.admissible(&mut self.w, &mut self.a_probe)?;
         Ok(top_of(&self.a_probe))
     }
 
@@ -498,7 +458,11 @@ impl<'p> Solver<'p> {
     ) -> Result<Option<Real>> {
         let n = NEAR_REST_SUBSTEPS;
         let limit = self.settings.stiffness_limit;
-        let [mut a, mut m, mut b] = std::mem::take(&mut self.p_sub);
+        let Some([mut a, mut m, mut b]) = self.p_sub.take() else {
+            return Err(ToppError::Unsupported(
+                "NI's substep buffers are in use (internal error)".into(),
+            ));
+        };
         a.clone_from(if backward { &self.p_end } else { &self.p_start });
         let hs = h / n as Real;
         let dh = if backward { -hs } else { hs };
@@ -508,11 +472,11 @@ impl<'p> Solver<'p> {
         for j in 0..n {
             let t0 = origin + dh * j as Real;
             self.stats.evaluations += 2;
-            self.ev.eval_point(t0 + 0.5 * dh, &mut m)?;
+            self.model.eval_point(t0 + 0.5 * dh, &mut m)?;
             if j + 1 == n {
                 b.clone_from(if backward { &self.p_start } else { &self.p_end });
             } else {
-                self.ev.eval_point(t0 + dh, &mut b)?;
+                self.model.eval_point(t0 + dh, &mut b)?;
             }
             // The substep touching rest (x at its larger-s end below `AT_REST` times its
             // change) is first order with the field at that end, decided on the same value in
@@ -520,11 +484,11 @@ impl<'p> Solver<'p> {
             // x_a = x_b - 2 d f(b, x_b), forwards x_b - 2 d f(b, x_b) = x_a.
             let late_rows = if backward { &a } else { &b };
             let first_order = if backward {
-                let f = bound(late_rows, v, side).0;
+                let f = late_rows.bound(v, side).0;
                 (f.is_finite() && v < AT_REST * 2.0 * hs * f.abs()).then_some(v + 2.0 * dh * f)
             } else {
                 implicit_at_end(late_rows, v, hs, side).filter(|&w| {
-                    let f = bound(late_rows, w, side).0;
+                    let f = late_rows.bound(w, side).0;
                     f.is_finite() && w < AT_REST * 2.0 * hs * f.abs()
                 })
             };
@@ -535,7 +499,7 @@ impl<'p> Solver<'p> {
                     Step::Value(w) => v = w,
                     Step::Stiff => {
                         let w = if backward {
-                            let f = bound(&a, v, side).0;
+                            let f = a.bound(v, side).0;
                             f.is_finite().then_some(v + 2.0 * dh * f)
                         } else {
                             implicit_at_end(&b, v, hs, side)
@@ -552,15 +516,15 @@ impl<'p> Solver<'p> {
             }
             std::mem::swap(&mut a, &mut b);
         }
-        self.p_sub = [a, m, b];
+        self.p_sub = Some([a, m, b]);
         Ok(result.map(|()| v))
     }
 
     /// Whether a step from `x` (rows `p` at its start) is near rest for speed-dependent rows:
     /// `x` below [`NEAR_REST`] times the step's change `2 h |f|`.
-    fn near_rest(p: &PointRows, x: Real, side: Side, h: Real) -> bool {
+    fn near_rest(p: &M::Point, x: Real, side: Side, h: Real) -> bool {
         p.is_speed_dependent() && {
-            let f = bound(p, x, side).0;
+            let f = p.bound(x, side).0;
             f.is_finite() && x < NEAR_REST * 2.0 * h * f.abs()
         }
     }
@@ -578,7 +542,7 @@ impl<'p> Solver<'p> {
         let limit = self.settings.stiffness_limit;
         if side == Side::Lower
             && Self::near_rest(&self.p_end, value, side, h)
-            && let Some(v) = self.substepped(self.p_start.s, h, value, side, true)?
+            && let Some(v) = self.substepped(self.p_start.s(), h, value, side, true)?
         {
             self.stats.substepped += 1;
             return Ok((v, Scheme::Substeps));
@@ -594,8 +558,8 @@ impl<'p> Solver<'p> {
         ) {
             return Ok((v, Scheme::Rk4));
         }
-        if slope(&self.p_end, value, side).is_some_and(|nu| nu < 0.0) {
-            let (f, _) = bound(&self.p_end, value, side);
+        if self.p_end.slope(value, side).is_some_and(|nu| nu < 0.0) {
+            let (f, _) = self.p_end.bound(value, side);
             return Ok((value - 2.0 * h * f, Scheme::End));
         }
         let target = match side {
@@ -611,7 +575,8 @@ impl<'p> Solver<'p> {
             },
         };
         self.tmp.clear();
-        implicit_step(&self.p_start, h, &target, &mut self.w, &mut self.tmp)?;
+        self.p_start
+            .implicit_step(h, &target, &mut self.w, &mut self.tmp)?;
         let v = match side {
             Side::Lower => self.tmp.last().map_or(Real::NEG_INFINITY, |iv| iv.hi),
             Side::Upper => self.tmp.first().map_or(Real::INFINITY, |iv| iv.lo),
@@ -629,7 +594,7 @@ impl<'p> Solver<'p> {
             Scheme::Rk4 => Self::near_rest(&self.p_start, x, side, h),
             _ => false,
         };
-        if near && let Some(v) = self.substepped(self.p_start.s, h, x, side, false)? {
+        if near && let Some(v) = self.substepped(self.p_start.s(), h, x, side, false)? {
             self.stats.substepped += 1;
             return Ok(v);
         }
@@ -642,11 +607,9 @@ impl<'p> Solver<'p> {
         let at_end = match scheme {
             Scheme::End => true,
             Scheme::Start => false,
-            Scheme::Rk4 | Scheme::Substeps => {
-                slope(&self.p_end, x, side).is_some_and(|nu| nu < 0.0)
-            }
+            Scheme::Rk4 | Scheme::Substeps => self.p_end.slope(x, side).is_some_and(|nu| nu < 0.0),
         };
-        let explicit = x + 2.0 * h * bound(&self.p_start, x, side).0;
+        let explicit = x + 2.0 * h * self.p_start.bound(x, side).0;
         if !at_end {
             return Ok(explicit);
         }
@@ -656,7 +619,8 @@ impl<'p> Solver<'p> {
             edge: Edge::Flow,
         };
         self.tmp.clear();
-        implicit_step(&self.p_end, -h, &target, &mut self.w, &mut self.tmp)?;
+        self.p_end
+            .implicit_step(-h, &target, &mut self.w, &mut self.tmp)?;
         Ok(match (side, self.tmp.first(), self.tmp.last()) {
             (Side::Lower, Some(first), _) => first.lo,
             (Side::Upper, _, Some(last)) => last.hi,
@@ -676,17 +640,18 @@ impl<'p> Solver<'p> {
         self.eval(s_end, Which::Start)?;
         let (culprit, _, sig_end) = self.admissible_at(m)?;
         mvc[m] = top_of(&self.a_set);
-        let x_end = self.problem.sd_end * self.problem.sd_end;
+        let sd_end = self.model.boundary_speeds().1;
+        let x_end = sd_end * sd_end;
         let fits = self.a_set.iter().any(|iv| {
             let tol = 1e-9 * iv.hi.abs().max(1.0);
             x_end >= iv.lo - tol && x_end <= iv.hi + tol
         });
         if !fits {
             let message = if self.a_set.is_empty() {
-                let c = culprit.map(|id| self.problem.row_name(id));
+                let c = culprit.map(|id| self.model.limit_name(id));
                 format!(
                     "the end speed sd_end = {} is not admissible at the end of the path s = {s_end}: no path speed is admissible there{}",
-                    self.problem.sd_end,
+                    sd_end,
                     c.as_ref()
                         .map(|c| format!(" (binding: {c})"))
                         .unwrap_or_default()
@@ -694,7 +659,7 @@ impl<'p> Solver<'p> {
             } else {
                 format!(
                     "the end speed sd_end = {} is not admissible at the end of the path s = {s_end} (admissible sdot there: {})",
-                    self.problem.sd_end,
+                    sd_end,
                     self.a_set
                         .iter()
                         .map(|iv| format!(
@@ -706,7 +671,7 @@ impl<'p> Solver<'p> {
                         .join(" ")
                 )
             };
-            let constraint = culprit.or(self.p_start.x_hi_row);
+            let constraint = culprit.or(self.p_start.x_hi_row());
             return Ok(Err(Failure {
                 infeasibility: self.infeasible(m, constraint, message),
                 refine_at: None,
@@ -765,7 +730,8 @@ impl<'p> Solver<'p> {
                 } else {
                     // The two edges' schemes disagree: RA's stage set of the whole interval.
                     self.tmp.clear();
-                    implicit_step(&self.p_start, h, iv, &mut self.w, &mut self.tmp)?;
+                    self.p_start
+                        .implicit_step(h, iv, &mut self.w, &mut self.tmp)?;
                     self.mapped.extend_from_slice(&self.tmp);
                 }
             }
@@ -791,7 +757,8 @@ impl<'p> Solver<'p> {
                     edge: Edge::Flow,
                 };
                 self.tmp.clear();
-                implicit_step(&self.p_start, sc - s0, &target, &mut self.w, &mut self.tmp)?;
+                self.p_start
+                    .implicit_step(sc - s0, &target, &mut self.w, &mut self.tmp)?;
                 if let Some(cut) = self.tmp.last().map(|iv| iv.hi) {
                     for iv in self.mapped.iter_mut() {
                         iv.hi = iv.hi.min(cut);
@@ -799,7 +766,8 @@ impl<'p> Solver<'p> {
                     self.mapped.retain(|iv| iv.hi >= iv.lo);
                 }
                 self.tmp.clear();
-                implicit_step(&self.p_end, -(s1 - sc), &target, &mut self.w, &mut self.tmp)?;
+                self.p_end
+                    .implicit_step(-(s1 - sc), &target, &mut self.w, &mut self.tmp)?;
                 if let Some(cap) = self.tmp.last().map(|iv| iv.hi) {
                     fwd_cap[k] = cap;
                 }
@@ -844,7 +812,7 @@ impl<'p> Solver<'p> {
     fn backward_failure(&self, k: usize, culprit: Option<RowId>) -> Infeasibility {
         let s = self.fg.s[k];
         if self.a_set.is_empty() {
-            let c = culprit.map(|id| self.problem.row_name(id));
+            let c = culprit.map(|id| self.model.limit_name(id));
             let message = format!(
                 "no path speed is admissible at s = {s:.6}{}: the limits cannot hold there even at rest{}",
                 self.fg
@@ -863,26 +831,26 @@ impl<'p> Solver<'p> {
         let m_lo = self.mapped.first().map_or(Real::NAN, |iv| iv.lo);
         let (row, what) = if self.mapped.is_empty() || m_hi < a_lo {
             // Every admissible speed is too fast to brake in time.
-            let (_, r) = bound(&self.p_start, a_lo, Side::Lower);
+            let (_, r) = self.p_start.bound(a_lo, Side::Lower);
             (
                 r,
                 "every admissible path speed here is too fast to be brought to the end within the limits",
             )
         } else if m_lo > a_hi {
-            let (_, r) = bound(&self.p_start, a_hi, Side::Upper);
+            let (_, r) = self.p_start.bound(a_hi, Side::Upper);
             (
                 r,
                 "the path speed needed to reach the end exceeds what is admissible here",
             )
         } else {
-            let (_, r) = bound(&self.p_start, a_hi, Side::Lower);
+            let (_, r) = self.p_start.bound(a_hi, Side::Lower);
             (
                 r,
                 "the speeds that reach the end all fall in inadmissible regions here",
             )
         };
-        let id = row.map(|r| self.p_start.ids[r]);
-        let c = id.map(|id| self.problem.row_name(id));
+        let id = row.map(|r| self.p_start.limit_id(r));
+        let c = id.map(|id| self.model.limit_name(id));
         let message = format!(
             "no path speed at s = {s:.6}{} can be brought to the end within the limits: {what}{}",
             self.fg
@@ -908,7 +876,8 @@ impl<'p> Solver<'p> {
         let mut sign_changes: Vec<(usize, RowId)> = Vec::new();
         let mut signs: Vec<i8> = Vec::new();
         // Start.
-        let x0 = self.problem.sd_start * self.problem.sd_start;
+        let sd_start = self.model.boundary_speeds().0;
+        let x0 = sd_start * sd_start;
         let c0 = ctl.set(0);
         match nearest(c0, x0) {
             Some((v, d)) if d <= 1e-9 * x0.max(v).max(1.0) => x[0] = v,
@@ -916,7 +885,7 @@ impl<'p> Solver<'p> {
                 let (lo, hi) = (c0.first().map_or(0.0, |i| i.lo), top_of(c0));
                 let message = format!(
                     "the start speed sd_start = {} is outside the controllable range [{:.6}, {:.6}] of path speeds at s = {}",
-                    self.problem.sd_start,
+                    sd_start,
                     lo.max(0.0).sqrt(),
                     hi.max(0.0).sqrt(),
                     self.fg.s[0]
@@ -942,18 +911,14 @@ impl<'p> Solver<'p> {
                 self.eval_point_k(k + 1, Which::End)?;
             }
             // Sign changes of a(s) per row (dynamic singularities), for the classification.
-            if signs.len() != self.p_start.rows.len() {
-                signs = self
-                    .p_start
-                    .rows
-                    .iter()
-                    .map(|r| r.a.signum() as i8 * i8::from(r.a != 0.0))
-                    .collect();
+            let nl = self.p_start.limit_count();
+            if signs.len() != nl {
+                signs = (0..nl).map(|idx| self.p_start.u_sign(idx)).collect();
             } else {
-                for (idx, (r, sg)) in self.p_start.rows.iter().zip(signs.iter_mut()).enumerate() {
-                    let now = r.a.signum() as i8 * i8::from(r.a != 0.0);
+                for (idx, sg) in signs.iter_mut().enumerate() {
+                    let now = self.p_start.u_sign(idx);
                     if now != *sg {
-                        sign_changes.push((k, self.p_start.ids[idx]));
+                        sign_changes.push((k, self.p_start.limit_id(idx)));
                         *sg = now;
                     }
                 }
@@ -977,7 +942,7 @@ impl<'p> Solver<'p> {
                 && ctl.mvc[k].is_finite()
                 && xk >= ctl.mvc[k] * (1.0 - 1e-9)
             {
-                admissible(&self.p_mid, &mut self.w, &mut self.a_probe)?;
+                self.p_mid.admissible(&mut self.w, &mut self.a_probe)?;
                 let mid_top = top_of(&self.a_probe);
                 if mid_top.is_finite() {
                     let cap = 2.0 * mid_top - xk;
@@ -1024,8 +989,8 @@ impl<'p> Solver<'p> {
                 )));
             }
             x[k + 1] = choice.x;
-            let lo_id = ra.map(|r| self.p_start.ids[r]);
-            let hi_id = rb.map(|r| self.p_start.ids[r]);
+            let lo_id = ra.map(|r| self.p_start.limit_id(r));
+            let hi_id = rb.map(|r| self.p_start.limit_id(r));
             let (arc, bind) = match choice.kind {
                 Picked::Reach => (
                     ArcKind::Accel,
@@ -1093,9 +1058,9 @@ enum Which {
 /// `x_b - 2 d f(p_b, x_b) = x_a` (`d > 0`), by bisection from `[0, 2 x_a + 8 d |f|]` (grown
 /// until it holds the root); a value `<= 0` when even `x_b = 0` is too high (the step leaves
 /// `x >= 0`), `None` when no root is found.
-fn implicit_at_end(p_b: &PointRows, x_a: Real, d: Real, side: Side) -> Option<Real> {
-    let g = |x: Real| x - 2.0 * d * bound(p_b, x, side).0 - x_a;
-    let f_a = bound(p_b, x_a, side).0;
+fn implicit_at_end<P: PhasePoint>(p_b: &P, x_a: Real, d: Real, side: Side) -> Option<Real> {
+    let g = |x: Real| x - 2.0 * d * p_b.bound(x, side).0 - x_a;
+    let f_a = p_b.bound(x_a, side).0;
     if !f_a.is_finite() {
         return None;
     }

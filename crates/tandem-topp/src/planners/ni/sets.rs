@@ -113,9 +113,10 @@ struct PieceRow {
     cond: [Option<Quad>; 2],
 }
 
-/// Buffers reused across points (no allocation per point once warm).
+/// Buffers of the exact set computations, reused across points (no allocation per point once
+/// warm). Opaque: other implementations of `PhasePoint` may ignore it.
 #[derive(Default)]
-pub(crate) struct SetWork {
+pub struct SetWork {
     kinks: Vec<Real>,
     roots: Vec<Real>,
     origins: Vec<(Real, TopSig)>,
@@ -212,7 +213,7 @@ fn top_edge(p: &PointRows, hi: Real) -> Edge {
 /// Which constraint gives the top of the admissible set: changes of it between two points
 /// mark a kink of the maximum velocity curve between them.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub(crate) enum TopSig {
+pub enum TopSig {
     /// No top (empty or unbounded set).
     #[default]
     None,
