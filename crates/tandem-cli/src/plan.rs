@@ -3,10 +3,12 @@
 use crate::exit::CliError;
 use serde::Serialize;
 use std::time::Instant;
-use tandem_topp::planners::dp::{DpSettings, solve_dp_rows};
-use tandem_topp::planners::ni::{NiSettings, solve_ni};
-use tandem_topp::planners::{RaSettings, solve_ra_rows};
-use tandem_topp::{Grid, GridRows, Infeasibility, Method, Outcome, Problem, ToppError};
+use tandem_topp::planners::dp::DpSettings;
+use tandem_topp::planners::{PlannerSettings, solve};
+use tandem_topp::{Grid, Method, Outcome, Problem, ToppError};
+
+// Moved to tandem-topp (whose `planners::solve` applies it); the coop solver uses it here.
+pub use tandem_topp::stalled_stage;
 
 /// Timing of the repeated solves (ms): building the constraint rows plus solving (NI evaluates
 /// its rows as it integrates), file loading excluded.
@@ -69,8 +71,8 @@ pub fn planner_error(method: Method, e: ToppError) -> CliError {
     CliError::input(format!("planner {}: {e}", method.name()))
 }
 
-/// Runs `method` on `problem` over `grid`, `repeats` times (at least once); reports the last
-/// outcome and the timing of all runs.
+/// Runs `method` on `problem` over `grid` (tandem-topp's [`solve`]), `repeats` times (at
+/// least once); reports the last outcome and the timing of all runs.
 pub fn run_planner(
     problem: &Problem,
     grid: &Grid,
@@ -78,71 +80,28 @@ pub fn run_planner(
     dp: &DpSettings,
     repeats: usize,
 ) -> Result<PlanRun, CliError> {
+    let settings = PlannerSettings {
+        dp: dp.clone(),
+        ..PlannerSettings::default()
+    };
     let mut times = Vec::with_capacity(repeats.max(1));
     let mut last = None;
     for _ in 0..repeats.max(1) {
         let start = Instant::now();
-        let (outcome, info) = match method {
-            Method::Ra => (
-                solve_ra_rows(
-                    problem,
-                    &GridRows::build(problem, grid).map_err(|e| planner_error(method, e))?,
-                    &RaSettings::default(),
-                )
-                .map_err(|e| planner_error(method, e))?
-                .outcome,
-                None,
-            ),
-            Method::Dp => {
-                let rows = GridRows::build(problem, grid).map_err(|e| planner_error(method, e))?;
-                let r = solve_dp_rows(problem, &rows, dp).map_err(|e| planner_error(method, e))?;
-                let info = DpInfo {
-                    cost: r.cost,
-                    energy: r.energy,
-                    passes: r.passes.len(),
-                };
-                (r.outcome, Some(info))
-            }
-            Method::Ni => (
-                solve_ni(problem, grid, &NiSettings::default())
-                    .map_err(|e| planner_error(method, e))?,
-                None,
-            ),
-        };
+        let solution =
+            solve(problem, grid, method, &settings).map_err(|e| planner_error(method, e))?;
         times.push(start.elapsed().as_secs_f64());
-        last = Some((outcome, info));
+        last = Some(solution);
     }
-    let (outcome, dp) = last.ok_or_else(|| CliError::internal("no solve was run"))?;
-    let outcome = match stalled_stage(&outcome) {
-        Some(stall) => Outcome::Infeasible(stall),
-        None => outcome,
-    };
+    let solution = last.ok_or_else(|| CliError::internal("no solve was run"))?;
     Ok(PlanRun {
         method,
-        outcome,
+        outcome: solution.outcome,
         timing: Timing::from_seconds(times),
-        dp,
-    })
-}
-
-/// A profile with zero path speed at both ends of a stage never gets across it (an infinite
-/// traversal time): on a grid too coarse for the limits (the speed at an inner gridpoint
-/// forced to zero) the grid planners can return one. Such an outcome is infeasible on this
-/// grid: the infeasibility says which stage and what to try; `None` for any other outcome.
-pub fn stalled_stage(outcome: &Outcome) -> Option<Infeasibility> {
-    let Outcome::Solved(p) = outcome else {
-        return None;
-    };
-    let stages = p.u.len();
-    let i = (0..stages).find(|&i| p.x[i] <= 0.0 && p.x[i + 1] <= 0.0)?;
-    let (a, b) = (p.grid[i], p.grid[i + 1]);
-    Some(Infeasibility {
-        s: a,
-        gridpoint: Some(i),
-        constraint: None,
-        cause: None,
-        message: format!(
-            "on this grid of {stages} stages the path speed is zero at both ends of stage {i} (s in [{a:.6}, {b:.6}]): the motion would never get across it: the grid is too coarse for the limits there (use more gridpoints), or the limits allow almost no path acceleration at rest (a tiny bound)"
-        ),
+        dp: solution.dp.map(|d| DpInfo {
+            cost: d.cost,
+            energy: d.energy,
+            passes: d.passes,
+        }),
     })
 }

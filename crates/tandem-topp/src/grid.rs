@@ -74,6 +74,13 @@ impl Grid {
         Ok(Self { points })
     }
 
+    /// `stages` equal stages over the path's domain ([`Grid::uniform`]) with the path's
+    /// breakpoints ([`Path::breakpoints`], where `q'` or `q''` jumps) added as gridpoints
+    /// ([`Grid::with_points`]): so the grid has `stages` stages or a few more.
+    pub fn uniform_with_breakpoints(path: &dyn Path, stages: usize) -> Result<Self> {
+        Self::uniform(path.domain(), stages)?.with_points(&path.breakpoints())
+    }
+
     /// A user-given grid: finite, strictly increasing, at least two points.
     pub fn from_points(points: Vec<Real>) -> Result<Self> {
         if points.len() < 2 {
@@ -210,6 +217,32 @@ mod tests {
         assert_eq!(g.points()[10], 1.0);
         assert!(Grid::uniform((0.0, 1.0), 0).is_err());
         assert!(Grid::uniform((1.0, 1.0), 3).is_err());
+    }
+
+    #[test]
+    fn uniform_grids_on_a_path_get_its_breakpoints() {
+        struct Cornered;
+        impl Path for Cornered {
+            fn dof(&self) -> usize {
+                1
+            }
+            fn domain(&self) -> (Real, Real) {
+                (0.0, 2.0)
+            }
+            fn eval(&self, s: Real, q: &mut [Real], dq: &mut [Real], ddq: &mut [Real]) {
+                q[0] = s.min(0.7) - (s - 0.7).max(0.0);
+                dq[0] = if s < 0.7 { 1.0 } else { -1.0 };
+                ddq[0] = 0.0;
+            }
+            fn breakpoints(&self) -> Vec<Real> {
+                vec![0.7, 1.0]
+            }
+        }
+        let g = Grid::uniform_with_breakpoints(&Cornered, 4).unwrap();
+        // 1.0 is a gridpoint already; 0.7 is added.
+        assert_eq!(g.points(), &[0.0, 0.5, 0.7, 1.0, 1.5, 2.0]);
+        assert_eq!(g.stages(), 5);
+        assert!(Grid::uniform_with_breakpoints(&Cornered, 0).is_err());
     }
 
     #[test]

@@ -16,8 +16,54 @@
 //!   says where and which limit; [`diagnose`] names its cause (limits that cannot hold at
 //!   rest, ends that are not admissible) and the remedy.
 //! * [`problem_file`] reads the JSON benchmark problems (`bench/problems/`).
+//! * [`planners::solve`] runs a planner chosen by [`Method`]; [`trajectory::Trajectory`]
+//!   times the profile (and is itself a `tandem_path::Path` in time); [`checker`] re-checks
+//!   every limit on it, independently of the planners.
 //!
-//! Notation and units: `docs/notation.md`.
+//! Notation and units: `docs/notation.md`. The `tandem` crate wraps this pipeline (limits from
+//! a robot model, the grid, the planner, the trajectory, the check) into one call.
+//!
+//! # Example
+//!
+//! One joint moves 1 rad along a straight path under `|qdot| <= 1 rad/s` and
+//! `|qddot| <= 2 rad/s^2`. The fastest motion accelerates at 2 rad/s^2 until 1 rad/s
+//! (0.5 s, 0.25 rad), cruises 0.5 rad at the velocity limit (0.5 s) and brakes (0.5 s):
+//! 1.5 s. With constant acceleration per stage, RA's profile is that motion exactly on a grid
+//! whose gridpoints include the switching points `s = 0.25` and `s = 0.75`.
+//!
+//! ```
+//! use std::sync::Arc;
+//! use tandem_path::{CubicSpline, uniform_knots};
+//! use tandem_topp::checker::{CheckSettings, Limits, check_trajectory};
+//! use tandem_topp::constraints::{JointAcceleration, JointVelocity};
+//! use tandem_topp::planners::{PlannerSettings, solve};
+//! use tandem_topp::trajectory::{Trajectory, TrajectoryOptions};
+//! use tandem_topp::{Grid, Method, Outcome, Problem};
+//!
+//! // Two waypoints: a not-a-knot spline through them is the straight line q(s) = s.
+//! let path = CubicSpline::not_a_knot(&uniform_knots(2), &[[0.0], [1.0]])?;
+//! let joint = vec!["j".to_string()];
+//! let problem = Problem::new(Arc::new(path))
+//!     .with_constraint(Arc::new(JointVelocity::symmetric(joint.clone(), &[1.0])))
+//!     .with_constraint(Arc::new(JointAcceleration::symmetric(joint, &[2.0])));
+//! let grid = Grid::uniform((0.0, 1.0), 100)?;
+//! let solution = solve(&problem, &grid, Method::Ra, &PlannerSettings::default())?;
+//! let Outcome::Solved(profile) = &solution.outcome else {
+//!     panic!("the problem is feasible");
+//! };
+//! assert!((profile.duration() - 1.5).abs() < 1e-12, "{}", profile.duration());
+//! // Cruising at 1 rad/s in the middle, at rest at both ends.
+//! assert!((profile.x[50] - 1.0).abs() < 1e-12 && profile.x[0] == 0.0 && profile.x[100] == 0.0);
+//!
+//! // The trajectory in time, checked at its gridpoints and on 10 000 samples between them.
+//! let traj = Trajectory::new(&problem, profile, &TrajectoryOptions::default())?;
+//! let limits = Limits::from_problem(&problem)?;
+//! let report = check_trajectory(&traj, &limits, &CheckSettings::default())?;
+//! assert!(report.ok, "{}", report.summary());
+//! assert!((report.max_utilization.velocity - 1.0).abs() < 1e-9);
+//! assert!((report.max_utilization.acceleration - 1.0).abs() < 1e-9);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 /// The floating-point type (= `tandem_model::Real`).
 pub use tandem_model::Real;
@@ -45,7 +91,9 @@ pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows};
 pub use grid::{AutoGridSettings, Grid, MAX_UNIFORM_STAGES, check_stage_count};
 pub use oracle::{PhaseOracle, RowOracle, Side};
 pub use problem::Problem;
-pub use profile::{Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint};
+pub use profile::{
+    Binding, Infeasibility, Method, Outcome, Profile, SwitchKind, SwitchPoint, stalled_stage,
+};
 pub use rows::{
     Discretization, Inadmissible, Order, PointRows, Row, RowId, SpeedDependence, UBounds,
 };

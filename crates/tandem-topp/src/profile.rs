@@ -185,3 +185,63 @@ impl Outcome {
         }
     }
 }
+
+/// A profile with zero path speed at both ends of a stage never gets across it (an infinite
+/// traversal time): on a grid too coarse for the limits (the speed at an inner gridpoint
+/// forced to zero) the grid planners can return one. Such an outcome is infeasible on this
+/// grid: the infeasibility says which stage and what to try; `None` for any other outcome.
+pub fn stalled_stage(outcome: &Outcome) -> Option<Infeasibility> {
+    let Outcome::Solved(p) = outcome else {
+        return None;
+    };
+    let stages = p.u.len();
+    let i = (0..stages).find(|&i| p.x[i] <= 0.0 && p.x[i + 1] <= 0.0)?;
+    let (a, b) = (p.grid[i], p.grid[i + 1]);
+    Some(Infeasibility {
+        s: a,
+        gridpoint: Some(i),
+        constraint: None,
+        cause: None,
+        message: format!(
+            "on this grid of {stages} stages the path speed is zero at both ends of stage {i} (s in [{a:.6}, {b:.6}]): the motion would never get across it: the grid is too coarse for the limits there (use more gridpoints), or the limits allow almost no path acceleration at rest (a tiny bound)"
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn profile(x: Vec<Real>) -> Profile {
+        let n = x.len() - 1;
+        let grid: Vec<Real> = (0..=n).map(|i| i as Real / n as Real).collect();
+        let u = (0..n)
+            .map(|i| (x[i + 1] - x[i]) / (2.0 * (grid[i + 1] - grid[i])))
+            .collect();
+        Profile {
+            method: Method::Ra,
+            grid,
+            x,
+            u,
+            switch_points: Vec::new(),
+            binding: vec![Binding::None; n],
+            controllable_sets: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_stage_at_rest_at_both_ends_is_a_stall() {
+        let moving = Outcome::Solved(profile(vec![0.0, 1.0, 0.5, 0.0]));
+        assert!(stalled_stage(&moving).is_none());
+        let stalled = Outcome::Solved(profile(vec![0.0, 1.0, 0.0, 0.0, 1.0, 0.0]));
+        let inf = stalled_stage(&stalled).unwrap();
+        assert_eq!(inf.gridpoint, Some(2));
+        assert_eq!(inf.s, 0.4);
+        assert!(
+            inf.message.contains("stage 2 (s in [0.400000, 0.600000])"),
+            "{}",
+            inf.message
+        );
+        assert!(stalled_stage(&Outcome::Infeasible(inf)).is_none());
+    }
+}

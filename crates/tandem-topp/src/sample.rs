@@ -6,6 +6,7 @@ use crate::Real;
 use crate::constraints::{JointAcceleration, JointTorque, JointVelocity, TorqueOptions};
 use crate::error::{Result, ToppError};
 use crate::problem::Problem;
+use crate::rows::Discretization;
 use std::sync::Arc;
 use tandem_model::chain::TorqueSpeedSpec;
 use tandem_model::sample::{RandomChainOptions, SplitMix64, random_chain};
@@ -85,27 +86,18 @@ pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem>
         .collect();
     let spline = CubicSpline::not_a_knot(&uniform_knots(waypoints.len()), &waypoints)
         .map_err(|e| ToppError::Path(e.to_string()))?;
-    let names = model.joint_names();
     let path: Arc<dyn Path> = Arc::new(spline);
     let mut problem = Problem::new(path.clone())
         .with_model(model.clone())
         .with_boundary(opts.sd_start, opts.sd_end);
     if opts.velocity {
-        let v: Vec<Real> = model
-            .bodies()
-            .iter()
-            .map(|b| b.joint.limits.velocity)
-            .collect();
-        problem = problem.with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)));
+        problem = problem.with_constraint(Arc::new(JointVelocity::from_model(&model)));
     }
     if opts.acceleration {
-        let a: Vec<Real> = model
-            .bodies()
-            .iter()
-            .map(|b| b.joint.limits.acceleration)
-            .collect();
-        problem =
-            problem.with_constraint(Arc::new(JointAcceleration::symmetric(names.clone(), &a)));
+        problem = problem.with_constraint(Arc::new(JointAcceleration::from_model(
+            &model,
+            Discretization::Interpolation,
+        )));
     }
     if opts.torque {
         let limit = torque_limits_along(&model, path.as_ref(), opts.torque_margin)?;

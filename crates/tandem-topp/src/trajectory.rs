@@ -43,6 +43,10 @@
 //! is the one at the nearest end (speeds and accelerations are not set to zero). At a
 //! gridpoint time, `eval` gives the limit from the right (the stage that starts there; at `T` the
 //! last stage) and [`Trajectory::eval_left`] the limit from the left.
+//!
+//! A `Trajectory` is also a [`Path`] whose parameter is time: `q(t)` on `[0, T]` with
+//! `qdot` and `qddot` as its derivatives, and breakpoints where `qddot` may jump (see the
+//! `impl Path for Trajectory`). So a planned motion can be the path of another problem.
 
 use crate::Real;
 use crate::error::{Result, ToppError};
@@ -907,6 +911,126 @@ impl Trajectory {
     }
 }
 
+/// Relative size (on `1 + max |sddot|` of the two sides) above which a jump of the path
+/// acceleration where two pieces of `s(t)` meet makes that time a breakpoint of the trajectory
+/// as a [`Path`] (the rounded corners of [`Parameterization::Smooth`] end at the next stage's
+/// acceleration up to rounding).
+pub const JUMP_TOLERANCE: Real = 1e-9;
+
+impl Trajectory {
+    /// The time at which `s(t)` reaches `s` (the first, if it rests there), by bisection
+    /// inside the piece that contains it; `None` outside the grid or for NaN.
+    fn time_at(&self, s: Real) -> Option<Real> {
+        let first = self.pieces.first()?;
+        if !(s >= first.s0 && s <= self.grid[self.grid.len() - 1]) {
+            return None;
+        }
+        let k = self.pieces.partition_point(|p| p.s1 < s);
+        let p = self.pieces.get(k)?;
+        if s <= p.s0 {
+            return Some(p.t0);
+        }
+        if s >= p.s1 {
+            return Some(p.t1);
+        }
+        let (mut lo, mut hi) = (0.0, p.t1 - p.t0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if p.at(mid).0 < s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(p.t0 + hi)
+    }
+
+    /// `q`, `qdot`, `qddot` at time `t` into the [`Path`] outputs (no allocation).
+    fn eval_in_time(&self, t: Real, left: bool, q: &mut [Real], dq: &mut [Real], ddq: &mut [Real]) {
+        let n = self.dof();
+        if t.is_nan() {
+            for v in q
+                .iter_mut()
+                .chain(dq.iter_mut())
+                .chain(ddq.iter_mut())
+                .take(3 * n)
+            {
+                *v = Real::NAN;
+            }
+            return;
+        }
+        let t = t.clamp(0.0, self.duration());
+        let ps = self.state_of_piece(self.locate(t, left, 0), t);
+        if left {
+            self.path.eval_left(ps.s, q, dq, ddq);
+        } else {
+            self.path.eval(ps.s, q, dq, ddq);
+        }
+        let x = ps.sdot * ps.sdot;
+        for j in 0..n {
+            let (d1, d2) = (dq[j], ddq[j]);
+            dq[j] = d1 * ps.sdot;
+            ddq[j] = d1 * ps.sddot + d2 * x;
+        }
+    }
+}
+
+/// A trajectory is a joint path whose parameter is time: `q(t)` on `[0, T]` (s) with
+/// derivatives `dq/dt = qdot` (rad/s or m/s) and `d^2q/dt^2 = qddot` (rad/s^2 or m/s^2), the
+/// same values [`Trajectory::eval`] gives (no torques). So plans compose: a trajectory can be
+/// the path of another problem (re-timed under other limits, stacked with another device's
+/// motion, checked as a path). Times outside `[0, T]` are clamped; at a breakpoint `eval`
+/// gives the limit from the right (at `T` from the left), `eval_left` the limit from the left.
+///
+/// Breakpoints: the times where the path acceleration `sddot` jumps (where two pieces of
+/// `s(t)` meet with accelerations that differ by more than [`JUMP_TOLERANCE`]; for
+/// [`Parameterization::ConstantAcceleration`] the gridpoint times between stages of different
+/// `u`) and the times at which `s` reaches one of the path's breakpoints.
+impl Path for Trajectory {
+    fn dof(&self) -> usize {
+        self.path.dof()
+    }
+
+    fn domain(&self) -> (Real, Real) {
+        (0.0, self.duration())
+    }
+
+    fn eval(&self, t: Real, q: &mut [Real], dq: &mut [Real], ddq: &mut [Real]) {
+        self.eval_in_time(t, false, q, dq, ddq);
+    }
+
+    fn eval_left(&self, t: Real, q: &mut [Real], dq: &mut [Real], ddq: &mut [Real]) {
+        self.eval_in_time(t, true, q, dq, ddq);
+    }
+
+    fn breakpoints(&self) -> Vec<Real> {
+        let mut out: Vec<Real> = self
+            .pieces
+            .windows(2)
+            .filter(|w| {
+                let left = w[0].u0 + w[0].k * (w[0].s1 - w[0].s0);
+                let right = w[1].u0;
+                (left - right).abs() > JUMP_TOLERANCE * (1.0 + left.abs().max(right.abs()))
+            })
+            .map(|w| w[1].t0)
+            .collect();
+        out.extend(
+            self.path
+                .breakpoints()
+                .into_iter()
+                .filter_map(|s| self.time_at(s)),
+        );
+        let end = self.duration();
+        out.retain(|t| *t > 0.0 && *t < end);
+        out.sort_by(Real::total_cmp);
+        out.dedup();
+        out
+    }
+}
+
 /// `0, dt, 2 dt, ...` up to `duration`, ending exactly at `duration` (appended when the last
 /// multiple is more than `1e-9 dt` short of it, else replacing that multiple). `what` names
 /// `dt` in errors.
@@ -1054,6 +1178,205 @@ impl TrajectorySamples {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A two-joint path with a jump of joint 0's `q''` at `s = 0.5` (C1, not C2), under
+    /// velocity and acceleration limits, planned by RA on 40 stages.
+    fn planned(parameterization: Parameterization) -> (Problem, Trajectory) {
+        use crate::constraints::{JointAcceleration, JointVelocity};
+        use crate::planners::{RaSettings, solve_ra};
+        use tandem_path::PiecewisePolynomial;
+        let path = PiecewisePolynomial::from_scipy(
+            &[0.0, 0.5, 1.0],
+            &[
+                vec![[0.0, 1.0], [0.3, -2.0]],
+                vec![[0.6, 0.0], [-1.0, 1.5]],
+                vec![[1.0, -0.5], [1.6, 0.25]],
+                vec![[0.0, 0.2], [0.65, 0.075]],
+            ],
+        )
+        .unwrap();
+        assert_eq!(path.breakpoints(), vec![0.5]);
+        let names = vec!["a".to_string(), "b".to_string()];
+        let problem = Problem::new(Arc::new(path))
+            .with_constraint(Arc::new(JointVelocity::symmetric(
+                names.clone(),
+                &[1.0, 1.5],
+            )))
+            .with_constraint(Arc::new(JointAcceleration::symmetric(names, &[2.0, 3.0])));
+        let grid = crate::Grid::uniform_with_breakpoints(problem.path.as_ref(), 40).unwrap();
+        let outcome = solve_ra(&problem, &grid, &RaSettings::default())
+            .unwrap()
+            .outcome;
+        let profile = outcome.profile().unwrap();
+        let traj = Trajectory::new(
+            &problem,
+            profile,
+            &TrajectoryOptions::with(parameterization),
+        )
+        .unwrap();
+        (problem, traj)
+    }
+
+    fn path_at(p: &dyn Path, t: Real, left: bool) -> [Vec<Real>; 3] {
+        let n = p.dof();
+        let (mut q, mut d, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        if left {
+            p.eval_left(t, &mut q, &mut d, &mut dd);
+        } else {
+            p.eval(t, &mut q, &mut d, &mut dd);
+        }
+        [q, d, dd]
+    }
+
+    #[test]
+    fn a_trajectory_is_a_path_in_time_with_its_own_values() {
+        for par in [
+            Parameterization::ConstantAcceleration,
+            Parameterization::Smooth,
+        ] {
+            let (_, traj) = planned(par);
+            let path: &dyn Path = &traj;
+            let end = traj.duration();
+            assert_eq!(path.domain(), (0.0, end));
+            assert_eq!(path.dof(), 2);
+            let mut st = traj.new_state();
+            // Uniform times, every gridpoint time and every piece junction, from both sides.
+            let mut times: Vec<Real> = (0..=997).map(|k| end * k as Real / 997.0).collect();
+            times.extend_from_slice(traj.gridpoint_times());
+            times.extend(traj.piece_times());
+            for &t in &times {
+                traj.eval(t, &mut st).unwrap();
+                assert_eq!(
+                    path_at(path, t, false),
+                    [st.q.clone(), st.qdot.clone(), st.qddot.clone()],
+                    "{par:?} t = {t}"
+                );
+                traj.eval_left(t, &mut st).unwrap();
+                assert_eq!(
+                    path_at(path, t, true),
+                    [st.q.clone(), st.qdot.clone(), st.qddot.clone()],
+                    "{par:?} t = {t} (left)"
+                );
+            }
+            // The samples agree too.
+            let samples = traj.sample(end / 50.0).unwrap();
+            for k in 0..samples.len() {
+                let [q, qd, qdd] = path_at(path, samples.t[k], false);
+                assert_eq!(
+                    (&q[..], &qd[..], &qdd[..]),
+                    (samples.q(k), samples.qdot(k), samples.qddot(k))
+                );
+            }
+            // Clamped outside the domain, NaN in, NaN out.
+            assert_eq!(path_at(path, end + 1.0, false), path_at(path, end, false));
+            assert_eq!(path_at(path, -1.0, false), path_at(path, 0.0, false));
+            assert!(
+                path_at(path, Real::NAN, false)
+                    .iter()
+                    .flatten()
+                    .all(|v| v.is_nan())
+            );
+        }
+    }
+
+    #[test]
+    fn a_trajectory_path_has_the_derivatives_of_its_positions() {
+        for par in [
+            Parameterization::ConstantAcceleration,
+            Parameterization::Smooth,
+        ] {
+            let (_, traj) = planned(par);
+            let path: &dyn Path = &traj;
+            let joints = traj.piece_times();
+            let mut worst: [Real; 2] = [0.0; 2];
+            // Central differences in the middle of every piece (qddot is smooth inside one).
+            for w in joints.windows(2) {
+                let t = 0.5 * (w[0] + w[1]);
+                let h = 1e-5;
+                assert!(w[1] - w[0] > 4.0 * h, "{par:?}: piece [{}, {}]", w[0], w[1]);
+                let [_, d, dd] = path_at(path, t, false);
+                let [qp, dp, _] = path_at(path, t + h, false);
+                let [qm, dm, _] = path_at(path, t - h, false);
+                for j in 0..2 {
+                    let fd1 = (qp[j] - qm[j]) / (2.0 * h);
+                    let fd2 = (dp[j] - dm[j]) / (2.0 * h);
+                    worst[0] = worst[0].max((fd1 - d[j]).abs() / (1.0 + d[j].abs()));
+                    worst[1] = worst[1].max((fd2 - dd[j]).abs() / (1.0 + dd[j].abs()));
+                }
+            }
+            // Measured: 7.7e-11 and 4.0e-10 (constant acceleration), 4.7e-10 and 1.7e-9 (smooth).
+            assert!(worst[0] < 1e-9 && worst[1] < 1e-8, "{par:?}: {worst:?}");
+        }
+    }
+
+    #[test]
+    fn a_trajectory_path_breaks_where_its_acceleration_jumps() {
+        let (problem, traj) = planned(Parameterization::ConstantAcceleration);
+        let bp = Path::breakpoints(&traj);
+        let times = traj.gridpoint_times();
+        // The time of the path's breakpoint s = 0.5 (gridpoint 20) is one.
+        let k = traj.grid().iter().position(|&s| s == 0.5).unwrap();
+        assert!(bp.contains(&times[k]), "{bp:?}");
+        assert!(bp.windows(2).all(|w| w[0] < w[1]));
+        assert!(bp.iter().all(|t| *t > 0.0 && *t < traj.duration()));
+        // Every other one is a gridpoint time where the stage accelerations differ, and every
+        // such gridpoint time is one.
+        let profile = crate::planners::solve(
+            &problem,
+            &crate::Grid::from_points(traj.grid().to_vec()).unwrap(),
+            crate::Method::Ra,
+            &Default::default(),
+        )
+        .unwrap()
+        .outcome;
+        let u = &profile.profile().unwrap().u;
+        for i in 1..traj.stages() {
+            let jumps =
+                (u[i] - u[i - 1]).abs() > JUMP_TOLERANCE * (1.0 + u[i].abs().max(u[i - 1].abs()));
+            assert_eq!(bp.contains(&times[i]), jumps || i == k, "gridpoint {i}");
+        }
+        assert_eq!(
+            bp.len(),
+            (1..traj.stages())
+                .filter(|&i| bp.contains(&times[i]))
+                .count()
+        );
+        // Left and right limits differ there: q'' of joint 0 jumps at s = 0.5.
+        let [_, _, right] = path_at(&traj, times[k], false);
+        let [_, _, left] = path_at(&traj, times[k], true);
+        assert_ne!(left[0], right[0]);
+    }
+
+    #[test]
+    fn a_trajectory_can_be_planned_again_as_a_path() {
+        // The time-optimal motion along a geometric path does not depend on how the path is
+        // parameterized: planning the trajectory (the same geometry, parameterized by time)
+        // under the same limits converges to the optimum of the original path. Its error is
+        // first order in the grid spacing (measured: the gap halves with every doubling;
+        // 8.4e-3 at 400 stages), as the time parameterization starts and ends at zero path
+        // speed, where `q'(t)` vanishes.
+        let (problem, traj) = planned(Parameterization::ConstantAcceleration);
+        let mut again = problem.clone();
+        again.path = Arc::new(traj.clone());
+        let duration = |p: &Problem, stages: usize| {
+            let grid = crate::Grid::uniform_with_breakpoints(p.path.as_ref(), stages).unwrap();
+            let outcome = crate::planners::solve(p, &grid, crate::Method::Ra, &Default::default())
+                .unwrap()
+                .outcome;
+            outcome.profile().unwrap().duration()
+        };
+        let mut last_gap = Real::INFINITY;
+        for stages in [1600, 3200, 6400, 12800] {
+            let (direct, retimed) = (duration(&problem, stages), duration(&again, stages));
+            let gap = retimed / direct - 1.0;
+            assert!(
+                gap > 0.0 && gap < 0.55 * last_gap,
+                "{stages} stages: {direct} s, planned again {retimed} s"
+            );
+            last_gap = gap;
+        }
+        assert!(last_gap < 3e-4, "{last_gap}");
+    }
 
     #[test]
     fn oscillator_series_and_closed_forms_agree() {

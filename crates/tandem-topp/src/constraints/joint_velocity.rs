@@ -5,6 +5,7 @@ use crate::constraint::{Constraint, PathPoint, Scratch, check_bounds};
 use crate::error::Result;
 use crate::rows::{Order, Row, SpeedDependence};
 use std::sync::Arc;
+use tandem_model::Model;
 
 /// Bounds of joint velocity as functions of `s`: writes `(lower, upper)` (each length dof, rad/s).
 pub type VelocityProfile = Arc<dyn Fn(Real, &mut [Real], &mut [Real]) + Send + Sync>;
@@ -33,6 +34,18 @@ impl JointVelocity {
     /// Symmetric constant limits `|qdot_j| <= vmax_j`.
     pub fn symmetric(names: Vec<String>, vmax: &[Real]) -> Self {
         Self::new(names, vmax.iter().map(|v| -v).collect(), vmax.to_vec())
+    }
+
+    /// The model's velocity limits `|qdot_j| <= velocity_j` (rad/s or m/s, length dof, in the
+    /// model's joint order and with its joint names). A joint the robot description gives no
+    /// velocity limit has an infinite one: no limit (as in [`super::JointTorque::from_model`]).
+    pub fn from_model(model: &Model) -> Self {
+        let vmax: Vec<Real> = model
+            .bodies()
+            .iter()
+            .map(|b| b.joint.limits.velocity)
+            .collect();
+        Self::symmetric(model.joint_names(), &vmax)
     }
 
     /// Limits that vary along the path: `profile(s, lower, upper)` fills both (length dof).
@@ -151,6 +164,44 @@ impl Constraint for JointVelocity {
 mod tests {
     use super::*;
     use crate::rows::first_order_interval;
+
+    #[test]
+    fn model_limits_are_the_joints_velocity_limits() {
+        let model = tandem_model::model_from_toml_str(
+            r#"
+            name = "two"
+            [[joint]]
+            name = "a"
+            type = "revolute"
+            limits = { velocity = 2.0, acceleration = 10.0, effort = 50.0 }
+            link = { name = "la", length = 1.0, mass = 1.0 }
+            [[joint]]
+            name = "b"
+            type = "prismatic"
+            link = { name = "lb", length = 0.5, mass = 1.0 }
+            "#,
+        )
+        .unwrap();
+        let c = JointVelocity::from_model(&model);
+        assert_eq!(c.bounds().0, &[-2.0, Real::NEG_INFINITY]);
+        assert_eq!(c.bounds().1, &[2.0, Real::INFINITY]);
+        assert_eq!(c.num_rows(), 2);
+        assert_eq!((c.row_label(0), c.row_label(1)), ("a".into(), "b".into()));
+        c.check(2).unwrap();
+        assert!(c.check(3).is_err());
+        // The row of joint a where q' = 4: sdot <= 2 / 4.
+        let mut rows = vec![speed_row(0.0, 0.0, 0.0); 2];
+        let point = PathPoint {
+            s: 0.3,
+            q: &[0.0, 0.0],
+            dq: &[4.0, 1.0],
+            ddq: &[0.0, 0.0],
+        };
+        c.eval(&point, &mut c.new_scratch(), &mut rows, &mut [None, None])
+            .unwrap();
+        assert_eq!(first_order_interval(&rows[0]), (0.0, 0.25));
+        assert!(first_order_interval(&rows[1]).1.is_infinite());
+    }
 
     #[test]
     fn speed_rows_bound_the_squared_path_speed() {
