@@ -34,8 +34,8 @@ use tandem_topp::phase::{BoundSide, Edge, Interval, PhaseModel, PhasePoint, SetW
 
 /// Relative precision of the top of the admissible set (the maximum velocity curve).
 const TOP_TOLERANCE: Real = 1e-10;
-/// Relative half-width of the first bracket around the predicted top.
-const TOP_BRACKET: Real = 1e-6;
+/// Largest relative half-width of the first bracket around the predicted top.
+const TOP_BRACKET: Real = 1e-3;
 /// Root-finding tolerance of the implicit step's stage set.
 const STEP_TOLERANCE: Real = 1e-12;
 
@@ -48,6 +48,8 @@ struct Shared {
     lp_settings: DenseSettings,
     /// The last three tops found (newest first).
     last_tops: Cell<[Real; 3]>,
+    /// Relative error of the last predicted top.
+    last_error: Cell<Real>,
 }
 
 /// One path point of a cooperative system, as NI reads it.
@@ -119,14 +121,20 @@ impl CoopPoint {
         } else {
             t1
         };
-        let (mut a, mut b) = if guess.is_finite() && guess > lo {
-            (guess * (1.0 - TOP_BRACKET), guess * (1.0 + TOP_BRACKET))
+        // The bracket's half-width: a few times the last prediction's error.
+        let half = (4.0 * sh.last_error.get()).clamp(TOP_TOLERANCE, TOP_BRACKET);
+        let predicted = guess.is_finite() && guess > lo;
+        let (mut a, mut b) = if predicted {
+            (guess * (1.0 - half), guess * (1.0 + half))
         } else {
             (lo, (2.0 * lo).max(1.0))
         };
         b = b.min(cap);
-        if !self.feasible(a)? {
-            (a, b) = (lo, a);
+        // Grow the bracket downwards until its lower end is admissible.
+        while a > lo && !self.feasible(a)? {
+            let width = b - a;
+            b = a;
+            a = (a - 4.0 * width).max(lo);
         }
         let mut grow = 0;
         while self.feasible(b)? {
@@ -153,6 +161,9 @@ impl CoopPoint {
             }
         }
         sh.last_tops.set([a, t1, t2]);
+        if predicted {
+            sh.last_error.set(((a - guess) / a.abs().max(1e-300)).abs());
+        }
         Ok(Some([lo, a]))
     }
 
@@ -313,6 +324,7 @@ impl<'s> CoopModel<'s> {
             lp: RefCell::new(StageLp::new(rows.rows.len(), rows.nz)),
             lp_settings,
             last_tops: Cell::new([Real::NAN; 3]),
+            last_error: Cell::new(TOP_BRACKET),
         };
         Ok(Self {
             sys,
