@@ -4,7 +4,7 @@
 
 use crate::Real;
 use crate::error::{CoopError, Result, check_finite};
-use nalgebra::Vector6;
+use nalgebra::{DMatrix, DVector, Vector6};
 
 /// Which wrench components the problem has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -223,4 +223,32 @@ impl ForceLimit {
         }
         Ok(())
     }
+}
+
+/// Chooses `k` columns of the grasp matrix that span its range (greedy, in column order): the
+/// variables eliminated with the object equation.
+pub(crate) fn pivot_columns(g: &DMatrix<Real>) -> Option<Vec<usize>> {
+    let k = g.nrows();
+    let mut basis: Vec<DVector<Real>> = Vec::with_capacity(k);
+    let mut cols = Vec::with_capacity(k);
+    for j in 0..g.ncols() {
+        let mut v = g.column(j).clone_owned();
+        let norm = v.norm();
+        if norm <= 1e-12 {
+            continue;
+        }
+        for b in &basis {
+            let d = b.dot(&v);
+            v -= b * d;
+        }
+        if v.norm() > 1e-6 * norm {
+            let n = v.norm();
+            basis.push(v / n);
+            cols.push(j);
+            if cols.len() == k {
+                return Some(cols);
+            }
+        }
+    }
+    None
 }

@@ -324,7 +324,7 @@ impl CoopSystemBuilder {
         let mut pt = SystemPoint::new(&sys);
         sys.eval_point(0.5, false, &mut ws, &mut pt)?;
         let rank = pt.grasp_rank();
-        let pivots = crate::rows::pivot_columns(&pt.grasp_matrix());
+        let pivots = crate::forces::pivot_columns(&pt.grasp_matrix());
         if let Some(p) = pivots {
             sys.pivots = p;
         }

@@ -6,10 +6,7 @@ use tandem_coop::shares::*;
 use tandem_model::sample::SplitMix64;
 
 fn cases() -> usize {
-    std::env::var("TANDEM_TEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(300)
+    tandem_fixtures::random_cases(300) as usize
 }
 
 fn random_rows(r: &mut SplitMix64, n_arms: usize, per_arm: usize) -> Vec<ShareRow> {

@@ -35,6 +35,15 @@ pub fn fixtures_dir() -> PathBuf {
     dir
 }
 
+/// How many random cases a randomized test draws: `$TANDEM_RANDOM_CASES` when set (to run a
+/// longer campaign), else the test's own `default`.
+pub fn random_cases(default: u64) -> u64 {
+    std::env::var("TANDEM_RANDOM_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
 /// Path of a file inside the fixtures directory, e.g. `fixture("robots/panda.urdf")`.
 pub fn fixture(rel: &str) -> PathBuf {
     fixtures_dir().join(rel)

@@ -9,10 +9,7 @@ use tandem_model::sample::{RandomChainOptions, SplitMix64, random_chain};
 use tandem_model::*;
 
 fn cases() -> u64 {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(20)
+    tandem_fixtures::random_cases(20)
 }
 
 /// Random models of every kind, with a random tool frame on the last link.

@@ -33,10 +33,7 @@ const KINDS: [Parameterization; 2] = [
 const GRID_BOUND: f64 = 1e-6;
 
 fn cases() -> u64 {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(6)
+    tandem_fixtures::random_cases(6)
 }
 
 /// A fixture problem rebuilt with its constraints registered (the same constraints

@@ -12,10 +12,7 @@ use tandem_topp::sample::{RandomProblemOptions, random_problem};
 use tandem_topp::{CauseKind, Discretization, Grid, GridRows, Outcome, Problem};
 
 fn cases() -> u64 {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(6)
+    tandem_fixtures::random_cases(6)
 }
 
 const STAGES: usize = 100;

@@ -43,10 +43,7 @@ const DEFAULT_GAP: f64 = 1e-3;
 const FINE_GAP: f64 = 2e-5;
 
 fn cases() -> u64 {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(6)
+    tandem_fixtures::random_cases(6)
 }
 
 fn fixture_problem(name: &str) -> Problem {

@@ -35,10 +35,7 @@ use tandem_topp::{
 const FIXTURES: [&str; 3] = ["a_panda_va", "b2_panda_vat_tight", "c_ur5_vt"];
 
 fn cases() -> u64 {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(6)
+    tandem_fixtures::random_cases(6)
 }
 
 fn uniform(problem: &Problem, n: usize) -> Grid {

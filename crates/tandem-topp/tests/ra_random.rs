@@ -8,10 +8,7 @@ use tandem_topp::sample::{RandomProblemOptions, random_problem};
 use tandem_topp::{Grid, GridRows, Outcome, PointRows};
 
 fn cases() -> u64 {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(20)
+    tandem_fixtures::random_cases(20)
 }
 
 #[test]

@@ -21,10 +21,7 @@ const KINDS: [Parameterization; 2] = [
 ];
 
 fn cases() -> u64 {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(4)
+    tandem_fixtures::random_cases(4)
 }
 
 /// A fixture problem and the knots of its joint spline (where q''' jumps).
