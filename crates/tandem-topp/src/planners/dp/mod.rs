@@ -408,9 +408,6 @@ fn solve_dp_rows_once(
         torques_from_model,
         coarse_passes: 0,
     };
-    let n = t.n;
-    let pts = rows.grid.points();
-    let name = |id: Option<RowId>| id.map(|id| problem.row_name(id));
     let x0 = problem.sd_start * problem.sd_start;
     let xn = problem.sd_end * problem.sd_end;
     if let Some(cause) = crate::diagnose::check_ends_on_grid(problem, rows) {
@@ -420,7 +417,41 @@ fn solve_dp_rows_once(
     if let Some(inf) = check_boundaries(&t, x0, xn) {
         return Ok(infeasible(inf));
     }
-    // Speed caps (maximum velocity curve).
+    let cap = match speed_caps(problem, &t, settings, x0, xn)? {
+        Ok(cap) => cap,
+        Err(inf) => return Ok(infeasible(inf)),
+    };
+    let lat = Lattice::new(&t, settings, &cap);
+    let mut run = Run {
+        pass: Pass::default(),
+        passes: Vec::new(),
+    };
+    // On a fine grid, start from the DP of a coarse grid: a band around its profile.
+    let (start, coarse_passes) = coarse_start(problem, rows, settings, &t, &lat, &mut run)?;
+    let (sd, w) = match start {
+        Some(start) => start,
+        None => match first_pass(problem, settings, &t, &lat, &cap, &mut run) {
+            Ok(start) => start,
+            Err(inf) => return Ok(infeasible(inf)),
+        },
+    };
+    let sd = refine(settings, &t, &lat, &mut run, sd, w);
+    let mut result = finish(&t, &sd, settings, run.passes, torques_from_model);
+    result.coarse_passes = coarse_passes;
+    Ok(result)
+}
+
+/// The speed caps `x` per gridpoint (the maximum velocity curve; the boundary values at the
+/// ends), or the gridpoint where no speed is admissible.
+fn speed_caps(
+    problem: &Problem,
+    t: &Tables,
+    settings: &DpSettings,
+    x0: Real,
+    xn: Real,
+) -> Result<std::result::Result<Vec<Real>, Infeasibility>> {
+    let n = t.n;
+    let pts = t.rows.grid.points();
     let mut cap = vec![0.0; n + 1];
     cap[0] = x0;
     cap[n] = xn;
@@ -429,8 +460,8 @@ fn solve_dp_rows_once(
         match t.speed_cap(i, &mut buf, &mut origin, settings.scan_points)? {
             Ok(x) => cap[i] = x,
             Err(b) => {
-                let constraint = name(b.row);
-                return Ok(infeasible(Infeasibility {
+                let constraint = b.row.map(|id| problem.row_name(id));
+                return Ok(Err(Infeasibility {
                     s: pts[i],
                     gridpoint: Some(i),
                     message: format!(
@@ -444,37 +475,76 @@ fn solve_dp_rows_once(
             }
         }
     }
-    let smax: Vec<Real> = cap.iter().map(|x| x.max(0.0).sqrt()).collect();
-    let env = envelope(&t, &cap, settings.levels);
-    let weights = Weights {
-        time: settings.time_weight,
-        energy: settings.energy_weight,
-        positive: settings.energy == EnergyMeasure::PositiveWork,
-    };
-    let with_energy = settings.energy_weight > 0.0;
-    let peak = |sd: &[Real]| {
-        sd.iter()
-            .cloned()
-            .fold(0.0, Real::max)
-            .max(Real::MIN_POSITIVE)
-    };
-    let k = ((settings.levels - 1) / 2).max(1);
-    let mut pass = Pass::default();
-    let mut passes = Vec::new();
-    // On a fine grid, start from the DP of a coarse grid: a band around its profile.
-    let mut start = None;
-    let mut coarse_passes = 0;
+    Ok(Ok(cap))
+}
+
+/// What every pass of one solve shares: the speed caps as `sdot`, the envelope of the first
+/// lattice, the cost weights, and the levels on each side of a band's centre.
+struct Lattice {
+    smax: Vec<Real>,
+    env: Vec<Real>,
+    weights: Weights,
+    with_energy: bool,
+    k: usize,
+}
+
+impl Lattice {
+    fn new(t: &Tables, settings: &DpSettings, cap: &[Real]) -> Self {
+        Self {
+            smax: cap.iter().map(|x| x.max(0.0).sqrt()).collect(),
+            env: envelope(t, cap, settings.levels),
+            weights: Weights {
+                time: settings.time_weight,
+                energy: settings.energy_weight,
+                positive: settings.energy == EnergyMeasure::PositiveWork,
+            },
+            with_energy: settings.energy_weight > 0.0,
+            k: ((settings.levels - 1) / 2).max(1),
+        }
+    }
+}
+
+/// A profile `sdot` per gridpoint and the half-widths of the band of levels around it.
+type Band = (Vec<Real>, Vec<Real>);
+
+/// The pass buffers and the record of the passes run.
+struct Run {
+    pass: Pass,
+    passes: Vec<DpPass>,
+}
+
+/// The largest `sdot` of a profile (at least the smallest positive number).
+fn peak(sd: &[Real]) -> Real {
+    sd.iter()
+        .cloned()
+        .fold(0.0, Real::max)
+        .max(Real::MIN_POSITIVE)
+}
+
+/// A start from the DP of a coarser grid (ratios [`COARSE_RATIOS`]): the profile and the band
+/// half-widths around it, with the number of coarse passes; `None` on a coarse grid or when
+/// no coarse DP gives a start.
+fn coarse_start(
+    problem: &Problem,
+    rows: &GridRows,
+    settings: &DpSettings,
+    t: &Tables,
+    lat: &Lattice,
+    run: &mut Run,
+) -> Result<(Option<Band>, usize)> {
+    let n = t.n;
+    let k = lat.k;
     for ratio in COARSE_RATIOS {
-        if start.is_some() || settings.coarse_stages == 0 || n <= 2 * settings.coarse_stages {
+        if settings.coarse_stages == 0 || n <= 2 * settings.coarse_stages {
             break;
         }
         let Some((mut guess, used)) = coarse_guess(problem, rows, settings, ratio)? else {
             continue;
         };
-        for (g, s) in guess.iter_mut().zip(&smax) {
+        for (g, s) in guess.iter_mut().zip(&lat.smax) {
             *g = g.min(*s);
         }
-        (guess[0], guess[n]) = (smax[0], smax[n]);
+        (guess[0], guess[n]) = (lat.smax[0], lat.smax[n]);
         let top = peak(&guess);
         let w: Vec<Real> = (0..=n)
             .map(|i| {
@@ -485,87 +555,116 @@ fn solve_dp_rows_once(
                 }
             })
             .collect();
-        pass.set_levels(n, |i, out| band_levels(guess[i], w[i], k, smax[i], out));
-        pass.evaluate(&t, with_energy);
-        if pass.sweep(&t, weights).is_none() {
-            coarse_passes = used;
+        let pass = &mut run.pass;
+        pass.set_levels(n, |i, out| band_levels(guess[i], w[i], k, lat.smax[i], out));
+        pass.evaluate(t, lat.with_energy);
+        if pass.sweep(t, lat.weights).is_none() {
             let sd = pass.trace(n);
             let spacing = w.iter().cloned().fold(0.0, Real::max) / k as Real / peak(&sd);
-            passes.push(pass_record(&t, &sd, settings, &pass, spacing));
-            start = Some((sd, w));
+            run.passes
+                .push(pass_record(t, &sd, settings, pass, spacing));
+            return Ok((Some((sd, w)), used));
         }
     }
-    let (mut sd, mut w) = match start {
-        Some(start) => start,
-        None => {
-            // First pass on the envelope lattice, with one retry on a finer lattice.
-            let mut levels = settings.levels;
-            let mut blocked = None;
-            for attempt in 0..2 {
-                if attempt == 1 {
-                    if settings.retry_factor <= 1 {
-                        break;
-                    }
-                    levels = settings.levels * settings.retry_factor;
-                }
-                pass.set_levels(n, |i, out| first_levels(i, n, &smax, &env, levels, out));
-                pass.evaluate(&t, with_energy);
-                blocked = pass.sweep(&t, weights);
-                if blocked.is_none() {
-                    break;
-                }
+    Ok((None, 0))
+}
+
+/// The first pass on the envelope lattice, with one retry on a finer lattice: the profile and
+/// the band half-widths for the refinements, or where no sequence of levels gets through.
+fn first_pass(
+    problem: &Problem,
+    settings: &DpSettings,
+    t: &Tables,
+    lat: &Lattice,
+    cap: &[Real],
+    run: &mut Run,
+) -> std::result::Result<Band, Infeasibility> {
+    let n = t.n;
+    let pts = t.rows.grid.points();
+    let pass = &mut run.pass;
+    let mut levels = settings.levels;
+    let mut blocked = None;
+    for attempt in 0..2 {
+        if attempt == 1 {
+            if settings.retry_factor <= 1 {
+                break;
             }
-            if let Some(g) = blocked {
-                let constraint = if g == 0 {
-                    None
-                } else {
-                    name(pass.culprit(&t, g))
-                };
-                return Ok(infeasible(Infeasibility {
-                    s: pts[g],
-                    gridpoint: Some(g),
-                    message: format!(
-                        "no sequence of speed levels reaches s = {:.6} (gridpoint {g}) from the start within the limits ({levels} levels per gridpoint){}: the problem is infeasible, or the levels are too coarse (DpSettings::levels)",
-                        pts[g],
-                        binding_suffix(&constraint)
-                    ),
-                    constraint,
-                    cause: None,
-                }));
-            }
-            let sd = pass.trace(n);
-            let first_spacing = (0..=n)
-                .map(|i| env[i].max(0.0).sqrt() / (levels - 1) as Real)
-                .fold(0.0, Real::max);
-            passes.push(pass_record(
-                &t,
-                &sd,
-                settings,
-                &pass,
-                first_spacing / peak(&sd),
-            ));
-            let w: Vec<Real> = (0..=n)
-                .map(|i| {
-                    if i == 0 || i == n {
-                        return 0.0;
-                    }
-                    let top = if env[i] > 0.0 { env[i] } else { cap[i] };
-                    settings.band * top.max(0.0).sqrt() / (levels - 1) as Real
-                })
-                .collect();
-            (sd, w)
+            levels = settings.levels * settings.retry_factor;
         }
-    };
+        pass.set_levels(n, |i, out| {
+            first_levels(i, n, &lat.smax, &lat.env, levels, out)
+        });
+        pass.evaluate(t, lat.with_energy);
+        blocked = pass.sweep(t, lat.weights);
+        if blocked.is_none() {
+            break;
+        }
+    }
+    if let Some(g) = blocked {
+        let constraint = if g == 0 {
+            None
+        } else {
+            pass.culprit(t, g).map(|id| problem.row_name(id))
+        };
+        return Err(Infeasibility {
+            s: pts[g],
+            gridpoint: Some(g),
+            message: format!(
+                "no sequence of speed levels reaches s = {:.6} (gridpoint {g}) from the start within the limits ({levels} levels per gridpoint){}: the problem is infeasible, or the levels are too coarse (DpSettings::levels)",
+                pts[g],
+                binding_suffix(&constraint)
+            ),
+            constraint,
+            cause: None,
+        });
+    }
+    let sd = pass.trace(n);
+    let env = &lat.env;
+    let first_spacing = (0..=n)
+        .map(|i| env[i].max(0.0).sqrt() / (levels - 1) as Real)
+        .fold(0.0, Real::max);
+    run.passes.push(pass_record(
+        t,
+        &sd,
+        settings,
+        pass,
+        first_spacing / peak(&sd),
+    ));
+    let w: Vec<Real> = (0..=n)
+        .map(|i| {
+            if i == 0 || i == n {
+                return 0.0;
+            }
+            let top = if env[i] > 0.0 { env[i] } else { cap[i] };
+            settings.band * top.max(0.0).sqrt() / (levels - 1) as Real
+        })
+        .collect();
+    Ok((sd, w))
+}
+
+/// Refinement passes on bands around the incumbent `sd` (half-widths `w`), shrinking a band
+/// where the optimum stays inside it and widening it where the optimum reaches its edge, until
+/// the spacing reaches the tolerance or the cost stops falling. Returns the final profile.
+fn refine(
+    settings: &DpSettings,
+    t: &Tables,
+    lat: &Lattice,
+    run: &mut Run,
+    mut sd: Vec<Real>,
+    mut w: Vec<Real>,
+) -> Vec<Real> {
+    let n = t.n;
+    let (k, smax) = (lat.k, &lat.smax);
+    let pass = &mut run.pass;
     let mut cost = pass.end_cost(n);
-    // Refinement.
     for _ in 0..settings.max_refinements {
         let spacing = w.iter().cloned().fold(0.0, Real::max) / k as Real / peak(&sd);
         if spacing <= settings.tolerance {
             break;
         }
         pass.set_levels(n, |i, out| band_levels(sd[i], w[i], k, smax[i], out));
-        pass.evaluate(&t, with_energy);
-        if pass.sweep(&t, weights).is_some() {
+        pass.evaluate(t, lat.with_energy);
+        if pass.sweep(t, lat.weights).is_some() {
             break; // cannot happen: the incumbent is in the lattice
         }
         let next = pass.trace(n);
@@ -586,12 +685,10 @@ fn solve_dp_rows_once(
         }
         sd = next;
         cost = next_cost;
-        passes.push(pass_record(&t, &sd, settings, &pass, spacing));
+        run.passes
+            .push(pass_record(t, &sd, settings, pass, spacing));
     }
-    let _ = cost;
-    let mut result = finish(&t, &sd, settings, passes, torques_from_model);
-    result.coarse_passes = coarse_passes;
-    Ok(result)
+    sd
 }
 
 /// One point of a time-energy trade-off.
