@@ -330,10 +330,6 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
     };
     let mut shares_out = vec![Vec::with_capacity(n_pts); sys.n_arms()];
     let mut reference: Option<Vec<Real>> = None;
-    let merr = |arm: &str, source| CoopError::Model {
-        arm: arm.to_string(),
-        source,
-    };
     for k in 0..n_pts {
         let s = profile.grid[k];
         let x = profile.x[k].max(0.0);
@@ -344,7 +340,6 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
         let choice = choose_forces(&rows, u, x, reference.as_deref())?;
         reference = Some(choice.variables.clone());
         let p_req = pt.wrench.at(u, x);
-        let fp = p_req.fixed_rows::<3>(0).into_owned();
         let mut arms = Vec::with_capacity(sys.n_arms());
         let mut binding = Vec::new();
         let checked = plan.method.is_ni() || k + 1 < n_pts;
@@ -363,87 +358,21 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
         }
         let mut com_acc: Option<Vector3<Real>> = None;
         let mut sum = Vector6::zeros();
-        for (i, arm) in sys.arms.iter().enumerate() {
-            let ap = &pt.arms[i];
-            let n = arm.model.dof();
-            let qdot: Vec<Real> = ap.dq.iter().map(|d| d * sd).collect();
-            let qddot: Vec<Real> = (0..n).map(|j| ap.dq[j] * u + ap.ddq[j] * x).collect();
-            let torque: Vec<Real> = (0..n)
-                .map(|j| {
-                    rows.rows
-                        .iter()
-                        .position(|r| r.id == LimitId::Torque { arm: i, joint: j })
-                        .map_or(Real::NAN, |kr| choice.values[kr])
-                })
-                .collect();
-            let w = choice.wrenches[i];
-            sum += w;
-            let f = w.fixed_rows::<3>(0).into_owned();
-            let m_c = w.fixed_rows::<3>(3).into_owned();
-            let m_g = m_c + (pt.object.com - ap.grasp).cross(&f);
-            let ext = ExternalWrench {
-                frame: arm.grasp_frame,
-                force: -f,
-                moment: -m_g,
+        for i in 0..sys.n_arms() {
+            let at = ArmAt {
+                sys,
+                pt: &pt,
+                rows: &rows,
+                choice: &choice,
+                p_req: &p_req,
+                u,
+                x,
+                sd,
+                checked,
             };
-            let tau = rnea_with_wrenches(
-                &arm.model,
-                &mut data[i],
-                &ap.q,
-                &qdot,
-                &qddot,
-                &sys.gravity,
-                &[ext],
-            )
-            .map_err(|e| merr(&arm.name, e))?
-            .to_vec();
-            let torque_check: Vec<Real> = (0..n)
-                .map(|j| {
-                    let cf = arm.model.joint(j).actuator.coulomb_friction;
-                    tau[j] + cf * ap.dq[j].signum() * (ap.dq[j] != 0.0) as i32 as Real
-                })
-                .collect();
-            if checked {
-                for j in 0..n {
-                    let jl = arm.model.joint(j).limits;
-                    if jl.velocity.is_finite() {
-                        check.speed_violation =
-                            check.speed_violation.max(qdot[j].abs() / jl.velocity - 1.0);
-                    }
-                    if jl.acceleration.is_finite() {
-                        check.acceleration_violation = check
-                            .acceleration_violation
-                            .max(qddot[j].abs() / jl.acceleration - 1.0);
-                    }
-                    let lim = arm.torque_limits[j];
-                    if lim.is_finite() {
-                        let r = torque_check[j].abs() / lim;
-                        check.torque_utilization = check.torque_utilization.max(r);
-                        check.torque_violation = check.torque_violation.max(r - 1.0);
-                    }
-                    check.torque_recompute_difference = check
-                        .torque_recompute_difference
-                        .max((torque_check[j] - torque[j]).abs());
-                }
-            }
-            // The object's centre-of-mass acceleration from this arm's kinematics.
-            if sys.grasps[i].contact == Contact::Rigid {
-                let v = frame_velocity(&arm.model, &mut data[i], &ap.q, &qdot, arm.grasp_frame)
-                    .map_err(|e| merr(&arm.name, e))?;
-                let acc = frame_acceleration(
-                    &arm.model,
-                    &mut data[i],
-                    &ap.q,
-                    &qdot,
-                    &qddot,
-                    arm.grasp_frame,
-                )
-                .map_err(|e| merr(&arm.name, e))?;
-                let om = v.fixed_rows::<3>(3).into_owned();
-                let al = acc.fixed_rows::<3>(3).into_owned();
-                let r = pt.object.com - ap.grasp;
-                let ac =
-                    acc.fixed_rows::<3>(0).into_owned() + al.cross(&r) + om.cross(&om.cross(&r));
+            let (state, acc) = arm_state(&at, i, &mut data[i], &mut check)?;
+            sum += Vector6::from_row_slice(&state.wrench);
+            if let Some(ac) = acc {
                 match com_acc {
                     None => com_acc = Some(ac),
                     Some(a0) => {
@@ -452,73 +381,14 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
                     }
                 }
             }
-            let share = if choice.alpha.is_empty() {
-                let d = fp.norm_squared();
-                if d > 0.0 { f.dot(&fp) / d } else { Real::NAN }
-            } else {
-                choice.alpha[i]
-            };
-            let internal = w - p_req * share;
-            let [t, nrm, b] = pt.frame;
-            arms.push(ArmState {
-                q: ap.q.clone(),
-                qdot,
-                qddot,
-                torque,
-                torque_check,
-                torque_limit: arm.torque_limits.clone(),
-                wrench: arr(&w),
-                wrench_path: [f.dot(&t), f.dot(&nrm), f.dot(&b), m_c.x, m_c.y, m_c.z],
-                internal: arr(&internal),
-                share,
-            });
-            shares_out[i].push(share);
+            shares_out[i].push(state.share);
+            arms.push(state);
         }
         // Object equation: the wrench sum against the object's dynamics from the first rigid
         // arm's kinematics (or from the object path when no grasp is rigid).
         if checked {
-            let (ac, om, al) = match sys.grasps.iter().position(|g| g.contact == Contact::Rigid) {
-                Some(i) => {
-                    let arm = &sys.arms[i];
-                    let st = &arms[i];
-                    let v =
-                        frame_velocity(&arm.model, &mut data[i], &st.q, &st.qdot, arm.grasp_frame)
-                            .map_err(|e| merr(&arm.name, e))?;
-                    let acc = frame_acceleration(
-                        &arm.model,
-                        &mut data[i],
-                        &st.q,
-                        &st.qdot,
-                        &st.qddot,
-                        arm.grasp_frame,
-                    )
-                    .map_err(|e| merr(&arm.name, e))?;
-                    let om = v.fixed_rows::<3>(3).into_owned();
-                    let al = acc.fixed_rows::<3>(3).into_owned();
-                    let r = pt.object.com - pt.arms[i].grasp;
-                    (
-                        acc.fixed_rows::<3>(0).into_owned()
-                            + al.cross(&r)
-                            + om.cross(&om.cross(&r)),
-                        om,
-                        al,
-                    )
-                }
-                None => {
-                    let o = &pt.object;
-                    (
-                        o.dcom * u + o.ddcom * x,
-                        o.omega * sd,
-                        o.omega * u + o.domega * x,
-                    )
-                }
-            };
-            let rot = pt.object.rot;
-            let iw = rot * sys.object.object.inertia * rot.transpose();
-            let fr = (ac - sys.gravity) * sys.object.object.mass;
-            let mr = iw * al + om.cross(&(iw * om));
-            let req = Vector6::new(fr.x, fr.y, fr.z, mr.x, mr.y, mr.z);
-            check.object_equation_residual = check.object_equation_residual.max((sum - req).amax());
+            let residual = object_residual(sys, &pt, &arms, &mut data, sum, u, x, sd)?;
+            check.object_equation_residual = check.object_equation_residual.max(residual);
             check.points += 1;
         }
         out.push(GridpointState {
@@ -554,6 +424,181 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
         check,
         load_shares: shares_out,
     })
+}
+
+/// What the state of one arm at one gridpoint is computed from.
+struct ArmAt<'a> {
+    sys: &'a CoopSystem,
+    pt: &'a SystemPoint,
+    rows: &'a PointRows,
+    choice: &'a ForceChoice,
+    p_req: &'a Vector6<Real>,
+    u: Real,
+    x: Real,
+    sd: Real,
+    /// Whether the gridpoint's limits are checked.
+    checked: bool,
+}
+
+/// Arm `i`'s joint states, torques (from the rows' forces and recomputed by RNEA with the
+/// grasp wrench), wrench, internal wrench and load share at one gridpoint, its limits checked
+/// into `check`; with the object's centre-of-mass acceleration from this arm's kinematics
+/// when its grasp is rigid.
+fn arm_state(
+    at: &ArmAt<'_>,
+    i: usize,
+    data: &mut tandem_model::Data,
+    check: &mut CheckReport,
+) -> Result<(ArmState, Option<Vector3<Real>>)> {
+    let (sys, pt, u, x, sd) = (at.sys, at.pt, at.u, at.x, at.sd);
+    let arm = &sys.arms[i];
+    let merr = |source| CoopError::Model {
+        arm: arm.name.clone(),
+        source,
+    };
+    let ap = &pt.arms[i];
+    let n = arm.model.dof();
+    let qdot: Vec<Real> = ap.dq.iter().map(|d| d * sd).collect();
+    let qddot: Vec<Real> = (0..n).map(|j| ap.dq[j] * u + ap.ddq[j] * x).collect();
+    let torque: Vec<Real> = (0..n)
+        .map(|j| {
+            at.rows
+                .rows
+                .iter()
+                .position(|r| r.id == LimitId::Torque { arm: i, joint: j })
+                .map_or(Real::NAN, |kr| at.choice.values[kr])
+        })
+        .collect();
+    let w = at.choice.wrenches[i];
+    let f = w.fixed_rows::<3>(0).into_owned();
+    let m_c = w.fixed_rows::<3>(3).into_owned();
+    let m_g = m_c + (pt.object.com - ap.grasp).cross(&f);
+    let ext = ExternalWrench {
+        frame: arm.grasp_frame,
+        force: -f,
+        moment: -m_g,
+    };
+    let tau = rnea_with_wrenches(&arm.model, data, &ap.q, &qdot, &qddot, &sys.gravity, &[ext])
+        .map_err(merr)?
+        .to_vec();
+    let torque_check: Vec<Real> = (0..n)
+        .map(|j| {
+            let cf = arm.model.joint(j).actuator.coulomb_friction;
+            tau[j] + cf * ap.dq[j].signum() * (ap.dq[j] != 0.0) as i32 as Real
+        })
+        .collect();
+    if at.checked {
+        for j in 0..n {
+            let jl = arm.model.joint(j).limits;
+            if jl.velocity.is_finite() {
+                check.speed_violation =
+                    check.speed_violation.max(qdot[j].abs() / jl.velocity - 1.0);
+            }
+            if jl.acceleration.is_finite() {
+                check.acceleration_violation = check
+                    .acceleration_violation
+                    .max(qddot[j].abs() / jl.acceleration - 1.0);
+            }
+            let lim = arm.torque_limits[j];
+            if lim.is_finite() {
+                let r = torque_check[j].abs() / lim;
+                check.torque_utilization = check.torque_utilization.max(r);
+                check.torque_violation = check.torque_violation.max(r - 1.0);
+            }
+            check.torque_recompute_difference = check
+                .torque_recompute_difference
+                .max((torque_check[j] - torque[j]).abs());
+        }
+    }
+    // The object's centre-of-mass acceleration from this arm's kinematics.
+    let com_acc = if sys.grasps[i].contact == Contact::Rigid {
+        let (ac, _, _) = com_motion(arm, data, &ap.q, &qdot, &qddot, pt.object.com - ap.grasp)?;
+        Some(ac)
+    } else {
+        None
+    };
+    let fp = at.p_req.fixed_rows::<3>(0).into_owned();
+    let share = if at.choice.alpha.is_empty() {
+        let d = fp.norm_squared();
+        if d > 0.0 { f.dot(&fp) / d } else { Real::NAN }
+    } else {
+        at.choice.alpha[i]
+    };
+    let internal = w - at.p_req * share;
+    let [t, nrm, b] = pt.frame;
+    let state = ArmState {
+        q: ap.q.clone(),
+        qdot,
+        qddot,
+        torque,
+        torque_check,
+        torque_limit: arm.torque_limits.clone(),
+        wrench: arr(&w),
+        wrench_path: [f.dot(&t), f.dot(&nrm), f.dot(&b), m_c.x, m_c.y, m_c.z],
+        internal: arr(&internal),
+        share,
+    };
+    Ok((state, com_acc))
+}
+
+/// The object's centre-of-mass acceleration, angular velocity and angular acceleration from
+/// an arm's grasp frame (rigid grasp; `r` from the grasp point to the centre of mass).
+fn com_motion(
+    arm: &crate::arm::Arm,
+    data: &mut tandem_model::Data,
+    q: &[Real],
+    qdot: &[Real],
+    qddot: &[Real],
+    r: Vector3<Real>,
+) -> Result<(Vector3<Real>, Vector3<Real>, Vector3<Real>)> {
+    let merr = |source| CoopError::Model {
+        arm: arm.name.clone(),
+        source,
+    };
+    let v = frame_velocity(&arm.model, data, q, qdot, arm.grasp_frame).map_err(merr)?;
+    let acc =
+        frame_acceleration(&arm.model, data, q, qdot, qddot, arm.grasp_frame).map_err(merr)?;
+    let om = v.fixed_rows::<3>(3).into_owned();
+    let al = acc.fixed_rows::<3>(3).into_owned();
+    let ac = acc.fixed_rows::<3>(0).into_owned() + al.cross(&r) + om.cross(&om.cross(&r));
+    Ok((ac, om, al))
+}
+
+/// The object equation's residual at one gridpoint: the sum of the arms' wrenches against the
+/// object's dynamics from the first rigid arm's kinematics (or from the object path when no
+/// grasp is rigid), largest component (N, N m).
+#[allow(clippy::too_many_arguments)]
+fn object_residual(
+    sys: &CoopSystem,
+    pt: &SystemPoint,
+    arms: &[ArmState],
+    data: &mut [tandem_model::Data],
+    sum: Vector6<Real>,
+    u: Real,
+    x: Real,
+    sd: Real,
+) -> Result<Real> {
+    let (ac, om, al) = match sys.grasps.iter().position(|g| g.contact == Contact::Rigid) {
+        Some(i) => {
+            let st = &arms[i];
+            let r = pt.object.com - pt.arms[i].grasp;
+            com_motion(&sys.arms[i], &mut data[i], &st.q, &st.qdot, &st.qddot, r)?
+        }
+        None => {
+            let o = &pt.object;
+            (
+                o.dcom * u + o.ddcom * x,
+                o.omega * sd,
+                o.omega * u + o.domega * x,
+            )
+        }
+    };
+    let rot = pt.object.rot;
+    let iw = rot * sys.object.object.inertia * rot.transpose();
+    let fr = (ac - sys.gravity) * sys.object.object.mass;
+    let mr = iw * al + om.cross(&(iw * om));
+    let req = Vector6::new(fr.x, fr.y, fr.z, mr.x, mr.y, mr.z);
+    Ok((sum - req).amax())
 }
 
 /// The maximum velocity curve `sdot_max(s)` at the gridpoints `s` (1/s; infinite where no
