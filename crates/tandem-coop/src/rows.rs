@@ -62,13 +62,12 @@ pub enum LimitId {
     },
 }
 
-const KIND_STRIDE: usize = 100_000;
-
 impl LimitId {
-    /// The `tandem_topp::RowId` of this limit (`constraint` = kind, `row` = arm * 100000 +
-    /// joint or component).
+    /// The `tandem_topp::RowId` of this limit: `constraint` = the kind (0 torque, 1 force, 2
+    /// joint acceleration, 3 joint speed, 4 share), `row` = the joint or force component,
+    /// `device` = the arm.
     pub fn to_row_id(self) -> RowId {
-        let (k, arm, j) = match self {
+        let (constraint, device, row) = match self {
             LimitId::Torque { arm, joint } => (0, arm, joint),
             LimitId::Force { arm, component } => (1, arm, component.index()),
             LimitId::JointAcceleration { arm, joint } => (2, arm, joint),
@@ -76,15 +75,15 @@ impl LimitId {
             LimitId::Share { arm } => (4, arm, 0),
         };
         RowId {
-            constraint: k,
-            row: arm * KIND_STRIDE + j,
+            constraint,
+            row,
+            device,
         }
     }
 
     /// The inverse of [`LimitId::to_row_id`].
     pub fn from_row_id(id: RowId) -> Option<Self> {
-        let arm = id.row / KIND_STRIDE;
-        let j = id.row % KIND_STRIDE;
+        let (arm, j) = (id.device, id.row);
         Some(match id.constraint {
             0 => LimitId::Torque { arm, joint: j },
             1 => LimitId::Force {

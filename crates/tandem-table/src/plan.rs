@@ -347,12 +347,7 @@ pub fn histories(plan: &Plan) -> Option<Histories> {
         (sp.torque_constraints[1], sp.table_joints.clone()),
     ] {
         for (k, j) in range.enumerate() {
-            row_of[j] = rows.ids.iter().position(|id| {
-                *id == RowId {
-                    constraint: c,
-                    row: k,
-                }
-            });
+            row_of[j] = rows.ids.iter().position(|id| *id == RowId::new(c, k));
         }
     }
     let mut torque_t = Vec::with_capacity(2 * n);

@@ -941,10 +941,7 @@ pub fn diagnose(
             let row = found.constraint.as_ref().and_then(|name| {
                 problem.constraints.iter().enumerate().find_map(|(ci, c)| {
                     (0..c.num_rows()).find_map(|k| {
-                        let id = RowId {
-                            constraint: ci,
-                            row: k,
-                        };
+                        let id = RowId::new(ci, k);
                         (problem.row_name(id) == *name).then_some(id)
                     })
                 })

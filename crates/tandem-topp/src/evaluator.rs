@@ -124,10 +124,7 @@ impl<'p> Evaluator<'p> {
                 speed.fill(None);
             }
             c.eval(&point, &mut self.scratch[ci], rows, speed)?;
-            let id = |row| RowId {
-                constraint: ci,
-                row,
-            };
+            let id = |row| RowId::new(ci, row);
             match order {
                 Order::First => {
                     for (k, r) in rows.iter().enumerate() {

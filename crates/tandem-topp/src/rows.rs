@@ -86,13 +86,29 @@ pub enum Order {
     Second,
 }
 
-/// Which constraint row binds: index of the constraint in the problem and of the row in it.
+/// Which limit binds: the constraint, its row, and for systems of several devices the device.
+/// For one arm, `constraint` indexes [`crate::Problem::constraints`], `row` the row within it
+/// and `device` is 0; other systems (cooperating arms) give each field their own meaning (the
+/// kind of limit, the joint or force component, the arm) and name their limits themselves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct RowId {
-    /// Constraint index in [`crate::Problem::constraints`].
+    /// Constraint index in [`crate::Problem::constraints`] (or the kind of limit).
     pub constraint: usize,
-    /// Row index within that constraint.
+    /// Row index within that constraint (or the joint or component).
     pub row: usize,
+    /// The device (arm) the limit belongs to; 0 for one arm.
+    pub device: usize,
+}
+
+impl RowId {
+    /// Row `row` of constraint `constraint` of a single-device problem.
+    pub fn new(constraint: usize, row: usize) -> Self {
+        Self {
+            constraint,
+            row,
+            device: 0,
+        }
+    }
 }
 
 /// The admissible range of `u` at a point for a given `x`, with the rows that bound it.
@@ -283,7 +299,7 @@ mod tests {
     use super::*;
 
     fn id(row: usize) -> RowId {
-        RowId { constraint: 0, row }
+        RowId::new(0, row)
     }
 
     #[test]
