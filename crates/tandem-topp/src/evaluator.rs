@@ -15,6 +15,21 @@ use tandem_path::PathSamples;
 /// the path speed must be zero there (the joint velocity would jump otherwise).
 pub const CORNER_TOLERANCE: Real = 1e-9;
 
+/// Whether a path derivative jumps between its left values `l` and right values `r` (same
+/// length): by more than [`CORNER_TOLERANCE`] relative to the larger of their sizes and 1.
+pub fn derivative_jumps(l: &[Real], r: &[Real]) -> bool {
+    let scale = l
+        .iter()
+        .chain(r)
+        .fold(0.0, |m: Real, v| m.max(v.abs()))
+        .max(1.0);
+    let d = l
+        .iter()
+        .zip(r)
+        .fold(0.0, |m: Real, (x, y)| m.max((x - y).abs()));
+    d > CORNER_TOLERANCE * scale
+}
+
 /// Evaluates a problem's constraints at single path points. Holds every buffer, so repeated
 /// calls do not allocate.
 pub struct Evaluator<'p> {
@@ -327,18 +342,7 @@ impl GridRows {
         let (a, b) = self.grid.domain();
         let tol = 1e-12 * (b - a);
         let mut left_point = PointRows::default();
-        let jump = |l: &[Real], r: &[Real]| {
-            let scale = l
-                .iter()
-                .chain(r)
-                .fold(0.0, |m: Real, v| m.max(v.abs()))
-                .max(1.0);
-            let d = l
-                .iter()
-                .zip(r)
-                .fold(0.0, |m: Real, (x, y)| m.max((x - y).abs()));
-            d > CORNER_TOLERANCE * scale
-        };
+        let jump = derivative_jumps;
         for s in bps {
             let i = points.partition_point(|&p| p < s - tol);
             if i == 0 || i >= points.len() - 1 || (points[i] - s).abs() > tol {

@@ -91,7 +91,7 @@ pub mod trajectory;
 pub use constraint::{AsAny, Constraint, PathPoint, Scratch};
 pub use diagnose::{Cause, CauseKind, Remedy, RestViolation};
 pub use error::{Result, ToppError};
-pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows};
+pub use evaluator::{CORNER_TOLERANCE, Evaluator, GridRows, derivative_jumps};
 pub use grid::{AutoGridSettings, Grid, MAX_UNIFORM_STAGES, check_stage_count};
 pub use phase::{BoundSide, PhaseModel, PhasePoint, RowModel};
 pub use problem::Problem;

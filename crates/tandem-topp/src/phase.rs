@@ -12,7 +12,7 @@
 
 use crate::Real;
 use crate::error::Result;
-use crate::evaluator::{CORNER_TOLERANCE, Evaluator};
+use crate::evaluator::{Evaluator, derivative_jumps};
 use crate::problem::Problem;
 use crate::rows::{Inadmissible, PointRows, RowId};
 
@@ -339,21 +339,12 @@ impl PhaseModel for RowModel<'_> {
     }
 }
 
-/// Whether the first derivative of `path` jumps at `s` (beyond [`CORNER_TOLERANCE`] relative
-/// to its size): a corner, where the path speed must be zero.
+/// Whether the first derivative of `path` jumps at `s` (see [`derivative_jumps`]): a corner,
+/// where the path speed must be zero.
 pub fn is_corner_of(path: &dyn tandem_path::Path, s: Real) -> bool {
     let n = path.dof();
     let (mut q, mut dl, mut dr, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     path.eval_left(s, &mut q, &mut dl, &mut dd);
     path.eval(s, &mut q, &mut dr, &mut dd);
-    let scale = dl
-        .iter()
-        .chain(&dr)
-        .fold(0.0, |m: Real, v| m.max(v.abs()))
-        .max(1.0);
-    let jump = dl
-        .iter()
-        .zip(&dr)
-        .fold(0.0, |m: Real, (l, r)| m.max((l - r).abs()));
-    jump > CORNER_TOLERANCE * scale
+    derivative_jumps(&dl, &dr)
 }
