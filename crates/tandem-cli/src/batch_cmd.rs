@@ -4,11 +4,11 @@
 use crate::exit::{CliError, ExitKind};
 use crate::solve::{SolveOptions, Status};
 use crate::solve_cmd::solve_file;
-use crate::study::Overrides;
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
+use tandem_scenario::Overrides;
 
 /// Arguments of `tandem batch`.
 #[derive(clap::Args, Debug)]
@@ -66,7 +66,7 @@ fn collect(inputs: &[String]) -> Result<Vec<PathBuf>, CliError> {
                     f.is_file()
                         && f.extension().is_some_and(|e| e == "toml" || e == "json")
                         && !std::fs::read_to_string(f)
-                            .is_ok_and(|t| crate::scenario::is_model_file(&t))
+                            .is_ok_and(|t| tandem_scenario::is_model_file(&t))
                 })
                 .collect();
             found.sort();

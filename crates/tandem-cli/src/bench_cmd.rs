@@ -5,9 +5,10 @@
 //! the repeats, file loading excluded (as `tandem solve --repeat`). Build with `--release`.
 
 use crate::exit::CliError;
-use crate::plan::run_planner;
 use serde_json::json;
 use std::path::{Path, PathBuf};
+use tandem_scenario::plan::run_planner;
+use tandem_scenario::{Overrides, Scenario};
 use tandem_topp::problem_file::load_problem_file;
 use tandem_topp::{Grid, Method, Outcome};
 
@@ -94,20 +95,22 @@ fn papers(repeat: usize) -> Result<Vec<serde_json::Value>, CliError> {
     let mut out = Vec::new();
     // Moon & Ahmad 5.1: LPP (the paper: 5.78 s for 108 phase-plane steps on a Gould NP1) and
     // OLD (0.8 s for 79 steps), here on the scenario's 100 stages.
-    let loaded =
-        tandem_coop::load_scenario(dir.join("moon_ahmad_5_1.toml")).map_err(|e| input(&e))?;
-    let sys = loaded.spec.build(&loaded.dir).map_err(|e| input(&e))?;
+    let moon = dir.join("moon_ahmad_5_1.toml");
     for (method, paper_s, paper_what) in [
         ("lpp-ra", 5.78, "LPP, 108 steps"),
         ("lpp-ni", 5.78, "LPP, 108 steps"),
         ("old", 0.8, "OLD, 79 steps"),
     ] {
-        let (m, settings) = loaded
-            .spec
-            .plan_settings(Some(method))
-            .map_err(|e| input(&e))?;
+        let over = Overrides {
+            method: Some(method.into()),
+            ..Overrides::default()
+        };
+        let Scenario::Coop(s) = Scenario::load_with(&moon, &over)? else {
+            return Err(CliError::internal("moon_ahmad_5_1.toml is not cooperative"));
+        };
+        let settings = &s.settings;
         let (plan, median, min) = time(repeat, || {
-            tandem_coop::plan(&sys, m, &settings).map_err(|e| input(&e))
+            tandem_coop::plan(&s.system, s.method, settings).map_err(|e| input(&e))
         })?;
         out.push(json!({
             "example": "moon_ahmad_5_1",
@@ -123,9 +126,12 @@ fn papers(repeat: usize) -> Result<Vec<serde_json::Value>, CliError> {
     // Jouaneh et al.: the 11 x 11 split grid of the straight line, about 30 stages per path
     // (the paper gives no computation time; the goal is well under 1 s).
     for name in ["jouaneh_line_constant", "jouaneh_line_variable"] {
-        let scenario = tandem_table::load_table_scenario(dir.join(format!("{name}.toml")))
-            .map_err(|e| input(&e))?;
-        let plan = scenario.build().map_err(|e| input(&e))?;
+        let Scenario::Table(scenario) = Scenario::load(dir.join(format!("{name}.toml")))? else {
+            return Err(CliError::internal(format!(
+                "{name}.toml is not a robot-and-table scenario"
+            )));
+        };
+        let plan = &scenario.plan;
         let (search, median, min) = time(repeat, || {
             plan.study
                 .search(&plan.grid, &tandem_table::no_progress)
@@ -170,7 +176,8 @@ pub fn run(args: &BenchArgs) -> Result<serde_json::Value, CliError> {
         args.methods
             .iter()
             .map(|m| {
-                crate::study::parse_method(m)
+                m.parse::<tandem_scenario::methods::ArmMethod>()
+                    .map(|m| m.0)
                     .map_err(|e| CliError::input(format!("--methods: {e}")))
             })
             .collect::<Result<_, _>>()?

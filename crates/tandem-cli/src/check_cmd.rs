@@ -9,10 +9,9 @@
 //! distance of `q` from the scenario's path `q(s)` is reported as well.
 
 use crate::exit::CliError;
-use crate::scenario::load_scenario;
-use crate::study::{Overrides, System, build_study};
 use serde_json::json;
 use std::path::{Path, PathBuf};
+use tandem_scenario::{Overrides, ScenarioFile, ScenarioKind};
 use tandem_topp::checker::{CheckSettings, ExternalSamples, check_samples};
 
 /// Arguments of `tandem check`.
@@ -145,17 +144,21 @@ pub fn read_csv(file: &Path, names: &[String]) -> Result<CsvTrajectory, CliError
 
 /// Runs `tandem check`.
 pub fn run(args: &CheckArgs) -> Result<serde_json::Value, CliError> {
-    if let Ok(text) = std::fs::read_to_string(&args.scenario)
-        && crate::scenario::kind_of(&text) != crate::scenario::ScenarioKind::SingleArm
-    {
+    let source = tandem_scenario::SourceFile::read(&args.scenario)?;
+    if tandem_scenario::kind_of(&source.text) != ScenarioKind::SingleArm {
         return Err(CliError::input(format!(
             "{}: tandem check takes single-arm scenarios ([robot] and [path]); cooperative and robot-and-table plans are checked by tandem solve",
             args.scenario.display()
         )));
     }
-    let scenario = load_scenario(&args.scenario)?;
-    let study = build_study(&scenario, &Overrides::default())?;
-    let System::SingleArm(arm) = &study.system;
+    let tandem_scenario::Scenario::SingleArm(study) =
+        ScenarioFile::parse(source)?.build(&Overrides::default())?
+    else {
+        return Err(CliError::internal(
+            "a single-arm scenario built as another kind",
+        ));
+    };
+    let arm = &study.arm;
     let names = arm.model.joint_names();
     let traj = read_csv(&args.trajectory, &names)?;
     let limits = arm

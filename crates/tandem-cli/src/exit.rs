@@ -81,31 +81,13 @@ pub struct CliError {
 impl CliError {
     /// Bad input (exit code 1). serde's "unknown field `x`, expected one of ..." anywhere in
     /// the message (from any crate's file reader) gets the nearest valid name
-    /// ([`crate::suggest::improve_serde_message`]).
+    /// ([`tandem_scenario::suggest::improve_serde_message`]).
     pub fn input(message: impl Into<String>) -> Self {
         Self {
             kind: ExitKind::Input,
-            message: crate::suggest::improve_serde_message(&message.into()),
+            message: tandem_scenario::suggest::improve_serde_message(&message.into()),
             json: None,
         }
-    }
-
-    /// Bad input about the value of field `what` (`object.com[0]`, `split.varying.knots`;
-    /// text after the path is ignored) in the TOML scenario `file`, found after reading it:
-    /// the message gets the file, line and column where the field (or its nearest enclosing
-    /// section) is written, as the readers' messages have.
-    pub fn input_at(file: &std::path::Path, what: &str, message: impl fmt::Display) -> Self {
-        let path = what.split([' ', '(']).next().unwrap_or_default();
-        let at = std::fs::read_to_string(file)
-            .ok()
-            .and_then(|text| tandem_model::chain::field_location(&text, path));
-        let message = message.to_string();
-        let shown = file.display().to_string();
-        Self::input(match at {
-            _ if message.starts_with(&shown) => message,
-            Some((line, col)) => format!("{shown}:{line}:{col}: {message}"),
-            None => format!("{shown}: {message}"),
-        })
     }
 
     /// An infeasible problem (exit code 2), with the JSON report to print.
@@ -141,3 +123,10 @@ impl fmt::Display for CliError {
 }
 
 impl std::error::Error for CliError {}
+
+/// A scenario that does not read or build is bad input.
+impl From<tandem_scenario::ScenarioError> for CliError {
+    fn from(e: tandem_scenario::ScenarioError) -> Self {
+        CliError::input(e.to_string())
+    }
+}

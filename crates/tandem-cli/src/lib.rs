@@ -7,11 +7,12 @@
 //! 3 internal failure. With `--json`, one JSON object is printed on stdout in every case
 //! (`{"status": "error", "message": ...}` on errors).
 //!
-//! The pipeline, one module per stage: `scenario` (the file as written) -> `study` (the
-//! system, its planning problem and settings) -> `plan` (the planners) -> `solve`
-//! (trajectory, tandem-topp's checker, `plots`, summary) -> `results` (the result files,
-//! written atomically, and when they are complete). Commands: `solve_cmd`, `check_cmd`,
-//! `dynamics_cmd`, `bench_cmd`, `batch_cmd`.
+//! The pipeline: tandem-scenario reads the file and builds the system, its planning problem
+//! and settings (`tandem_scenario::Scenario`) and runs a single arm's planners
+//! (`tandem_scenario::plan`); here `solve` (trajectory, tandem-topp's checker, `plots`,
+//! summary; `solve_coop`, `solve_table` and `coop_json` for the other kinds of system) ->
+//! `results` (the result files, written atomically, and when they are complete). Commands:
+//! `solve_cmd`, `check_cmd`, `dynamics_cmd`, `bench_cmd`, `batch_cmd`.
 //!
 //! Snapshot tests compare the terminal summary with files in `tests/snapshots/` after
 //! replacing timings; a tiny helper does this instead of a snapshot crate because the
@@ -23,18 +24,15 @@ mod exit;
 mod batch_cmd;
 mod bench_cmd;
 mod check_cmd;
+mod coop_json;
 mod dynamics_cmd;
-mod plan;
 mod plots;
 mod progress;
 mod results;
-mod scenario;
 mod solve;
 mod solve_cmd;
 mod solve_coop;
 mod solve_table;
-mod study;
-mod suggest;
 
 use clap::{Parser, Subcommand};
 use exit::CliError;

@@ -1,18 +1,20 @@
-//! Solving a study: plan, sample the trajectory, check it, write the results, summarize.
+//! Solving a single-arm scenario: plan, sample the trajectory, check it, write the results,
+//! summarize.
 //!
-//! The result of every study is a [`Solved`]: the JSON object `--json` prints (`status`,
-//! `method`, `duration`, `gridpoints`, `sd_sq`, `switch_points`, `timing`, `check`, plus the scenario's extras) and the readable summary. Other kinds of system add a
-//! `solve_*` function here that returns the same.
+//! The result of every scenario is a [`Solved`]: the JSON object `--json` prints (`status`,
+//! `method`, `duration`, `gridpoints`, `sd_sq`, `switch_points`, `timing`, `check`, plus the
+//! scenario's extras) and the readable summary. The other kinds of system have a `solve`
+//! function of their own that returns the same (`solve_coop`, `solve_table`).
 
 use crate::exit::CliError;
-use crate::plan::{PlanRun, run_planner};
 use crate::plots::{self, JointPanels, JointSeries, PhasePlane, PhaseProfile};
 use crate::results::{ResultsFolder, write_json};
-use crate::study::{DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm, Study, System};
 use serde::Serialize;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use tandem_scenario::arm::{ArmScenario, Bounds, DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm};
+use tandem_scenario::plan::{PlanRun, run_planner};
 use tandem_topp::checker::{CheckReport, CheckSettings, check_trajectory as check_trajectory_lib};
 use tandem_topp::trajectory::{Trajectory, TrajectoryOptions, TrajectorySamples};
 use tandem_topp::{Outcome, Profile};
@@ -73,13 +75,6 @@ pub struct Solved {
     pub results: Option<ResultsFolder>,
     /// Skipped by `--resume`: the outcome is the earlier run's.
     pub resumed: bool,
-}
-
-/// Solves a study.
-pub fn solve_study(study: &Study, opts: &SolveOptions) -> Result<Solved, CliError> {
-    match &study.system {
-        System::SingleArm(arm) => solve_single_arm(study, arm, opts),
-    }
 }
 
 /// Energy figures of a sampled trajectory (trapezoid rule in time).
@@ -377,7 +372,7 @@ fn joint_figures(
         }
     };
     let mut files = Vec::new();
-    let constant = |b: &Option<crate::study::Bounds>, j: usize| {
+    let constant = |b: &Option<Bounds>, j: usize| {
         b.as_ref()
             .map(|b| (vec![b.lower[j]; m], vec![b.upper[j]; m]))
             .filter(|(l, u)| l[0].is_finite() || u[0].is_finite())
@@ -452,11 +447,9 @@ fn joint_figures(
     Ok(files)
 }
 
-fn solve_single_arm(
-    study: &Study,
-    arm: &SingleArm,
-    opts: &SolveOptions,
-) -> Result<Solved, CliError> {
+/// Plans a single-arm scenario (or benchmark problem), checks and writes the results.
+pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solved, CliError> {
+    let arm = &study.arm;
     if let Some(done) =
         (study.output.folder.as_deref()).and_then(|dir| crate::results::resumed(opts, dir))
     {
@@ -763,7 +756,7 @@ fn gridpoint_failure(report: &CheckReport) -> Option<String> {
 
 #[allow(clippy::too_many_arguments)]
 fn summary_text(
-    study: &Study,
+    study: &ArmScenario,
     arm: &SingleArm,
     main: &PlanRun,
     others: &[PlanRun],

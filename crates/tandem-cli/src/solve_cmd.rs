@@ -2,11 +2,9 @@
 //! write the results and print a summary.
 
 use crate::exit::CliError;
-use crate::scenario::{ScenarioKind, load_scenario};
-use crate::solve::{SolveOptions, Solved, Status, solve_study};
-use crate::study::{Overrides, Study, build_study, study_from_problem_file};
-use std::path::{Path, PathBuf};
-use tandem_topp::problem_file::load_problem_file;
+use crate::solve::{SolveOptions, Solved, Status, solve_single_arm};
+use std::path::PathBuf;
+use tandem_scenario::{Overrides, Scenario};
 
 /// Arguments of `tandem solve`.
 #[derive(clap::Args, Debug)]
@@ -47,51 +45,31 @@ pub struct SolveArgs {
     pub quiet: bool,
 }
 
-/// Whether a file is a benchmark problem (by extension).
-pub fn is_problem_file(p: &Path) -> bool {
-    p.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
-}
-
-/// Loads a scenario or problem file into a study.
-pub fn load_study(input: &Path, over: &Overrides) -> Result<Study, CliError> {
-    if is_problem_file(input) {
-        let loaded = load_problem_file(input).map_err(|e| CliError::input(e.to_string()))?;
-        study_from_problem_file(&loaded, over)
-    } else if input
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
-    {
-        let scenario = load_scenario(input)?;
-        build_study(&scenario, over)
-    } else {
-        Err(CliError::input(format!(
-            "{}: expected a scenario (.toml) or a benchmark problem (.json)",
-            input.display()
-        )))
-    }
-}
-
 /// Solves one file with the given overrides (shared with `tandem batch`): a benchmark problem,
-/// or a scenario of the kind its sections say ([`crate::scenario::kind_of`]).
+/// or a scenario of the kind its sections say ([`tandem_scenario::kind_of`]).
 ///
 /// The results are written atomically, `summary.json` last with the content hash of `input`
 /// ([`crate::results`]); with `opts.resume` a scenario whose results are complete is skipped.
-pub fn solve_file(input: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
-    let bytes = std::fs::read(input).ok();
+pub fn solve_file(
+    input: &std::path::Path,
+    over: &Overrides,
+    opts: &SolveOptions,
+) -> Result<Solved, CliError> {
     let opts = SolveOptions {
-        scenario_hash: bytes.as_deref().map(crate::results::content_hash),
+        scenario_hash: std::fs::read(input)
+            .ok()
+            .map(|b| crate::results::content_hash(&b)),
         ..opts.clone()
     };
-    let text = bytes.as_deref().and_then(|b| std::str::from_utf8(b).ok());
-    let kind = match text {
-        Some(text) if !is_problem_file(input) => crate::scenario::kind_of(text),
-        _ => ScenarioKind::SingleArm,
-    };
-    let solved = match kind {
-        ScenarioKind::Cooperative => crate::solve_coop::solve(input, over, &opts)?,
-        ScenarioKind::RobotAndTable => crate::solve_table::solve(input, over, &opts)?,
-        ScenarioKind::SingleArm => solve_study(&load_study(input, over)?, &opts)?,
+    let solved = match &Scenario::load_with(input, over)? {
+        Scenario::SingleArm(s) => solve_single_arm(s, &opts)?,
+        Scenario::Coop(s) => crate::solve_coop::solve(s, &opts)?,
+        Scenario::Table(s) => crate::solve_table::solve(s, &opts)?,
+        _ => {
+            return Err(CliError::internal(
+                "a kind of scenario this program cannot solve",
+            ));
+        }
     };
     crate::results::finish(&solved, opts.scenario_hash.as_deref())?;
     Ok(solved)

@@ -1,89 +1,36 @@
-//! `tandem solve` for cooperating arms carrying an object (tandem-coop's scenario format:
-//! `[object]`, `[[arm]]`, `[[grasp]]`): plans with LPP-NI, LPP-RA or OLD, prints the JSON of
-//! `tandem_coop::solve_json` (the single-arm fields plus `load_shares`) and writes
-//! `summary.json` and `figures.json` (the data of the paper's figures) to the output folder.
+//! `tandem solve` for cooperating arms carrying an object (scenarios with `[object]`,
+//! `[[arm]]`, `[[grasp]]`, built by tandem-scenario): plans with LPP-NI, LPP-RA or OLD, prints
+//! the JSON of [`crate::coop_json::solve_json`] (the single-arm fields plus `load_shares`) and
+//! writes `summary.json`, `trajectory.csv`, `figures.json` (the data of the paper's figures)
+//! and the plots to the output folder.
 
+use crate::coop_json::{Timing, solve_json};
 use crate::exit::CliError;
 use crate::solve::{SolveOptions, Solved, Status};
-use crate::study::{COOP_METHODS, Overrides, method_mismatch};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-use tandem_coop::{
-    CoopPlan, ReportSettings, Timing, figure_data, load_scenario, plan, report, solve_json,
-};
-
-fn input(e: impl std::fmt::Display) -> CliError {
-    CliError::input(e.to_string())
-}
-
-/// A system or settings error, at its field in the scenario `file` where it names one.
-fn input_in(file: &Path, e: tandem_coop::CoopError) -> CliError {
-    match &e {
-        tandem_coop::CoopError::BadValue { what, .. } => CliError::input_at(file, what, &e),
-        _ => CliError::input_at(file, "", &e),
-    }
-}
+use tandem_coop::{CoopPlan, ReportSettings, figure_data, report};
+use tandem_scenario::coop::CoopScenario;
 
 /// Plans a cooperative scenario.
-pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
-    let loaded = load_scenario(file).map_err(input)?;
-    let system = "cooperating arms carrying an object";
-    match (&over.method, &loaded.spec.planner.method) {
-        (Some(m), _) if !COOP_METHODS.contains(&m.as_str()) => {
-            return Err(CliError::input(format!(
-                "--method {m}: {}",
-                method_mismatch(m, system, COOP_METHODS)
-            )));
-        }
-        (None, Some(m)) if !COOP_METHODS.contains(&m.as_str()) => {
-            return Err(CliError::input(format!(
-                "{}: planner.method = '{m}': {}",
-                file.display(),
-                method_mismatch(m, system, COOP_METHODS)
-            )));
-        }
-        _ => {}
-    }
-    if over.gridpoints == Some(0) {
-        return Err(CliError::input(
-            "--gridpoints 0: a grid needs at least 1 stage",
+pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, CliError> {
+    let (sys, method, settings) = (&scenario.system, scenario.method, &scenario.settings);
+    let name = &scenario.name;
+    let Some(folder) = scenario.output.folder.clone() else {
+        return Err(CliError::internal(
+            "a cooperative scenario without an output folder",
         ));
-    }
-    let sys = loaded
-        .spec
-        .build(&loaded.dir)
-        .map_err(|e| input_in(file, e))?;
-    let (method, mut settings) = loaded
-        .spec
-        .plan_settings(over.method.as_deref())
-        .map_err(|e| input_in(file, e))?;
-    if let Some(n) = over.gridpoints {
-        settings.stages = n;
-    }
-    let folder: PathBuf = over
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("tandem-out").join(&loaded.name));
+    };
     if let Some(done) = crate::results::resumed(opts, &folder) {
         return Ok(done);
     }
     let spinner = crate::progress::spinner(
         opts.progress,
-        &format!("planning {} with {}", loaded.name, method.name()),
+        &format!("planning {name} with {}", method.name()),
     );
-    let mut plans: Vec<CoopPlan> = (0..opts.repeats.max(1))
-        .map(|_| plan(&sys, method, &settings))
-        .collect::<Result<_, _>>()
-        .map_err(|e| input_in(file, e))?;
+    let plans: Vec<CoopPlan> = (0..opts.repeats.max(1))
+        .map(|_| scenario.plan())
+        .collect::<Result<_, _>>()?;
     spinner.finish_and_clear();
-    // A grid plan that never gets across a stage (infinite duration) is infeasible on this
-    // grid, as for a single arm. NI's duration comes from its fine profile, so a plan of
-    // finite duration stands whatever its coarse samples are.
-    for p in plans.iter_mut().filter(|p| !p.duration.is_finite()) {
-        if let Some(stall) = crate::plan::stalled_stage(&p.outcome) {
-            p.outcome = tandem_topp::Outcome::Infeasible(stall);
-        }
-    }
     let timing = Timing::from_plans(&plans.iter().collect::<Vec<_>>());
     let last = plans
         .last()
@@ -91,11 +38,10 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     let report_settings = ReportSettings::default();
     let rep = last
         .profile()
-        .map(|_| report(&sys, last, &report_settings))
+        .map(|_| report(sys, last, &report_settings))
         .transpose()
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
-    let mut value = solve_json(&loaded.name, &sys, last, rep.as_ref(), timing)
-        .map_err(|e| CliError::internal(e.to_string()))?;
+    let mut value = solve_json(name, sys, last, rep.as_ref(), timing)?;
     // A plan that exceeds a limit at its gridpoints (beyond the checker's tolerance) is no
     // plan, whatever the planner said (exit 2; the files are written for inspection). The
     // object equation residual is reported, not judged here: it measures how well the arms'
@@ -130,19 +76,14 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     let mut files = Vec::new();
     let mut plot_count = 0;
     if let Some(rep) = &rep {
-        let fig = figure_data(
-            &format!("{} ({})", loaded.name, method.name()),
-            &sys,
-            last,
-            rep,
-        )
-        .map_err(|e| CliError::internal(e.to_string()))?;
+        let fig = figure_data(&format!("{name} ({})", method.name()), sys, last, rep)
+            .map_err(|e| CliError::internal(e.to_string()))?;
         let csv = folder.join("trajectory.csv");
-        crate::results::write_text(&csv, &trajectory_csv(&sys, rep))?;
+        crate::results::write_text(&csv, &trajectory_csv(sys, rep))?;
         files.push(csv);
-        if !over.no_plots {
-            let formats = vec!["png".to_string(), "svg".to_string()];
-            let plots = tandem_coop::plots::write_figures(&fig, &folder, &loaded.name, &formats)
+        let formats = &scenario.output.plots;
+        if !formats.is_empty() {
+            let plots = tandem_coop::plots::write_figures(&fig, &folder, name, formats)
                 .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
             plot_count = plots.len();
             files.extend(plots);
@@ -166,7 +107,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         let _ = writeln!(
             summary,
             "{}: {} planned on {} stages: {} arms ({}) carrying an object",
-            loaded.name,
+            name,
             method.name(),
             settings.stages,
             arms.len(),
@@ -204,7 +145,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         let _ = writeln!(
             summary,
             "{}: no plan with {}: {}",
-            loaded.name,
+            name,
             method.name(),
             value["message"].as_str().unwrap_or("infeasible")
         );
@@ -212,7 +153,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     let _ = writeln!(
         summary,
         "  compute time    {:.3} ms (median of {})",
-        timing.solve_ms_median, timing.repeats
+        timing.total.solve_ms_median, timing.total.repeats
     );
     let _ = writeln!(
         summary,
@@ -233,7 +174,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
         message: value["message"].as_str().unwrap_or_default().to_string(),
         duration: if solved { last.duration } else { f64::INFINITY },
         check: rep.as_ref().map(|r| r.check.torque_violation),
-        solve_ms: timing.solve_ms_median,
+        solve_ms: timing.total.solve_ms_median,
         json: value,
         summary,
         results: Some(results),

@@ -1,55 +1,24 @@
-//! `tandem solve` for a robot with a positioning table (tandem-table's scenario format:
-//! `[robot]`, `[table]`, `[split]`): the search over motion splits with one progress bar, the
+//! `tandem solve` for a robot with a positioning table (scenarios with `[table]` or `[split]`,
+//! built by tandem-scenario): the search over motion splits with one progress bar, the
 //! report as JSON (`splits`, `best`, `timing`, ...) in `summary.json` and on `--json`, and
 //! tandem-table's plots (heat maps of time and energy over the split, joint histories) drawn
 //! with the bundled font.
 
 use crate::exit::CliError;
 use crate::solve::{SolveOptions, Solved, Status};
-use crate::study::{Overrides, TABLE_METHODS, method_mismatch};
 use std::fmt::Write as _;
-use std::path::Path;
 use std::sync::Mutex;
-use tandem_table::{load_table_scenario, plots, run_scenario};
-
-fn input(e: impl std::fmt::Display) -> CliError {
-    CliError::input(e.to_string())
-}
-
-/// A system or settings error, at its field in the scenario `file` where it names one.
-fn input_in(file: &Path, e: tandem_table::TableError) -> CliError {
-    match &e {
-        tandem_table::TableError::BadValue { what, .. } => CliError::input_at(file, what, &e),
-        _ => CliError::input_at(file, "", &e),
-    }
-}
+use tandem_scenario::table::TableScenario;
+use tandem_table::plots;
 
 /// Plans a robot-and-table scenario.
-pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solved, CliError> {
-    if over.method.is_some() || over.gridpoints.is_some() {
-        return Err(CliError::input(format!(
-            "{}: --method and --gridpoints do not apply to robot-and-table scenarios: set [planner] in the file",
-            file.display()
-        )));
-    }
-    let scenario = load_table_scenario(file).map_err(input)?;
-    if let Some(m) = &scenario.spec.planner.method
-        && !TABLE_METHODS.contains(&m.as_str())
-    {
-        return Err(CliError::input(format!(
-            "{}: planner.method = '{m}': {}",
-            file.display(),
-            method_mismatch(m, "a robot with a positioning table", TABLE_METHODS)
-        )));
-    }
-    let mut plan = scenario.build().map_err(|e| input_in(file, e))?;
-    if let Some(out) = &over.out {
-        plan.folder = out.clone();
-    }
-    if over.no_plots {
-        plan.plots.clear();
-    }
-    if let Some(done) = crate::results::resumed(opts, &plan.folder) {
+pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, CliError> {
+    let Some(folder) = scenario.output.folder.clone() else {
+        return Err(CliError::internal(
+            "a robot-and-table scenario without an output folder",
+        ));
+    };
+    if let Some(done) = crate::results::resumed(opts, &folder) {
         return Ok(done);
     }
     let bar = Mutex::new(None::<(String, indicatif::ProgressBar)>);
@@ -74,25 +43,25 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
             }
         }
     };
-    let report = run_scenario(&plan, &progress).map_err(|e| input_in(file, e))?;
+    let report = scenario.run(&progress)?;
     if let Ok(mut b) = bar.lock()
         && let Some((_, pb)) = b.take()
     {
         pb.finish_and_clear();
     }
 
-    crate::results::prepare_folder(&plan.folder)?;
-    let written = plots::write_report_plots(&report, &plan.folder, &plan.plots)
+    crate::results::prepare_folder(&folder)?;
+    let written = plots::write_report_plots(&report, &folder, &scenario.output.plots)
         .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
     let mut value = serde_json::to_value(&report).map_err(|e| CliError::internal(e.to_string()))?;
     let plot_count = written.len();
     let results = crate::results::ResultsFolder {
-        dir: plan.folder.clone(),
+        dir: folder.clone(),
         files: written,
         summary: value.clone(),
     };
     if let Some(obj) = value.as_object_mut() {
-        obj.insert("output_folder".into(), serde_json::json!(plan.folder));
+        obj.insert("output_folder".into(), serde_json::json!(folder));
     }
     let mut summary = String::new();
     let solved = report.best.is_some();
@@ -125,7 +94,7 @@ pub fn solve(file: &Path, over: &Overrides, opts: &SolveOptions) -> Result<Solve
     let _ = writeln!(
         summary,
         "  results         {}/ (summary.json, {} plots)",
-        plan.folder.display(),
+        folder.display(),
         plot_count
     );
     let best = report.refined.as_ref().or(report.best.as_ref());

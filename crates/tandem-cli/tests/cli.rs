@@ -1104,6 +1104,21 @@ fn model_coop_and_table_files_name_the_field_path() {
         table.replacen("\nmethod = \"dp\"", "\nmethod = \"old\"", 1),
     )
     .unwrap();
+    // The line of the planner's method, where a wrong planner is reported (column 10: the value).
+    let method_line = |text: &str| {
+        text.lines()
+            .position(|l| l.starts_with("method = "))
+            .unwrap()
+            + 1
+    };
+    let coop_dp = format!(
+        "coop_dp.toml:{}:10: planner.method = \"dp\": planner 'dp' plans a single arm; this scenario describes cooperating arms carrying an object, planned with lpp-ni, lpp-ra, old, old-ni",
+        method_line(&moon)
+    );
+    let table_old = format!(
+        "table_old.toml:{}:10: planner.method = \"old\": planner 'old' plans cooperating arms carrying an object; this scenario describes a robot with a positioning table, planned with dp",
+        method_line(&table)
+    );
     let cases: [(&str, &[&str], Vec<&str>); 6] = [
         (
             "arm_typo.toml",
@@ -1129,13 +1144,7 @@ fn model_coop_and_table_files_name_the_field_path() {
                 "planner.methd: unknown field 'methd' (did you mean 'method'?)",
             ],
         ),
-        (
-            "coop_dp.toml",
-            &[],
-            vec![
-                "coop_dp.toml: planner.method = 'dp': planner 'dp' plans a single arm; this scenario describes cooperating arms carrying an object, planned with lpp-ni, lpp-ra, old, old-ni",
-            ],
-        ),
+        ("coop_dp.toml", &[], vec![&coop_dp]),
         (
             "table_typo.toml",
             &[],
@@ -1144,13 +1153,7 @@ fn model_coop_and_table_files_name_the_field_path() {
                 "planner.methd: unknown field 'methd' (did you mean 'method'?)",
             ],
         ),
-        (
-            "table_old.toml",
-            &[],
-            vec![
-                "table_old.toml: planner.method = 'old': planner 'old' plans cooperating arms carrying an object; this scenario describes a robot with a positioning table, planned with dp",
-            ],
-        ),
+        ("table_old.toml", &[], vec![&table_old]),
     ];
     for (name, extra, expects) in cases {
         let f = dir.join(name);

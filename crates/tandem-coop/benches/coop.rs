@@ -15,8 +15,10 @@ fn system(file: &str) -> CoopSystem {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenarios")
         .join(file);
-    let l = load_scenario(path).unwrap();
-    l.spec.build(&l.dir).unwrap()
+    match tandem_scenario::Scenario::load(path).unwrap() {
+        tandem_scenario::Scenario::Coop(s) => s.system,
+        _ => panic!("{file} is not a cooperative scenario"),
+    }
 }
 
 fn bench(c: &mut Criterion) {

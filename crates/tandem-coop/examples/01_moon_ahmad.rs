@@ -1,15 +1,15 @@
-//! Solves a cooperative scenario (Moon & Ahmad's examples in `scenarios/moon_ahmad_*.toml`) and
-//! prints a summary or the JSON object `tandem solve --json` prints.
+//! Solves a cooperative scenario (Moon & Ahmad's examples in `scenarios/moon_ahmad_*.toml`,
+//! read by tandem-scenario) and prints a summary (`tandem solve <scenario> --json` prints the
+//! JSON object).
 //!
 //! ```text
 //! cargo run --release -p tandem-coop --example 01_moon_ahmad -- scenarios/moon_ahmad_5_1.toml \
-//!     [--method lpp-ni|lpp-ra|old|old-ni] [--json] [--repeat K] [--stages N] [--figures out.json]
+//!     [--method lpp-ni|lpp-ra|old|old-ni] [--repeat K] [--stages N] [--figures out.json]
 //! ```
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use tandem_coop::{
-    CoopPlan, ReportSettings, Timing, figure_data, load_scenario, plan, report, solve_json,
-};
+use tandem_coop::{CoopPlan, ReportSettings, figure_data, plan, report};
+use tandem_scenario::{Overrides, Scenario};
 
 fn main() {
     if let Err(e) = run() {
@@ -21,11 +21,10 @@ fn main() {
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let mut file = None;
-    let (mut method, mut json, mut repeat, mut stages, mut figures) = (None, false, 1, None, None);
+    let (mut method, mut repeat, mut stages, mut figures) = (None, 1, None, None);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--method" => method = args.next(),
-            "--json" => json = true,
             "--repeat" => repeat = args.next().ok_or("--repeat needs a number")?.parse()?,
             "--stages" => stages = Some(args.next().ok_or("--stages needs a number")?.parse()?),
             "--figures" => figures = args.next(),
@@ -33,32 +32,34 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             other => return Err(format!("unknown argument '{other}'").into()),
         }
     }
-    let file = file.ok_or("usage: 01_moon_ahmad <scenario.toml> [--method m] [--json]")?;
-    let loaded = load_scenario(&file)?;
-    let sys = loaded.spec.build(&loaded.dir)?;
-    let (m, mut st) = loaded.spec.plan_settings(method.as_deref())?;
-    if let Some(n) = stages {
-        st.stages = n;
-    }
+    let file = file.ok_or("usage: 01_moon_ahmad <scenario.toml> [--method m] [--stages N]")?;
+    let over = Overrides {
+        method,
+        gridpoints: stages,
+        ..Overrides::default()
+    };
+    let Scenario::Coop(scenario) = Scenario::load_with(&file, &over)? else {
+        return Err(format!("{file} is not a cooperative scenario").into());
+    };
+    let (name, sys, m) = (&scenario.name, &scenario.system, scenario.method);
     let plans: Vec<CoopPlan> = (0..repeat.max(1))
-        .map(|_| plan(&sys, m, &st))
+        .map(|_| plan(sys, m, &scenario.settings))
         .collect::<Result<_, _>>()?;
-    let timing = Timing::from_plans(&plans.iter().collect::<Vec<_>>());
     let last = plans.last().ok_or("no plan")?;
     let rep = last
         .profile()
-        .map(|_| report(&sys, last, &ReportSettings::default()))
+        .map(|_| report(sys, last, &ReportSettings::default()))
         .transpose()?;
-    let value = solve_json(&loaded.name, &sys, last, rep.as_ref(), timing)?;
     if let (Some(path), Some(rep)) = (figures, rep.as_ref()) {
-        let fig = figure_data(&format!("{} ({})", loaded.name, m.name()), &sys, last, rep)?;
+        let fig = figure_data(&format!("{name} ({})", m.name()), sys, last, rep)?;
         std::fs::write(&path, serde_json::to_string_pretty(&fig)?)?;
     }
-    if json {
-        println!("{}", serde_json::to_string(&value)?);
-        return Ok(());
-    }
-    println!("{}: {} ({:?})", loaded.name, m.name(), last.engine);
+    let median = |f: &dyn Fn(&CoopPlan) -> f64| {
+        let mut v: Vec<f64> = plans.iter().map(|p| f(p) * 1e3).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!("{name}: {} ({:?})", m.name(), last.engine);
     match (last.profile(), rep) {
         (Some(p), Some(rep)) => {
             println!(
@@ -71,10 +72,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             }
             println!(
                 "  compute time {:.3} ms (rows {:.3} ms, planner {:.3} ms), median of {}",
-                timing.solve_ms_median,
-                timing.rows_ms_median,
-                timing.planner_ms_median,
-                timing.repeats
+                median(&|p| p.rows_seconds + p.solve_seconds),
+                median(&|p| p.rows_seconds),
+                median(&|p| p.solve_seconds),
+                plans.len()
             );
             let c = &rep.check;
             println!(
@@ -106,7 +107,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 );
             }
         }
-        _ => println!("  {}", value["message"]),
+        _ => match &last.outcome {
+            tandem_topp::Outcome::Infeasible(inf) => println!("  infeasible: {}", inf.message),
+            tandem_topp::Outcome::Solved(_) => println!("  solved, not checked"),
+        },
     }
     Ok(())
 }

@@ -9,7 +9,7 @@
 //! ```
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use tandem_coop::{ReportSettings, figure_data, load_scenario, plan, plots, report};
+use tandem_coop::{ReportSettings, figure_data, plan, plots, report};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
@@ -22,14 +22,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let file = file.ok_or("usage: 02_figures <scenario.toml> [--method m] [--out folder]")?;
-    let l = load_scenario(&file)?;
-    let sys = l.spec.build(&l.dir)?;
-    let (m, st) = l.spec.plan_settings(method.as_deref())?;
-    let p = plan(&sys, m, &st)?;
-    let rep = report(&sys, &p, &ReportSettings::default())?;
-    let fig = figure_data(&format!("{} ({})", l.name, m.name()), &sys, &p, &rep)?;
+    let over = tandem_scenario::Overrides {
+        method,
+        ..Default::default()
+    };
+    let tandem_scenario::Scenario::Coop(s) = tandem_scenario::Scenario::load_with(&file, &over)?
+    else {
+        return Err(format!("{file} is not a cooperative scenario").into());
+    };
+    let (sys, m) = (&s.system, s.method);
+    let p = plan(sys, m, &s.settings)?;
+    let rep = report(sys, &p, &ReportSettings::default())?;
+    let fig = figure_data(&format!("{} ({})", s.name, m.name()), sys, &p, &rep)?;
     let formats = vec!["png".to_string(), "svg".to_string()];
-    for f in plots::write_figures(&fig, std::path::Path::new(&out), &l.name, &formats)? {
+    for f in plots::write_figures(&fig, std::path::Path::new(&out), &s.name, &formats)? {
         println!("{}", f.display());
     }
     Ok(())

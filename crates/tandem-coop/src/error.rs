@@ -5,7 +5,7 @@ use crate::Real;
 use thiserror::Error;
 
 /// Bad input to the cooperative planner: a malformed system, a grasp that does not fit the
-/// object, a path an arm cannot follow, a scenario file that cannot be read.
+/// object, a path an arm cannot follow.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum CoopError {
     /// A value out of its admissible range (NaN, negative mass, ...).
@@ -72,14 +72,6 @@ pub enum CoopError {
     /// The planner crate rejected an input.
     #[error("planner: {0}")]
     Topp(#[from] tandem_topp::ToppError),
-    /// A scenario file could not be read or parsed.
-    #[error("{location}: {message}")]
-    File {
-        /// File (and line:column where known).
-        location: String,
-        /// What is wrong.
-        message: String,
-    },
 }
 
 /// Shorthand result type of this crate.

@@ -2,7 +2,8 @@
 //!
 //! Time-optimal motion of several arms carrying one object along a given object path (Moon &
 //! Ahmad), for any number of arms and any arm model. User-level overview:
-//! `docs/coop.md`; scenario files: `docs/scenarios.md (section "Scenario files: cooperating arms")`.
+//! `docs/coop.md`; scenario files: `docs/scenarios.md (section "Scenario files: cooperating arms")`,
+//! read by `tandem-scenario`, which builds a [`CoopSystem`] from a file.
 //!
 //! ## The pipeline
 //!
@@ -34,12 +35,11 @@
 //!   one small LP over `(u, x, z)` per stage, warm-started) or, for load shares, whose stage set
 //!   is not a polyhedron, the stage bounds by root finding ([`ra::solve_ra_bounds`]); `old` is
 //!   the latter with OLD's line search.
-//! * **Outputs** ([`report()`] -> [`CoopReport`], [`solve_json`], [`figure_data`]): joint states,
+//! * **Outputs** ([`report()`] -> [`CoopReport`], [`figure_data`]): joint states,
 //!   torques against limits (recomputed independently with `rnea_with_wrenches`), end-effector
 //!   and internal forces, load shares, binding limits, and a [`CheckReport`] (the object's
 //!   Newton-Euler equation from the arms' own forward kinematics, torque and force limits).
-//! * **Scenarios** ([`load_scenario`], [`CoopScenario`]): the `[object]`, `[[arm]]`,
-//!   `[[grasp]]`, `[internal_forces]`, `[planner]` sections.
+//!   The JSON object `tandem solve --json` prints is the program's (tandem-cli).
 //!
 //! ## Readings and limits
 //!
@@ -57,12 +57,15 @@
 //! crate: it needs a feasibility-bracket variant that maps inadmissible points to `-inf`.
 //!
 //! ```no_run
-//! use tandem_coop::{CoopMethod, PlanSettings, load_scenario, plan};
-//! let l = load_scenario("scenarios/moon_ahmad_5_1.toml")?;
-//! let sys = l.spec.build(&l.dir)?;
-//! let p = plan(&sys, CoopMethod::LppRa, &PlanSettings::default())?;
+//! use tandem_coop::{CoopMethod, PlanSettings, plan};
+//! use tandem_scenario::Scenario;
+//! // The system of a scenario file (or built in code with `CoopSystemBuilder`).
+//! let Scenario::Coop(s) = Scenario::load("scenarios/moon_ahmad_5_1.toml")? else {
+//!     return Err("not a cooperative scenario".into());
+//! };
+//! let p = plan(&s.system, CoopMethod::LppRa, &PlanSettings::default())?;
 //! println!("{:.1} ms", p.duration * 1e3); // 339.0 ms
-//! # Ok::<(), tandem_coop::CoopError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 // Numerical kernels index several arrays with one index; iterator chains would hide that.
@@ -76,7 +79,6 @@ mod error;
 pub mod figures;
 mod forces;
 pub mod grid;
-pub mod json;
 pub mod lpp;
 pub mod ni;
 mod object;
@@ -88,7 +90,6 @@ pub mod ra;
 pub mod report;
 pub mod roots;
 pub mod rows;
-pub mod scenario;
 pub mod shares;
 mod system;
 
@@ -96,7 +97,6 @@ pub use arm::{Arm, ArmIk, Contact, Grasp};
 pub use error::{CoopError, Result};
 pub use figures::{FigureData, figure_data};
 pub use forces::{Component, ForceLimit, ForceModel, WrenchSpace};
-pub use json::{Timing, solve_json};
 pub use object::{MAX_COM_OFFSET, Object, ObjectPath, ObjectPoint, RequiredWrench};
 pub use oracle::{Bounder, CoopOracle, Engine, OneBound, PointBounds};
 pub use plan::{CoopMethod, CoopPlan, PlanSettings, engine_for, plan, plan_with};
@@ -105,6 +105,5 @@ pub use report::{
     report,
 };
 pub use rows::{CoopRow, ForceMap, LimitId, PointRows, build_rows};
-pub use scenario::{CoopScenario, LoadedScenario, load_scenario, parse_scenario};
 pub use shares::OldAlgorithm;
 pub use system::{ArmPoint, BuildSettings, CoopSystem, CoopSystemBuilder, SystemPoint, Workspace};

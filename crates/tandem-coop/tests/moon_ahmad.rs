@@ -202,29 +202,3 @@ fn every_plan_passes_the_independent_check() {
         }
     }
 }
-
-#[test]
-fn json_has_the_stable_fields() {
-    let (l, sys) = load("moon_ahmad_5_1.toml");
-    let p = solve(&sys, CoopMethod::LppRa);
-    let t = Timing::from_plans(&[&p]);
-    let v = solve_json(&l.name, &sys, &p, None, t).unwrap();
-    for f in [
-        "status",
-        "method",
-        "duration",
-        "gridpoints",
-        "sd_sq",
-        "switch_points",
-        "timing",
-        "check",
-        "load_shares",
-    ] {
-        assert!(v.get(f).is_some(), "missing {f}");
-    }
-    assert_eq!(v["status"], "optimal");
-    assert_eq!(v["method"], "lpp-ra");
-    assert_eq!(v["load_shares"].as_array().unwrap().len(), 2);
-    assert_eq!(v["load_shares"][0].as_array().unwrap().len(), 101);
-    assert_eq!(v["sd_sq"].as_array().unwrap().len(), 101);
-}

@@ -4,12 +4,12 @@
 mod common;
 use common::*;
 use tandem_coop::*;
+use tandem_scenario::coop::{ForceModelKind, OrientationKind};
 
 fn with_free_forces(file: &str) -> CoopSystem {
-    let l = load_scenario(scenarios().join(file)).unwrap();
-    let mut spec = l.spec.clone();
-    spec.internal_forces.model = "free".into();
-    spec.build(&l.dir).unwrap()
+    let (source, mut spec) = spec(file);
+    spec.internal_forces.model = ForceModelKind::Free;
+    spec.system(&source).unwrap()
 }
 
 #[test]
@@ -62,16 +62,15 @@ fn three_arms_lpp_and_old() {
 
 #[test]
 fn three_arms_with_a_turning_plate() {
-    let l = load_scenario(scenarios().join("coop_three_arms_plate.toml")).unwrap();
-    let mut spec = l.spec.clone();
-    spec.object.path.orientation.kind = "planar".into();
+    let (source, mut spec) = spec("coop_three_arms_plate.toml");
+    spec.object.path.orientation.kind = OrientationKind::Planar;
     spec.object.path.orientation.from = Some(0.0);
     spec.object.path.orientation.to = Some(0.3);
     spec.object.inertia.izz = 0.3;
     spec.object.inertia.iyy = 0.3;
-    let zero = spec.build(&l.dir).unwrap();
-    spec.internal_forces.model = "free".into();
-    let free = spec.build(&l.dir).unwrap();
+    let zero = spec.system(&source).unwrap();
+    spec.internal_forces.model = ForceModelKind::Free;
+    let free = spec.system(&source).unwrap();
     let old = solve(&zero, CoopMethod::Old);
     let old_ni = solve(&zero, CoopMethod::OldNi);
     let lpp_zero = solve(&zero, CoopMethod::LppRa);

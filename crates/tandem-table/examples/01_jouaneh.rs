@@ -1,5 +1,5 @@
-//! Jouaneh et al.'s robot and positioning table: runs a robot-and-table scenario file and prints what
-//! it found, as one JSON object with `--json` (the object `tandem solve <scenario> --json`
+//! Jouaneh et al.'s robot and positioning table: runs a robot-and-table scenario file (read by
+//! tandem-scenario) and prints what it found, as one JSON object with `--json` (the object `tandem solve <scenario> --json`
 //! prints: `splits`, `best`, `timing`, ...), else a readable summary; writes the plots (heat
 //! maps of time and energy over the split, joint speed and torque histories, the relative
 //! speed, and, when the scenario asks for them, the time-energy trade-off and the sharp-corner
@@ -11,7 +11,8 @@
 
 use std::io::Write;
 use std::sync::Mutex;
-use tandem_table::{Progress, load_table_scenario, plots, run_scenario};
+use tandem_scenario::Scenario;
+use tandem_table::{Progress, plots, run_searches};
 
 fn main() {
     if let Err(e) = run() {
@@ -27,8 +28,11 @@ fn run() -> Result<(), String> {
     let [file] = files.as_slice() else {
         return Err("usage: 01_jouaneh <scenario.toml> [--json]".into());
     };
-    let scenario = load_table_scenario(file).map_err(|e| e.to_string())?;
-    let plan = scenario.build().map_err(|e| e.to_string())?;
+    let Scenario::Table(scenario) = Scenario::load(file).map_err(|e| e.to_string())? else {
+        return Err(format!("{file} is not a robot-and-table scenario"));
+    };
+    let (plan, output) = (&scenario.plan, &scenario.output);
+    let folder = output.folder.clone().unwrap_or_default();
     // A one-line progress report on stderr (the CLI draws a bar from the same callback).
     let last = Mutex::new((String::new(), 0usize));
     let progress = |p: Progress| {
@@ -41,9 +45,9 @@ fn run() -> Result<(), String> {
             }
         }
     };
-    let report = run_scenario(&plan, &progress).map_err(|e| e.to_string())?;
+    let report = run_searches(plan, &progress).map_err(|e| e.to_string())?;
     eprintln!();
-    let written = plots::write_report_plots(&report, &plan.folder, &plan.plots)?;
+    let written = plots::write_report_plots(&report, &folder, &output.plots)?;
     if json {
         println!(
             "{}",

@@ -4,8 +4,8 @@
 use crate::Real;
 use thiserror::Error;
 
-/// Bad input: a malformed scenario or model file, devices that do not fit the robot-and-table
-/// system, settings out of range, or an error of the crates below.
+/// Bad input: devices that do not fit the robot-and-table system, settings out of range, or an
+/// error of the crates below (a malformed model file, bad geometry).
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum TableError {
     /// A value is out of its allowed range.
@@ -26,22 +26,6 @@ pub enum TableError {
         device: String,
         /// What is wrong.
         reason: String,
-    },
-    /// A scenario file is malformed (with `file:line:column` where known).
-    #[error("{location}: {message}")]
-    Scenario {
-        /// `file`, or `file:line:column`.
-        location: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A file could not be read or written.
-    #[error("{path}: {message}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The operating system's message.
-        message: String,
     },
     /// An error of the model crate (a malformed model file).
     #[error(transparent)]

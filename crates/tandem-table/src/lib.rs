@@ -7,7 +7,8 @@
 //! it (a *split*), the DP of `tandem-topp` finds the near time- and/or energy-optimal motion
 //! under both devices' joint speed and torque limits (constant or falling with motor speed); a
 //! search over splits finds the best one. User-level docs: `docs/table.md` (the paper's
-//! example, figures) and `docs/scenarios.md (section "Scenario files: a robot with a positioning table")` (scenario sections).
+//! example, figures) and `docs/scenarios.md (section "Scenario files: a robot with a positioning table")` (scenario sections, read by
+//! `tandem-scenario`, which builds a [`SearchPlan`] from a file).
 //!
 //! ## The pieces, in pipeline order
 //!
@@ -42,10 +43,10 @@
 //!   search over the knot values from the best constant split, so never worse than it); the
 //!   time-energy trade-off ([`Study::pareto`]); the sharp-corner strategy over sharpness values
 //!   ([`Study::sharp_corner`]).
-//! * **Scenarios and reports** ([`scenario`], [`run_scenario`], [`Report`]): the `[table]` and
-//!   `[split]` sections of a scenario file and the subset of the CLI's other sections a study
-//!   reads; the JSON object `tandem solve --json` prints (`splits`, `best`, `timing`, ...); plots
-//!   (feature `plots`, module `plots`).
+//! * **Searches and reports** ([`SearchPlan`], [`run_searches`], [`Report`]): a study and the
+//!   searches to run on it, run into one report, the JSON object `tandem solve --json` prints
+//!   (`splits`, `best`, `timing`, ...); plots of a report (feature `plots`, module `plots`).
+//!   Scenario files are not read here: `tandem-scenario` reads them into a [`SearchPlan`].
 //!
 //! ## Why the varying split is a search over smooth profiles
 //!
@@ -87,7 +88,6 @@ mod plan;
 #[cfg(feature = "plots")]
 pub mod plots;
 mod run;
-pub mod scenario;
 mod search;
 mod split;
 mod system;
@@ -99,8 +99,9 @@ pub use plan::{
     Histories, Plan, PlanSettings, SplitOutcome, SplitStatus, TimeOptimum, histories, motion_grid,
     plan_motion, time_optimum,
 };
-pub use run::{Best, CrossCheck, ProfileEntry, Report, Timing, VaryingReport, run_scenario};
-pub use scenario::{TableScenario, load_table_scenario, parse_table_scenario};
+pub use run::{
+    Best, CrossCheck, ProfileEntry, Report, SearchPlan, Timing, VaryingReport, run_searches,
+};
 pub use search::{
     CornerEntry, GridSearch, MAX_KNOTS, ParetoEntry, Phase, Progress, ProgressFn, RefineSettings,
     Refinement, SplitGrid, Study, VaryingOutcome, VaryingSettings, best_index, no_progress,

@@ -1,15 +1,47 @@
-//! Running a scenario: the grid search, refinement, varying split, cross-check, trade-off and
-//! sharp-corner strategy it asks for, collected into one [`Report`] (serialized as the JSON
-//! object `tandem solve --json` prints for a robot-and-table scenario).
+//! Running the searches of a study ([`SearchPlan`]): the grid search, refinement, varying
+//! split, cross-check, trade-off and sharp-corner strategy, collected into one [`Report`]
+//! (serialized as the JSON object `tandem solve --json` prints for a robot-and-table
+//! scenario).
 
 use crate::Real;
 use crate::error::Result;
 use crate::plan::{Histories, SplitOutcome, TimeOptimum, histories};
-use crate::scenario::ScenarioPlan;
-use crate::search::{CornerEntry, GridSearch, ParetoEntry, ProgressFn, Refinement, VaryingOutcome};
+use crate::search::{
+    CornerEntry, GridSearch, ParetoEntry, ProgressFn, RefineSettings, Refinement, SplitGrid, Study,
+    VaryingOutcome, VaryingSettings,
+};
 use crate::split::Split;
+use nalgebra::Vector3;
 use serde::Serialize;
 use std::time::Instant;
+
+/// A study and the searches to run on it ([`run_searches`]).
+#[derive(Clone, Debug)]
+pub struct SearchPlan {
+    /// Names the report (its `scenario` field).
+    pub name: String,
+    /// Describes it.
+    pub description: Option<String>,
+    /// The study (system, relative path, planner settings).
+    pub study: Study,
+    /// The split grid.
+    pub grid: SplitGrid,
+    /// The refinement, if any.
+    pub refine: Option<RefineSettings>,
+    /// The varying split, if any.
+    pub varying: Option<VaryingSettings>,
+    /// Splits `(a, b)` whose histories are kept for plots.
+    pub profiles: Vec<(Real, Real)>,
+    /// Energy weights (1/J) of the trade-off.
+    pub pareto: Vec<Real>,
+    /// The sharp corner `[S, V, E]` (m) and the sharpness values (1/m^2) of the strategy, if
+    /// any.
+    pub sharp_corner: Option<([Vector3<Real>; 3], Vec<Real>)>,
+    /// Stages of the sharp-corner strategy's plans.
+    pub corner_stages: usize,
+    /// Compare the DP with the exact time optimum at the best split ([`Study::time_optimum`]).
+    pub cross_check: bool,
+}
 
 /// A split and its result, as `best` reports it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -187,7 +219,7 @@ fn ms(t: Instant) -> Real {
 }
 
 /// Runs everything `plan` asks for, reporting progress.
-pub fn run_scenario(plan: &ScenarioPlan, progress: ProgressFn) -> Result<Report> {
+pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
     let t_all = Instant::now();
     let study = &plan.study;
     let mut timing = Timing {
@@ -218,7 +250,7 @@ pub fn run_scenario(plan: &ScenarioPlan, progress: ProgressFn) -> Result<Report>
     timing.varying_ms = ms(t);
     let t = Instant::now();
     let mut cross_check = Vec::new();
-    if let (Some(b), false) = (&best_constant, plan.compare.is_empty()) {
+    if let (Some(b), true) = (&best_constant, plan.cross_check) {
         let split = Split::constant(b.a, b.b);
         let time_only = study.with_dp(tandem_topp::planners::dp::DpSettings {
             energy_weight: 0.0,

@@ -7,12 +7,11 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
-use std::path::Path;
 use std::sync::Arc;
 use tandem_path::Line;
 use tandem_table::{
     RefineSettings, SharpCorner, Split, SplitGrid, SplitStatus, TableError, TorqueLaw,
-    VaryingSettings, no_progress, parse_table_scenario,
+    VaryingSettings, no_progress,
 };
 
 #[test]
@@ -161,51 +160,4 @@ fn a_clothoid_pair_that_does_not_fit_is_reported_not_fatal() {
             .contains("does not fit")
     );
     assert!(e[1].coordinated.is_solved());
-}
-
-const GOOD: &str = r#"
-[robot]
-model = "jouaneh_robot.toml"
-[table]
-model = "jouaneh_table.toml"
-[path]
-shape = "line"
-points = [[0.60, -0.15, 0.80], [0.90, 0.15, 0.80]]
-"#;
-
-fn parse(text: &str) -> Result<tandem_table::scenario::ScenarioPlan, TableError> {
-    let file = scenario_file("virtual.toml");
-    parse_table_scenario(text, Path::new(&file))?.build()
-}
-
-#[test]
-fn scenario_errors_name_the_field_and_place() {
-    assert!(parse(GOOD).is_ok());
-    let e = parse(&GOOD.replace("shape = \"line\"", "shape = \"line\"\nshpae = 3")).unwrap_err();
-    let m = e.to_string();
-    assert!(m.contains("virtual.toml:8:") && m.contains("shpae"), "{m}");
-    let e = parse(&GOOD.replace("\"line\"", "\"lnie\"")).unwrap_err();
-    assert!(
-        e.to_string().contains("path.shape") && e.to_string().contains("line"),
-        "{e}"
-    );
-    let e = parse(&format!("{GOOD}[limits]\ntorque_speed = \"linear\"\n")).unwrap_err();
-    assert!(e.to_string().contains("limits.torque_speed"), "{e}");
-    let e = parse(&format!(
-        "{GOOD}[split]\na = {{ from = 0, to = 1, step = -0.1 }}\n"
-    ))
-    .unwrap_err();
-    assert!(e.to_string().contains("step"), "{e}");
-    let e = parse(&format!("{GOOD}[split]\nsharpness = [500]\n")).unwrap_err();
-    assert!(e.to_string().contains("sharp corner"), "{e}");
-    let e = parse(&GOOD.replace("jouaneh_table.toml", "missing_table.toml")).unwrap_err();
-    assert!(e.to_string().contains("missing_table.toml"), "{e}");
-    let e = parse(&GOOD.replace("jouaneh_table.toml", "jouaneh_robot.toml")).unwrap_err();
-    assert!(matches!(e, TableError::Device { .. }), "{e}");
-    let e = parse(&format!("{GOOD}[planner]\ngridpoints = 0\n")).unwrap_err();
-    assert!(e.to_string().contains("gridpoints"), "{e}");
-    let e = parse(&format!("{GOOD}[planner]\nmethod = \"ra\"\n")).unwrap_err();
-    assert!(e.to_string().contains("planner.method"), "{e}");
-    let e = parse(&format!("{GOOD}[planner.dp]\ntime_weight = -1.0\n")).unwrap_err();
-    assert!(e.to_string().contains("time_weight"), "{e}");
 }

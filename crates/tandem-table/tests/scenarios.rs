@@ -1,72 +1,30 @@
-//! The bundled scenario files: every `scenarios/jouaneh_*.toml` study builds, and a reduced run
-//! gives the JSON object the CLI prints (`splits` with `a`, `b`, `status`, `duration`,
-//! `energy`; `best`; `timing`).
+//! A bundled scenario file (read by tandem-scenario): a reduced run gives the JSON object the
+//! CLI prints (`splits` with `a`, `b`, `status`, `duration`, `energy`; `best`; `timing`).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 
 use common::*;
-use tandem_table::{SplitGrid, load_table_scenario, no_progress, run_scenario};
-
-const SCENARIOS: [&str; 6] = [
-    "jouaneh_line_constant.toml",
-    "jouaneh_line_variable.toml",
-    "jouaneh_line_time_energy.toml",
-    "jouaneh_corner30.toml",
-    "jouaneh_corner60.toml",
-    "jouaneh_corner90.toml",
-];
-
-#[test]
-fn every_bundled_scenario_builds() {
-    for name in SCENARIOS {
-        let plan = load_table_scenario(scenario_file(name))
-            .unwrap()
-            .build()
-            .unwrap();
-        assert_eq!(plan.name, name.trim_end_matches(".toml"));
-        assert_eq!(plan.study.settings.stages, 30);
-        if name.starts_with("jouaneh_line_") {
-            assert_eq!(plan.grid, SplitGrid::uniform(11), "{name}");
-        }
-        if name.starts_with("jouaneh_corner") {
-            assert_eq!(plan.sharp_corner.as_ref().unwrap().1.len(), 6, "{name}");
-        }
-    }
-    let constant = load_table_scenario(scenario_file("jouaneh_line_constant.toml"))
-        .unwrap()
-        .build()
-        .unwrap();
-    assert_eq!(
-        constant.study.system.limits().torque_law,
-        tandem_table::TorqueLaw::Constant
-    );
-    let variable = load_table_scenario(scenario_file("jouaneh_line_variable.toml"))
-        .unwrap()
-        .build()
-        .unwrap();
-    assert_eq!(
-        variable.study.system.limits().torque_law,
-        tandem_table::TorqueLaw::Model
-    );
-}
+use tandem_scenario::Scenario;
+use tandem_table::{SplitGrid, no_progress, run_searches};
 
 #[test]
 fn a_reduced_run_gives_the_json_the_cli_prints() {
-    let mut plan = load_table_scenario(scenario_file("jouaneh_corner90.toml"))
-        .unwrap()
-        .build()
-        .unwrap();
+    let Scenario::Table(scenario) = Scenario::load(scenario_file("jouaneh_corner90.toml")).unwrap()
+    else {
+        panic!("not a robot-and-table scenario");
+    };
+    let mut plan = scenario.plan;
     plan.grid = SplitGrid::uniform(3);
     plan.varying = None;
     plan.refine = None;
     plan.pareto = vec![0.0, 0.01];
-    plan.compare = vec!["ni".into()];
+    plan.cross_check = true;
     if let Some((_, ks)) = &mut plan.sharp_corner {
         ks.truncate(2);
     }
-    let report = run_scenario(&plan, &no_progress).unwrap();
+    let report = run_searches(&plan, &no_progress).unwrap();
     let json = serde_json::to_value(&report).unwrap();
     let splits = json["splits"].as_array().unwrap();
     assert_eq!(splits.len(), 9);

@@ -6,10 +6,22 @@ pub fn scenarios() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
 }
 
-pub fn load(name: &str) -> (LoadedScenario, CoopSystem) {
-    let l = load_scenario(scenarios().join(name)).unwrap();
-    let sys = l.spec.build(&l.dir).unwrap();
-    (l, sys)
+/// The name and system of a bundled cooperative scenario (read by tandem-scenario).
+pub fn load(name: &str) -> (String, CoopSystem) {
+    let (source, spec) = spec(name);
+    let name = source.name(spec.name.as_deref());
+    let sys = spec.system(&source).unwrap();
+    (name, sys)
+}
+
+/// A bundled cooperative scenario file as written, to edit before building it with
+/// `spec.system(&source)`.
+pub fn spec(name: &str) -> (tandem_scenario::SourceFile, tandem_scenario::coop::CoopFile) {
+    let file = tandem_scenario::ScenarioFile::read(scenarios().join(name)).unwrap();
+    match file.spec {
+        tandem_scenario::Spec::Coop(spec) => (file.source, *spec),
+        _ => panic!("{name} is not a cooperative scenario"),
+    }
 }
 
 pub fn solve(sys: &CoopSystem, m: CoopMethod) -> CoopPlan {

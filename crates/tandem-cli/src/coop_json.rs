@@ -1,24 +1,19 @@
 //! The JSON object `tandem solve --json` prints for a cooperative scenario (the single-arm
 //! fields plus `load_shares`). Field names are stable: results are checked from outside.
 
-use crate::Real;
-use crate::error::Result;
-use crate::plan::CoopPlan;
-use crate::report::{CoopReport, ReportSettings, report};
-use crate::rows::LimitId;
-use crate::system::CoopSystem;
+use crate::exit::CliError;
 use serde::Serialize;
+use tandem_coop::{CheckReport, CoopPlan, CoopReport, CoopSystem, LimitId, ReportSettings, report};
+use tandem_model::Real;
 use tandem_topp::{Binding, Outcome, SwitchKind};
 
-/// Timing of repeated solves (ms).
+/// Timing of repeated solves (ms): rows plus solve (median, minimum, repeats, as for a single
+/// arm), and the two parts' medians.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Timing {
-    /// Median over the repeats of rows plus solve.
-    pub solve_ms_median: Real,
-    /// Minimum over the repeats.
-    pub solve_ms_min: Real,
-    /// Number of repeats.
-    pub repeats: usize,
+    /// Rows plus solve.
+    #[serde(flatten)]
+    pub total: tandem_scenario::plan::Timing,
     /// Median of the row building (dynamics on the grid) alone; 0 for NI.
     pub rows_ms_median: Real,
     /// Median of the planner alone.
@@ -28,24 +23,13 @@ pub struct Timing {
 impl Timing {
     /// From the plans of repeated solves.
     pub fn from_plans(plans: &[&CoopPlan]) -> Self {
-        let med = |mut v: Vec<Real>| -> Real {
-            v.sort_by(|a, b| a.total_cmp(b));
-            match v.len() {
-                0 => 0.0,
-                n if n % 2 == 1 => v[n / 2],
-                n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-            }
+        let seconds = |f: fn(&CoopPlan) -> Real| -> tandem_scenario::plan::Timing {
+            tandem_scenario::plan::Timing::from_seconds(plans.iter().map(|p| f(p)).collect())
         };
-        let total: Vec<Real> = plans
-            .iter()
-            .map(|p| (p.rows_seconds + p.solve_seconds) * 1e3)
-            .collect();
         Self {
-            solve_ms_median: med(total.clone()),
-            solve_ms_min: total.iter().copied().fold(Real::INFINITY, Real::min),
-            repeats: plans.len(),
-            rows_ms_median: med(plans.iter().map(|p| p.rows_seconds * 1e3).collect()),
-            planner_ms_median: med(plans.iter().map(|p| p.solve_seconds * 1e3).collect()),
+            total: seconds(|p| p.rows_seconds + p.solve_seconds),
+            rows_ms_median: seconds(|p| p.rows_seconds).solve_ms_median,
+            planner_ms_median: seconds(|p| p.solve_seconds).solve_ms_median,
         }
     }
 }
@@ -65,7 +49,7 @@ struct SolvedJson<'a> {
     switch_point_kinds: Vec<SwitchKind>,
     binding: Vec<String>,
     timing: Timing,
-    check: crate::report::CheckReport,
+    check: CheckReport,
     load_shares: &'a [Vec<Real>],
     arms: Vec<&'a str>,
 }
@@ -90,14 +74,15 @@ pub fn solve_json(
     plan: &CoopPlan,
     rep: Option<&CoopReport>,
     timing: Timing,
-) -> Result<serde_json::Value> {
+) -> Result<serde_json::Value, CliError> {
     match &plan.outcome {
         Outcome::Solved(p) => {
             let owned;
             let rep = match rep {
                 Some(r) => r,
                 None => {
-                    owned = report(sys, plan, &ReportSettings::default())?;
+                    owned = report(sys, plan, &ReportSettings::default())
+                        .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
                     &owned
                 }
             };
@@ -119,7 +104,7 @@ pub fn solve_json(
                 load_shares: &rep.load_shares,
                 arms: sys.arms.iter().map(|a| a.name.as_str()).collect(),
             };
-            serde_json::to_value(&out).map_err(|e| crate::CoopError::Unsupported(e.to_string()))
+            serde_json::to_value(&out).map_err(|e| CliError::internal(e.to_string()))
         }
         Outcome::Infeasible(inf) => {
             let limit = inf.constraint.clone();
@@ -151,4 +136,72 @@ fn split_limit(name: &str) -> (Option<String>, Option<String>) {
     let rest = name.find("].").map(|k| &name[k + 2..]);
     let joint = rest.and_then(inner);
     (arm, joint)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tandem_coop::{CoopMethod, PlanSettings, plan};
+    use tandem_scenario::{ScenarioFile, SourceFile, Spec};
+
+    /// The name and system of `moon_ahmad_5_1.toml` edited by `edit`.
+    fn moon(edit: impl Fn(String) -> String) -> (String, CoopSystem) {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let text = std::fs::read_to_string(dir.join("moon_ahmad_5_1.toml")).unwrap();
+        let source = SourceFile::new(&dir.join("moon_ahmad_5_1.toml"), edit(text));
+        let file = ScenarioFile::parse(source).unwrap();
+        let Spec::Coop(spec) = &file.spec else {
+            panic!("not a cooperative scenario");
+        };
+        let name = file.source.name(spec.name.as_deref());
+        (name, spec.system(&file.source).unwrap())
+    }
+
+    #[test]
+    fn json_has_the_stable_fields() {
+        let (name, sys) = moon(|t| t);
+        let p = plan(&sys, CoopMethod::LppRa, &PlanSettings::default()).unwrap();
+        assert!(p.profile().is_some(), "{:?}", p.outcome);
+        let t = Timing::from_plans(&[&p]);
+        let v = solve_json(&name, &sys, &p, None, t).unwrap();
+        for f in [
+            "status",
+            "method",
+            "duration",
+            "gridpoints",
+            "sd_sq",
+            "switch_points",
+            "timing",
+            "check",
+            "load_shares",
+        ] {
+            assert!(v.get(f).is_some(), "missing {f}");
+        }
+        assert_eq!(v["status"], "optimal");
+        assert_eq!(v["method"], "lpp-ra");
+        assert_eq!(v["load_shares"].as_array().unwrap().len(), 2);
+        assert_eq!(v["load_shares"][0].as_array().unwrap().len(), 101);
+        assert_eq!(v["sd_sq"].as_array().unwrap().len(), 101);
+    }
+
+    /// A 40 kg bar: every planner reports it infeasible, and the JSON names the arm, the joint
+    /// and the gridpoint.
+    #[test]
+    fn infeasible_json_names_the_gridpoint_arm_and_joint() {
+        let (_, sys) = moon(|t| t.replace("mass = 2.0", "mass = 40.0"));
+        for m in [
+            CoopMethod::LppRa,
+            CoopMethod::LppNi,
+            CoopMethod::Old,
+            CoopMethod::OldNi,
+        ] {
+            let p = plan(&sys, m, &PlanSettings::default()).unwrap();
+            assert!(p.profile().is_none(), "{m:?} solved a 40 kg bar");
+            let v = solve_json("heavy", &sys, &p, None, Timing::from_plans(&[&p])).unwrap();
+            assert_eq!(v["status"], "infeasible");
+            assert!(v["arm"].as_str().unwrap().starts_with("robot"));
+            assert!(v["joint"].as_str().unwrap().starts_with("joint"));
+            assert!(v["gridpoint"].as_u64().is_some());
+        }
+    }
 }

@@ -1,6 +1,7 @@
-//! Running the planners of tandem-topp on a problem, with timing.
+//! Running the planners of tandem-topp on a single arm's problem, with timing, and the rule
+//! that a grid plan stalled on a stage is infeasible on that grid (for every kind of system).
 
-use crate::exit::CliError;
+use crate::error::{Result, ScenarioError};
 use serde::Serialize;
 use std::time::Instant;
 use tandem_topp::planners::dp::{DpSettings, solve_dp_rows};
@@ -65,8 +66,8 @@ pub struct PlanRun {
 }
 
 /// Maps a planner error: unsupported problem types and bad values are the user's input.
-pub fn planner_error(method: Method, e: ToppError) -> CliError {
-    CliError::input(format!("planner {}: {e}", method.name()))
+fn planner_error(method: Method, e: ToppError) -> ScenarioError {
+    ScenarioError::input(format!("planner {}: {e}", method.name()))
 }
 
 /// Runs `method` on `problem` over `grid`, `repeats` times (at least once); reports the last
@@ -77,10 +78,8 @@ pub fn run_planner(
     method: Method,
     dp: &DpSettings,
     repeats: usize,
-) -> Result<PlanRun, CliError> {
-    let mut times = Vec::with_capacity(repeats.max(1));
-    let mut last = None;
-    for _ in 0..repeats.max(1) {
+) -> Result<PlanRun> {
+    let once = || -> Result<(Outcome, Option<DpInfo>, f64)> {
         let start = Instant::now();
         let (outcome, info) = match method {
             Method::Ra => (
@@ -109,10 +108,15 @@ pub fn run_planner(
                 None,
             ),
         };
-        times.push(start.elapsed().as_secs_f64());
-        last = Some((outcome, info));
+        Ok((outcome, info, start.elapsed().as_secs_f64()))
+    };
+    let (mut outcome, mut dp, first) = once()?;
+    let mut times = vec![first];
+    for _ in 1..repeats {
+        let (o, d, t) = once()?;
+        (outcome, dp) = (o, d);
+        times.push(t);
     }
-    let (outcome, dp) = last.ok_or_else(|| CliError::internal("no solve was run"))?;
     let outcome = match stalled_stage(&outcome) {
         Some(stall) => Outcome::Infeasible(stall),
         None => outcome,

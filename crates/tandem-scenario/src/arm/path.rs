@@ -1,8 +1,9 @@
 //! `[path]` -> a joint path: a spline through joint waypoints, or a Cartesian path of the tool
 //! lifted to joint space by inverse kinematics (tandem-path).
 
-use crate::exit::CliError;
-use crate::scenario::{PathSpec, Scenario};
+use crate::error::{Result, ScenarioError};
+use crate::sections::{PathSpec, finite, keyword, not_here};
+use crate::source::SourceFile;
 use nalgebra::{Rotation3, Vector3};
 use std::sync::Arc;
 use tandem_model::{FrameId, Model, Transform, frame_placement};
@@ -27,43 +28,33 @@ pub struct BuiltPath {
     pub description: String,
 }
 
-fn check_finite(
-    scenario: &Scenario,
-    at: &Spanned<impl Sized>,
-    what: &str,
-    v: &[f64],
-) -> Result<(), CliError> {
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        return Err(scenario.error_at(at, format!("{what}[{i}] = {x}: must be a finite number")));
-    }
-    Ok(())
-}
-
 /// Builds the path of `[path]` for `model`. `grid_hint` are parameters where a lifted path
 /// must be exact (the planner's uniform grid), empty when unknown.
 pub fn build_path(
-    scenario: &Scenario,
+    source: &SourceFile,
     spec: &Spanned<PathSpec>,
     model: &Model,
     grid_hint: &[f64],
-) -> Result<BuiltPath, CliError> {
+) -> Result<BuiltPath> {
     let p = spec.get_ref();
-    let kind = match p.kind.as_deref() {
-        Some("joint") => "joint",
-        Some("cartesian") => "cartesian",
-        Some(other) => {
-            return Err(scenario.error_at(
-                spec,
-                format!(
-                    "path.kind = '{other}': expected \"joint\" or \"cartesian\"{}",
-                    crate::suggest::did_you_mean(other, &["joint", "cartesian"])
-                ),
-            ));
-        }
+    not_here(
+        source,
+        "path",
+        &[
+            ("corner", p.corner.is_some()),
+            ("angle_deg", p.angle_deg.is_some()),
+            ("length", p.length.is_some()),
+            ("opening", p.opening.is_some()),
+            ("normal", p.normal.is_some()),
+        ],
+        "belongs to the corner path of a robot with a positioning table (shape = \"corner\"), not to a single arm's path",
+    )?;
+    let kind = match &p.kind {
+        Some(k) => keyword(source, "path.kind", k, &["joint", "cartesian"])?,
         None if p.waypoints.is_some() => "joint",
         None if p.points.is_some() => "cartesian",
         None => {
-            return Err(scenario.error_at(
+            return Err(source.error_at(
                 spec,
                 "[path]: give joint `waypoints` (a joint path) or Cartesian `points` (see docs/scenarios.md)",
             ));
@@ -73,14 +64,16 @@ pub fn build_path(
         for (name, given) in [
             ("shape", p.shape.is_some()),
             ("points", p.points.is_some()),
+            ("relative", p.relative.is_some()),
             ("blend", p.blend.is_some()),
             ("frame", p.frame.is_some()),
             ("tool", p.tool.is_some()),
             ("start", p.start.is_some()),
             ("orientation", p.orientation.is_some()),
+            ("ik", p.ik.is_some()),
         ] {
             if given {
-                return Err(scenario.error_at(
+                return Err(source.error_at(
                     spec,
                     format!(
                         "path.{name} belongs to Cartesian paths, but this path has kind = \"joint\""
@@ -88,7 +81,7 @@ pub fn build_path(
                 ));
             }
         }
-        joint_path(scenario, spec, model)
+        joint_path(source, spec, model)
     } else {
         for (name, given) in [
             ("waypoints", p.waypoints.is_some()),
@@ -96,7 +89,7 @@ pub fn build_path(
             ("spline", p.spline.is_some()),
         ] {
             if given {
-                return Err(scenario.error_at(
+                return Err(source.error_at(
                     spec,
                     format!(
                         "path.{name} belongs to joint paths, but this path has kind = \"cartesian\""
@@ -104,23 +97,19 @@ pub fn build_path(
                 ));
             }
         }
-        cartesian_path(scenario, spec, model, grid_hint)
+        cartesian_path(source, spec, model, grid_hint)
     }
 }
 
-fn joint_path(
-    scenario: &Scenario,
-    spec: &Spanned<PathSpec>,
-    model: &Model,
-) -> Result<BuiltPath, CliError> {
+fn joint_path(source: &SourceFile, spec: &Spanned<PathSpec>, model: &Model) -> Result<BuiltPath> {
     let p = spec.get_ref();
     let n = model.dof();
     let Some(wp) = &p.waypoints else {
-        return Err(scenario.error_at(spec, "[path]: a joint path needs `waypoints`"));
+        return Err(source.error_at(spec, "[path]: a joint path needs `waypoints`"));
     };
     let rows = wp.get_ref();
     if rows.len() < 2 {
-        return Err(scenario.error_at(
+        return Err(source.error_at(
             wp,
             format!(
                 "path.waypoints: {} waypoint(s) given, at least 2 needed",
@@ -130,7 +119,7 @@ fn joint_path(
     }
     for (k, row) in rows.iter().enumerate() {
         if row.len() != n {
-            return Err(scenario.error_at(
+            return Err(source.error_at(
                 wp,
                 format!(
                     "path.waypoints[{k}] has {} entries, the robot '{}' has {n} joints ({})",
@@ -140,11 +129,11 @@ fn joint_path(
                 ),
             ));
         }
-        check_finite(scenario, wp, &format!("path.waypoints[{k}]"), row)?;
+        finite(source, &format!("path.waypoints[{k}]"), row)?;
         for (j, q) in row.iter().enumerate() {
             let l = model.joint(j).limits;
             if *q < l.lower - 1e-12 || *q > l.upper + 1e-12 {
-                return Err(scenario.error_at(
+                return Err(source.error_at(
                     wp,
                     format!(
                         "path.waypoints[{k}][{j}] = {q} is outside the position limits [{}, {}] of joint '{}'",
@@ -159,7 +148,7 @@ fn joint_path(
     let knots = match &p.knots {
         Some(k) => {
             if k.get_ref().len() != rows.len() {
-                return Err(scenario.error_at(
+                return Err(source.error_at(
                     k,
                     format!(
                         "path.knots has {} entries, path.waypoints {}",
@@ -168,24 +157,23 @@ fn joint_path(
                     ),
                 ));
             }
-            check_finite(scenario, k, "path.knots", k.get_ref())?;
+            finite(source, "path.knots", k.get_ref())?;
             k.get_ref().clone()
         }
         None => uniform_knots(rows.len()),
     };
-    let spline = p
-        .spline
-        .as_ref()
-        .map(|s| s.get_ref().as_str())
-        .unwrap_or("not_a_knot");
-    let path_err = |e: tandem_path::PathError| {
-        let at: &Spanned<_> = p.knots.as_ref().map_or(wp, |_| wp);
-        scenario.error_at(at, format!("path: {e}"))
+    let spline = match &p.spline {
+        None => "not_a_knot",
+        Some(s) if s.get_ref() == "cubic" => "cubic",
+        Some(s) => keyword(
+            source,
+            "path.spline",
+            s,
+            &["not_a_knot", "natural", "clamped", "linear"],
+        )?,
     };
+    let path_err = |e: tandem_path::PathError| source.error_at(wp, format!("path: {e}"));
     let path: Arc<dyn Path> = match spline {
-        "not_a_knot" | "cubic" => {
-            Arc::new(CubicSpline::not_a_knot(&knots, rows).map_err(path_err)?)
-        }
         "natural" => Arc::new(CubicSpline::natural(&knots, rows).map_err(path_err)?),
         "clamped" => {
             let zero = vec![0.0; n];
@@ -206,17 +194,8 @@ fn joint_path(
             }
             Arc::new(PiecewisePolynomial::from_scipy(&knots, &[slope, offset]).map_err(path_err)?)
         }
-        other => {
-            let at = p.spline.as_ref().map_or(spec.span(), |s| s.span());
-            return Err(CliError::input(format!(
-                "{}: path.spline = '{other}': expected \"not_a_knot\", \"natural\", \"clamped\" or \"linear\"{}",
-                scenario.location(at.start),
-                crate::suggest::did_you_mean(
-                    other,
-                    &["not_a_knot", "natural", "clamped", "linear"]
-                )
-            )));
-        }
+        // "not_a_knot" (or "cubic"), the rest keyword() admits.
+        _ => Arc::new(CubicSpline::not_a_knot(&knots, rows).map_err(path_err)?),
     };
     Ok(BuiltPath {
         path,
@@ -229,11 +208,11 @@ fn joint_path(
 }
 
 fn cartesian_path(
-    scenario: &Scenario,
+    source: &SourceFile,
     spec: &Spanned<PathSpec>,
     model: &Model,
     grid_hint: &[f64],
-) -> Result<BuiltPath, CliError> {
+) -> Result<BuiltPath> {
     let p = spec.get_ref();
     let n = model.dof();
     let frame_name = match &p.frame {
@@ -243,7 +222,7 @@ fn cartesian_path(
             .and_then(|id| model.frame(id).ok())
             .map(|f| f.name.clone())
             .ok_or_else(|| {
-                scenario.error_at(
+                source.error_at(
                     spec,
                     "path.frame: the model has no link to use as tool frame",
                 )
@@ -253,21 +232,21 @@ fn cartesian_path(
         let names: Vec<String> = model.frames().iter().map(|f| f.name.clone()).collect();
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
         let at = p.frame.as_ref().map_or(spec.span(), |f| f.span());
-        CliError::input(format!(
+        ScenarioError::input(format!(
             "{}: path.frame = '{frame_name}': the robot has no such frame{}; frames: {}",
-            scenario.location(at.start),
+            source.location(at.start),
             crate::suggest::did_you_mean(&frame_name, &refs),
             names.join(", ")
         ))
     })?;
     let Some(start) = &p.start else {
-        return Err(scenario.error_at(
+        return Err(source.error_at(
             spec,
             format!("[path]: a Cartesian path needs `start`, the joint configuration the inverse kinematics starts from ({n} numbers)"),
         ));
     };
     if start.get_ref().len() != n {
-        return Err(scenario.error_at(
+        return Err(source.error_at(
             start,
             format!(
                 "path.start has {} entries, the robot '{}' has {n} joints",
@@ -276,28 +255,32 @@ fn cartesian_path(
             ),
         ));
     }
-    check_finite(scenario, start, "path.start", start.get_ref())?;
+    finite(source, "path.start", start.get_ref())?;
     let tool = p
         .tool
         .map(|t| Transform::from_xyz_rpy(t.xyz, t.rpy))
         .unwrap_or_else(Transform::identity);
     let mut data = model.create_data();
     let placement = frame_placement(model, &mut data, start.get_ref(), frame)
-        .map_err(|e| scenario.error_at(start, format!("path.start: {e}")))?;
+        .map_err(|e| source.error_at(start, format!("path.start: {e}")))?;
     let tool_start = placement.compose(&tool);
     let Some(points) = &p.points else {
-        return Err(scenario.error_at(spec, "[path]: a Cartesian path needs `points` (m)"));
+        return Err(source.error_at(spec, "[path]: a Cartesian path needs `points` (m)"));
     };
     let pts: Vec<Vector3<f64>> = points
         .get_ref()
         .iter()
         .map(|q| {
             let v = Vector3::from(*q);
-            if p.relative { tool_start.pos + v } else { v }
+            if p.relative == Some(true) {
+                tool_start.pos + v
+            } else {
+                v
+            }
         })
         .collect();
     for (i, q) in points.get_ref().iter().enumerate() {
-        check_finite(scenario, points, &format!("path.points[{i}]"), q)?;
+        finite(source, &format!("path.points[{i}]"), q)?;
     }
     // The robot is at `start` when the motion begins: a path that begins elsewhere would need
     // a motion to its first point that nobody planned (inverse kinematics would silently move
@@ -306,7 +289,7 @@ fn cartesian_path(
         let gap = (first - tool_start.pos).norm();
         if gap > START_TOLERANCE {
             let v = |p: &Vector3<f64>| format!("({:.6}, {:.6}, {:.6})", p.x, p.y, p.z);
-            return Err(scenario.error_at(
+            return Err(source.error_at(
                 points,
                 format!(
                     "path.points[0] = {} m is {gap:.6} m from the tool position {} m at path.start: the path must begin where the robot is; move path.start, or write the points as offsets from it with relative = true",
@@ -316,14 +299,14 @@ fn cartesian_path(
             ));
         }
     }
-    let shape = p
-        .shape
-        .as_ref()
-        .map(|s| s.get_ref().as_str())
-        .unwrap_or(if pts.len() == 2 { "line" } else { "polyline" });
-    let need = |k: usize, what: &str| -> Result<(), CliError> {
+    let shape = match &p.shape {
+        Some(s) => keyword(source, "path.shape", s, &["line", "polyline", "arc"])?,
+        None if pts.len() == 2 => "line",
+        None => "polyline",
+    };
+    let need = |k: usize, what: &str| -> Result<()> {
         if pts.len() != k {
-            return Err(scenario.error_at(
+            return Err(source.error_at(
                 points,
                 format!(
                     "path.points: a {what} needs {k} points, {} given",
@@ -333,7 +316,7 @@ fn cartesian_path(
         }
         Ok(())
     };
-    let geometry_err = |e: tandem_path::PathError| scenario.error_at(points, format!("path: {e}"));
+    let geometry_err = |e: tandem_path::PathError| source.error_at(points, format!("path: {e}"));
     let cart: Arc<dyn CartesianPath> = match shape {
         "line" => {
             need(2, "line")?;
@@ -343,56 +326,26 @@ fn cartesian_path(
             need(3, "arc (start, a point on the arc, end)")?;
             Arc::new(CircularArc::through(pts[0], pts[1], pts[2]).map_err(geometry_err)?)
         }
-        "polyline" => {
+        // "polyline", the last shape keyword() admits.
+        _ => {
             if pts.len() < 2 {
                 return Err(
-                    scenario.error_at(points, "path.points: a polyline needs at least 2 points")
+                    source.error_at(points, "path.points: a polyline needs at least 2 points")
                 );
             }
             let blend = match &p.blend {
                 None => CornerBlend::Sharp,
-                Some(b) => {
-                    let bs = b.get_ref();
-                    match (bs.kind.as_str(), bs.radius, bs.sharpness) {
-                        ("sharp", None, None) => CornerBlend::Sharp,
-                        ("circular", Some(r), None) if r.is_finite() && r > 0.0 => {
-                            CornerBlend::Circular { radius: r }
-                        }
-                        ("clothoid", None, Some(k)) if k.is_finite() && k > 0.0 => {
-                            CornerBlend::Clothoid { sharpness: k }
-                        }
-                        _ => {
-                            return Err(scenario.error_at(
-                                b,
-                                "path.blend: write { kind = \"sharp\" }, { kind = \"circular\", radius = r } (m, > 0) or { kind = \"clothoid\", sharpness = k } (1/m^2, > 0)",
-                            ));
-                        }
-                    }
-                }
+                Some(b) => b
+                    .get_ref()
+                    .corner_blend("path.blend")
+                    .map_err(|m| source.error_at(b, m))?,
             };
             Arc::new(Polyline::new(&pts, blend).map_err(geometry_err)?)
         }
-        other => {
-            let at = p.shape.as_ref().map_or(spec.span(), |s| s.span());
-            return Err(CliError::input(format!(
-                "{}: path.shape = '{other}': expected \"line\", \"polyline\" or \"arc\"{}",
-                scenario.location(at.start),
-                crate::suggest::did_you_mean(other, &["line", "polyline", "arc"])
-            )));
-        }
     };
-    let orientation = match p.orientation.as_ref().map(|o| o.get_ref().as_str()) {
-        Some("fixed") => true,
-        Some("free") => false,
+    let orientation = match &p.orientation {
+        Some(o) => keyword(source, "path.orientation", o, &["fixed", "free"])? == "fixed",
         None => n >= 6,
-        Some(other) => {
-            let o = p.orientation.as_ref().map_or(spec.span(), |o| o.span());
-            return Err(CliError::input(format!(
-                "{}: path.orientation = '{other}': expected \"fixed\" or \"free\"{}",
-                scenario.location(o.start),
-                crate::suggest::did_you_mean(other, &["fixed", "free"])
-            )));
-        }
     };
     let task = if orientation {
         let rot = Rotation3::from_matrix_unchecked(tool_start.rot);
@@ -400,10 +353,10 @@ fn cartesian_path(
     } else {
         IkTask::Position(cart.clone())
     };
-    let ik = &p.ik;
+    let ik = p.ik.clone().unwrap_or_default();
     let defaults = NumericIkOptions::default();
     let solver = NumericIk::new(model.clone(), frame, task)
-        .map_err(|e| scenario.error_at(spec, format!("path: {e}")))?
+        .map_err(|e| source.error_at(spec, format!("path: {e}")))?
         .with_tool(tool)
         .with_options(NumericIkOptions {
             check_joint_limits: ik.check_joint_limits.unwrap_or(defaults.check_joint_limits),
@@ -425,7 +378,7 @@ fn cartesian_path(
         ..lift_defaults
     };
     let lifted = lift(&solver, start.get_ref(), &options).map_err(|e| {
-        scenario.error_at(
+        source.error_at(
             spec,
             format!("path: the tool cannot follow this Cartesian path: {e}"),
         )

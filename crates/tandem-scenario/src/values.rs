@@ -1,7 +1,8 @@
 //! Value types of scenario files that accept several spellings (a number for every joint or a
-//! list per joint; `"model"` or numbers; ...). Each has a hand-written `Deserialize` so that a
-//! wrong value is reported at its own line and column with a sentence that says what is
-//! accepted (serde's untagged enums only say "did not match any variant").
+//! list per joint; `"model"` or numbers; a list of split values or a range; ...). Each has a
+//! hand-written `Deserialize` so that a wrong value is reported at its own line and column with
+//! a sentence that says what is accepted (serde's untagged enums only say "did not match any
+//! variant").
 
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, de::value::MapAccessDeserializer};
@@ -331,7 +332,7 @@ pub fn min_stages_reason() -> String {
 pub enum GridpointsSpec {
     /// N uniform stages (N + 1 gridpoints).
     Stages(usize),
-    /// toppra-style automatic grid ([`crate::scenario::AutoGridSpec`]).
+    /// toppra-style automatic grid ([`crate::sections::AutoGridSpec`]).
     Auto,
 }
 
@@ -366,5 +367,102 @@ impl<'de> Deserialize<'de> for GridpointsSpec {
             }
         }
         d.deserialize_any(V)
+    }
+}
+
+/// Values of a split fraction (`[split] a`, `b`): a list, one number, or
+/// `{ from, to, step }` (at most 10001 values, rounded to 12 decimals so that 0.1 steps give 0.3,
+/// not 0.30000000000000004).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Values(pub Vec<f64>);
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RangeSpec {
+    from: f64,
+    to: f64,
+    step: f64,
+}
+
+struct ValuesVisitor;
+
+impl<'de> Visitor<'de> for ValuesVisitor {
+    type Value = Values;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a list of numbers or { from = ..., to = ..., step = ... }")
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Values, E> {
+        Ok(Values(vec![v]))
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Values, E> {
+        Ok(Values(vec![v as f64]))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Values, A::Error> {
+        let mut out = Vec::new();
+        while let Some(v) = seq.next_element::<f64>()? {
+            out.push(v);
+        }
+        Ok(Values(out))
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Values, A::Error> {
+        let r = RangeSpec::deserialize(MapAccessDeserializer::new(map))?;
+        if !(r.from.is_finite() && r.to.is_finite() && r.step.is_finite() && r.step > 0.0) {
+            return Err(de::Error::custom(format!(
+                "{{ from = {}, to = {}, step = {} }}: needs finite ends and a positive step",
+                r.from, r.to, r.step
+            )));
+        }
+        let n = ((r.to - r.from) / r.step + 1e-9).floor();
+        if !(0.0..=10_000.0).contains(&n) {
+            return Err(de::Error::custom(format!(
+                "{{ from = {}, to = {}, step = {} }}: gives {} values (at most 10001, to >= from)",
+                r.from,
+                r.to,
+                r.step,
+                n + 1.0
+            )));
+        }
+        let n = n as usize;
+        Ok(Values(
+            (0..=n)
+                .map(|k| ((r.from + k as f64 * r.step) * 1e12).round() / 1e12)
+                .collect(),
+        ))
+    }
+}
+
+impl<'de> Deserialize<'de> for Values {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(ValuesVisitor)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Deserialize)]
+    struct V {
+        v: Values,
+    }
+
+    fn values(text: &str) -> Result<Vec<f64>, String> {
+        toml::from_str::<V>(text)
+            .map(|v| v.v.0)
+            .map_err(|e| e.message().to_string())
+    }
+
+    #[test]
+    fn split_values_from_lists_and_ranges() {
+        let v = values("v = { from = 0.0, to = 1.0, step = 0.1 }").unwrap();
+        assert_eq!(v.len(), 11);
+        assert_eq!(v[3], 0.3);
+        assert_eq!(v[10], 1.0);
+        assert_eq!(values("v = [0.2, 0.5]").unwrap(), vec![0.2, 0.5]);
+        assert_eq!(values("v = 0.5").unwrap(), vec![0.5]);
+        assert!(values("v = { from = 0.0, to = 1.0, step = 0.0 }").is_err());
+        assert!(values("v = { from = 1.0, to = 0.0, step = 0.1 }").is_err());
+        let e = values("v = { from = 0.0, to = 1.0, stpe = 0.1 }").unwrap_err();
+        assert!(e.contains("stpe"), "{e}");
     }
 }

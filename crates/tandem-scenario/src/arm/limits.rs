@@ -1,7 +1,9 @@
 //! `[limits]` -> tandem-topp constraints, and the resolved numbers (for plots and checks).
 
-use crate::exit::CliError;
-use crate::scenario::{LimitSpec, LimitsSpec, Scenario, TorqueSpeedChoice};
+use crate::error::Result;
+use crate::sections::LimitsSpec;
+use crate::source::SourceFile;
+use crate::values::{LimitSpec, TorqueSpeedChoice};
 use std::sync::Arc;
 use tandem_model::{Actuator, Model, TorqueSpeedLaw};
 use tandem_topp::constraints::{
@@ -87,18 +89,18 @@ impl ResolvedLimits {
 /// Resolves a limit spec against the model's own limits (`model_values`, per joint, infinite
 /// where the description has none).
 fn resolve(
-    scenario: &Scenario,
+    source: &SourceFile,
     field: &str,
     spec: &Spanned<LimitSpec>,
     model: &Model,
     model_values: &[f64],
-) -> Result<Option<Bounds>, CliError> {
+) -> Result<Option<Bounds>> {
     let n = model.dof();
     let (lower, upper) = match spec.get_ref() {
         LimitSpec::None => return Ok(None),
         LimitSpec::FromModel { scale } => {
             if let Some(j) = model_values.iter().position(|v| !v.is_finite()) {
-                return Err(scenario.error_at(
+                return Err(source.error_at(
                     spec,
                     format!(
                         "limits.{field} = \"model\": the robot description gives no {field} limit for joint '{}'; give numbers (one for every joint, or a list)",
@@ -112,19 +114,19 @@ fn resolve(
         LimitSpec::Symmetric(v) => {
             let upper = v
                 .resolve(&format!("limits.{field}"), n)
-                .map_err(|m| scenario.error_at(spec, m))?;
+                .map_err(|m| source.error_at(spec, m))?;
             (upper.iter().map(|v| -v).collect(), upper)
         }
         LimitSpec::Bounds { lower, upper } => {
             let lo = lower
                 .resolve(&format!("limits.{field}.lower"), n)
-                .map_err(|m| scenario.error_at(spec, m))?;
+                .map_err(|m| source.error_at(spec, m))?;
             let hi = upper
                 .resolve(&format!("limits.{field}.upper"), n)
-                .map_err(|m| scenario.error_at(spec, m))?;
+                .map_err(|m| source.error_at(spec, m))?;
             for j in 0..n {
                 if lo[j] > hi[j] {
-                    return Err(scenario.error_at(
+                    return Err(source.error_at(
                         spec,
                         format!(
                             "limits.{field}.lower[{j}] = {} is above limits.{field}.upper[{j}] = {} (joint '{}')",
@@ -135,7 +137,7 @@ fn resolve(
                     ));
                 }
                 if lo[j] > 0.0 || hi[j] < 0.0 {
-                    return Err(scenario.error_at(
+                    return Err(source.error_at(
                         spec,
                         format!(
                             "limits.{field} of joint '{}' is [{}, {}], which excludes zero: the robot could not stand still",
@@ -152,31 +154,14 @@ fn resolve(
     Ok(Some(Bounds { lower, upper }))
 }
 
-fn discretization(
-    scenario: &Scenario,
-    field: &str,
-    v: &Option<String>,
-    default: Discretization,
-) -> Result<Discretization, CliError> {
-    match v.as_deref() {
-        None => Ok(default),
-        Some("collocation") => Ok(Discretization::Collocation),
-        Some("interpolation") => Ok(Discretization::Interpolation),
-        Some(other) => Err(scenario.error(format!(
-            "limits.{field} = '{other}': expected \"collocation\" or \"interpolation\"{}",
-            crate::suggest::did_you_mean(other, &["collocation", "interpolation"])
-        ))),
-    }
-}
-
 /// The actuators with the `torque_speed` law of `[limits]` applied, when it changes them.
 /// `velocity` are the effective velocity limits (for `fraction_at_velocity_limit`).
 pub fn torque_speed_actuators(
-    scenario: &Scenario,
+    source: &SourceFile,
     limits: &LimitsSpec,
     model: &Model,
     velocity: Option<&Bounds>,
-) -> Result<Option<Vec<Actuator>>, CliError> {
+) -> Result<Option<Vec<Actuator>>> {
     let Some(choice) = &limits.torque_speed else {
         return Ok(None);
     };
@@ -188,18 +173,18 @@ pub fn torque_speed_actuators(
             let w0: Vec<f64> = match (&law.no_load_speed, &law.fraction_at_velocity_limit) {
                 (Some(w), _) => w
                     .resolve("limits.torque_speed.no_load_speed", n)
-                    .map_err(|m| scenario.error_at(choice, m))?,
+                    .map_err(|m| source.error_at(choice, m))?,
                 (None, Some(f)) => {
                     let f = f
                         .resolve("limits.torque_speed.fraction_at_velocity_limit", n)
-                        .map_err(|m| scenario.error_at(choice, m))?;
+                        .map_err(|m| source.error_at(choice, m))?;
                     let mut out = Vec::with_capacity(n);
                     for (j, fj) in f.iter().enumerate() {
                         let v = velocity
                             .map(|b| b.upper[j].min(-b.lower[j]))
                             .unwrap_or(model.joint(j).limits.velocity);
                         if !v.is_finite() {
-                            return Err(scenario.error_at(
+                            return Err(source.error_at(
                                 choice,
                                 format!(
                                     "limits.torque_speed.fraction_at_velocity_limit needs a velocity limit for joint '{}' (limits.velocity or the robot description)",
@@ -212,7 +197,7 @@ pub fn torque_speed_actuators(
                     out
                 }
                 (None, None) => {
-                    return Err(scenario.error_at(
+                    return Err(source.error_at(
                         choice,
                         "limits.torque_speed: a linear law needs no_load_speed or fraction_at_velocity_limit",
                     ));
@@ -235,17 +220,17 @@ pub fn torque_speed_actuators(
 
 /// The velocity bounds only (needed before the model is final, for torque-speed laws).
 pub fn velocity_bounds(
-    scenario: &Scenario,
+    source: &SourceFile,
     limits: &LimitsSpec,
     model: &Model,
-) -> Result<Option<Bounds>, CliError> {
+) -> Result<Option<Bounds>> {
     let values: Vec<f64> = model
         .bodies()
         .iter()
         .map(|b| b.joint.limits.velocity)
         .collect();
     match &limits.velocity {
-        Some(v) => resolve(scenario, "velocity", v, model, &values),
+        Some(v) => resolve(source, "velocity", v, model, &values),
         None => Ok(None),
     }
 }
@@ -253,11 +238,11 @@ pub fn velocity_bounds(
 /// The constraints of `[limits]` on `model` (final: actuators set, base placed).
 /// `default_frame` is the frame Cartesian speed limits use when they name none.
 pub fn build_constraints(
-    scenario: &Scenario,
+    source: &SourceFile,
     limits: &LimitsSpec,
     model: &Arc<Model>,
     default_frame: Option<tandem_model::FrameId>,
-) -> Result<(Vec<Arc<dyn Constraint>>, ResolvedLimits), CliError> {
+) -> Result<(Vec<Arc<dyn Constraint>>, ResolvedLimits)> {
     let names = model.joint_names();
     let mut out: Vec<Arc<dyn Constraint>> = Vec::new();
     let mut resolved = ResolvedLimits {
@@ -270,7 +255,7 @@ pub fn build_constraints(
         acceleration_discretization: Discretization::Interpolation,
         torque_discretization: Discretization::Interpolation,
     };
-    resolved.velocity = velocity_bounds(scenario, limits, model)?;
+    resolved.velocity = velocity_bounds(source, limits, model)?;
     if let Some(b) = &resolved.velocity {
         out.push(Arc::new(JointVelocity::new(
             names.clone(),
@@ -284,14 +269,11 @@ pub fn build_constraints(
             .iter()
             .map(|b| b.joint.limits.acceleration)
             .collect();
-        resolved.acceleration = resolve(scenario, "acceleration", a, model, &values)?;
+        resolved.acceleration = resolve(source, "acceleration", a, model, &values)?;
         if let Some(b) = &resolved.acceleration {
-            let d = discretization(
-                scenario,
-                "acceleration_discretization",
-                &limits.acceleration_discretization,
-                Discretization::Interpolation,
-            )?;
+            let d = limits
+                .acceleration_discretization
+                .unwrap_or(Discretization::Interpolation);
             resolved.acceleration_discretization = d;
             out.push(Arc::new(JointAcceleration::new(
                 names.clone(),
@@ -311,14 +293,11 @@ pub fn build_constraints(
             .iter()
             .map(|b| b.joint.limits.effort)
             .collect();
-        resolved.torque = resolve(scenario, "torque", t, model, &values)?;
+        resolved.torque = resolve(source, "torque", t, model, &values)?;
         if let Some(b) = &resolved.torque {
-            let d = discretization(
-                scenario,
-                "torque_discretization",
-                &limits.torque_discretization,
-                Discretization::Interpolation,
-            )?;
+            let d = limits
+                .torque_discretization
+                .unwrap_or(Discretization::Interpolation);
             resolved.torque_discretization = d;
             out.push(Arc::new(JointTorque::new(
                 model.clone(),
@@ -334,7 +313,7 @@ pub fn build_constraints(
                 speed_law && (0..model.dof()).any(|j| model.joint(j).actuator.is_speed_dependent());
         }
     } else if limits.torque_speed.is_some() {
-        return Err(scenario.error(
+        return Err(source.error(
             "limits.torque_speed is given but limits.torque is not: a torque-speed law scales the torque limits, so give limits.torque too",
         ));
     }
@@ -343,17 +322,17 @@ pub fn build_constraints(
             Some(name) => model.frame_id(name).map_err(|_| {
                 let names: Vec<String> = model.frames().iter().map(|f| f.name.clone()).collect();
                 let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-                scenario.error(format!(
+                source.error(format!(
                     "limits.cartesian_speed.frame = '{name}': the robot has no such frame{}",
                     crate::suggest::did_you_mean(name, &refs)
                 ))
             })?,
             None => default_frame
                 .or_else(|| model.last_body_frame())
-                .ok_or_else(|| scenario.error("limits.cartesian_speed: name a frame"))?,
+                .ok_or_else(|| source.error("limits.cartesian_speed: name a frame"))?,
         };
         if !(c.max.is_finite() && c.max > 0.0) {
-            return Err(scenario.error(format!(
+            return Err(source.error(format!(
                 "limits.cartesian_speed.max = {}: must be a positive speed (m/s)",
                 c.max
             )));
@@ -366,7 +345,7 @@ pub fn build_constraints(
         resolved.cartesian.push((frame, name, c.max));
     }
     if out.is_empty() {
-        return Err(scenario.error(
+        return Err(source.error(
             "[limits]: no limits given, so the path could be traversed in no time; give at least one of velocity, acceleration, torque, cartesian_speed",
         ));
     }

@@ -1,8 +1,10 @@
 //! `[robot]` (a [`DeviceSpec`]) -> a `tandem-model` [`Model`]: the file, its placement, gravity
-//! and drive-train overrides. Reused by every kind of system (one arm, several arms, a table).
+//! and drive-train overrides.
 
-use crate::exit::CliError;
-use crate::scenario::{DeviceSpec, JointValues, Scenario};
+use crate::error::Result;
+use crate::sections::DeviceSpec;
+use crate::source::SourceFile;
+use crate::values::JointValues;
 use nalgebra::Vector3;
 use tandem_model::{
     Actuator, Joint, Model, ModelBuilder, Parent, Transform, model_from_toml_file,
@@ -12,36 +14,34 @@ use toml::Spanned;
 
 /// Loads the device's model (URDF or Tandem model file, relative to the scenario) and applies
 /// the actuator overrides. Place it with [`place_device`] after any further [`rebuild_model`].
-pub fn read_device(scenario: &Scenario, device: &Spanned<DeviceSpec>) -> Result<Model, CliError> {
+pub fn read_device(source: &SourceFile, device: &Spanned<DeviceSpec>) -> Result<Model> {
     let d = device.get_ref();
     let mut model = match (&d.urdf, &d.model) {
         (Some(u), None) => {
-            let file = scenario.resolve(u.get_ref());
+            let file = source.resolve(u.get_ref());
             if !file.exists() {
                 return Err(
-                    scenario.error_at(u, format!("robot.urdf: no such file '{}'", file.display()))
+                    source.error_at(u, format!("robot.urdf: no such file '{}'", file.display()))
                 );
             }
-            model_from_urdf_file(&file).map_err(|e| {
-                scenario.error_at(u, format!("robot.urdf '{}': {e}", file.display()))
-            })?
+            model_from_urdf_file(&file)
+                .map_err(|e| source.error_at(u, format!("robot.urdf '{}': {e}", file.display())))?
         }
         (None, Some(m)) => {
-            let file = scenario.resolve(m.get_ref());
+            let file = source.resolve(m.get_ref());
             if !file.exists() {
                 return Err(
-                    scenario.error_at(m, format!("robot.model: no such file '{}'", file.display()))
+                    source.error_at(m, format!("robot.model: no such file '{}'", file.display()))
                 );
             }
-            model_from_toml_file(&file).map_err(|e| {
-                scenario.error_at(m, format!("robot.model '{}': {e}", file.display()))
-            })?
+            model_from_toml_file(&file)
+                .map_err(|e| source.error_at(m, format!("robot.model '{}': {e}", file.display())))?
         }
         (Some(_), Some(_)) => {
-            return Err(scenario.error_at(device, "[robot]: give either urdf or model, not both"));
+            return Err(source.error_at(device, "[robot]: give either urdf or model, not both"));
         }
         (None, None) => {
-            return Err(scenario.error_at(
+            return Err(source.error_at(
                 device,
                 "[robot]: needs urdf = \"file.urdf\" or model = \"file.toml\" (relative to the scenario file)",
             ));
@@ -55,13 +55,13 @@ pub fn read_device(scenario: &Scenario, device: &Spanned<DeviceSpec>) -> Result<
                 .map(|v| {
                     let vals = v
                         .resolve(&format!("robot.actuators.{what}"), n)
-                        .map_err(|m| scenario.error_at(over, m))?;
+                        .map_err(|m| source.error_at(over, m))?;
                     if let Some((j, x)) = vals
                         .iter()
                         .enumerate()
                         .find(|(_, x)| if min_exclusive { **x <= 0.0 } else { **x < 0.0 })
                     {
-                        return Err(scenario.error_at(
+                        return Err(source.error_at(
                             over,
                             format!(
                                 "robot.actuators.{what}[{j}] ({}) = {x}: must be {}",
@@ -93,27 +93,27 @@ pub fn read_device(scenario: &Scenario, device: &Spanned<DeviceSpec>) -> Result<
                 a.coulomb_friction = c[j];
             }
         })
-        .map_err(|e| scenario.error_at(over, format!("robot.actuators: {e}")))?;
+        .map_err(|e| source.error_at(over, format!("robot.actuators: {e}")))?;
     }
     Ok(model)
 }
 
 /// Places the device's model: base pose and gravity of the `[robot]` section.
 pub fn place_device(
-    scenario: &Scenario,
+    source: &SourceFile,
     device: &Spanned<DeviceSpec>,
     mut model: Model,
-) -> Result<Model, CliError> {
+) -> Result<Model> {
     let d = device.get_ref();
     if let Some(base) = &d.base {
         if !base.xyz.iter().chain(&base.rpy).all(|v| v.is_finite()) {
-            return Err(scenario.error_at(device, "robot.base: xyz and rpy must be finite"));
+            return Err(source.error_at(device, "robot.base: xyz and rpy must be finite"));
         }
         model = model.with_base_pose(&Transform::from_xyz_rpy(base.xyz, base.rpy));
     }
     if let Some(g) = d.gravity {
         if !g.iter().all(|v| v.is_finite()) {
-            return Err(scenario.error_at(device, "robot.gravity must be finite"));
+            return Err(source.error_at(device, "robot.gravity must be finite"));
         }
         model = model.with_gravity(Vector3::from(g));
     }
