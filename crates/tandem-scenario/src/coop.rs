@@ -8,7 +8,7 @@ use crate::error::{Result, ScenarioError};
 use crate::methods::CoopPlanner;
 use crate::sections::{
     BlendSpec, BoundarySpec, OutputChoice, OutputSpec, Overrides, PlannerSpec, PoseSpec, finite,
-    keyword, not_here,
+    keyword, not_here, stage_count,
 };
 use crate::source::SourceFile;
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
@@ -396,15 +396,7 @@ impl CoopFile {
         let Some(n) = self.planner.stages else {
             return Ok(None);
         };
-        tandem_topp::check_stage_count(n).map_err(|reason| {
-            source.error_at_field(
-                "planner.stages",
-                format!(
-                    "planner.stages = {}: {reason}",
-                    tandem_model::Number(n as f64)
-                ),
-            )
-        })?;
+        stage_count(source, "planner.stages", n)?;
         Ok(Some(n))
     }
 

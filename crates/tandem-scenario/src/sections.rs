@@ -478,6 +478,15 @@ pub fn not_here(
     }
 }
 
+/// `Err` at field `what` unless `stages` is a stage count a uniform grid can have
+/// ([`tandem_topp::check_stage_count`]).
+pub fn stage_count(source: &SourceFile, what: &str, stages: usize) -> Result<()> {
+    tandem_topp::check_stage_count(stages).map_err(|reason| {
+        let n = tandem_model::Number(stages as f64);
+        source.error_at_field(what, format!("{what} = {n}: {reason}"))
+    })
+}
+
 /// `Err` at the first entry of `values` (the list at field `what`) that is not finite.
 pub fn finite(source: &SourceFile, what: &str, values: &[f64]) -> Result<()> {
     match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {

@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::methods::TablePlanner;
 use crate::sections::{
     DeviceSpec, LimitsSpec, OutputChoice, OutputSpec, Overrides, PathSpec, PlannerSpec, keyword,
-    not_here,
+    not_here, stage_count,
 };
 use crate::source::SourceFile;
 use crate::values::{GridpointsSpec, LimitSpec, TorqueSpeedChoice, Values};
@@ -240,15 +240,7 @@ impl TableFile {
         let study = Study::new(system, relative, settings).map_err(|e| source.table_error(e))?;
         let sp = &self.split;
         let corner_stages = sp.corner_stages.unwrap_or(study.settings.stages);
-        tandem_topp::check_stage_count(corner_stages).map_err(|reason| {
-            source.error_at_field(
-                "split.corner_stages",
-                format!(
-                    "split.corner_stages = {}: {reason}",
-                    tandem_model::Number(corner_stages as f64)
-                ),
-            )
-        })?;
+        stage_count(source, "split.corner_stages", corner_stages)?;
         let default_values = || Values((0..=10).map(|k| k as f64 / 10.0).collect());
         let grid = SplitGrid {
             a: sp.a.clone().unwrap_or_else(default_values).0,

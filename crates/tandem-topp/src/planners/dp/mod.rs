@@ -279,41 +279,6 @@ impl DpSettings {
     }
 }
 
-/// The `[planner.dp]` section of a scenario file (tandem-cli's single-arm scenarios and
-/// tandem-table's): each field replaces the [`DpSettings`] field it names.
-#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DpSpec {
-    /// [`DpSettings::time_weight`] (a1, 1/s).
-    pub time_weight: Option<Real>,
-    /// [`DpSettings::energy_weight`] (a2, 1/J).
-    pub energy_weight: Option<Real>,
-    /// [`DpSettings::energy`].
-    pub energy: Option<EnergyMeasure>,
-    /// [`DpSettings::levels`].
-    pub levels: Option<usize>,
-    /// [`DpSettings::max_refinements`].
-    pub refinements: Option<usize>,
-    /// [`DpSettings::tolerance`] (fraction of the peak path speed).
-    pub tolerance: Option<Real>,
-}
-
-impl DpSpec {
-    /// `base` with the fields this spec gives replaced (not validated: see
-    /// [`DpSettings::validate`]).
-    pub fn apply(&self, base: DpSettings) -> DpSettings {
-        DpSettings {
-            time_weight: self.time_weight.unwrap_or(base.time_weight),
-            energy_weight: self.energy_weight.unwrap_or(base.energy_weight),
-            energy: self.energy.unwrap_or(base.energy),
-            levels: self.levels.unwrap_or(base.levels),
-            max_refinements: self.refinements.unwrap_or(base.max_refinements),
-            tolerance: self.tolerance.unwrap_or(base.tolerance),
-            ..base
-        }
-    }
-}
-
 /// One DP pass: what it found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DpPass {
