@@ -810,6 +810,13 @@ mod tests {
     use super::*;
 
     #[test]
+    fn line_and_column_are_one_based() {
+        assert_eq!(line_col("ab\ncd", 0), (1, 1));
+        assert_eq!(line_col("ab\ncd", 4), (2, 2));
+        assert_eq!(line_col("ab\ncd", 99), (2, 3));
+    }
+
+    #[test]
     fn field_location_finds_values_in_sections_lists_and_arrays_of_tables() {
         let text = "[object]\nmass = 2.0\ncom = [0.0, 5.0, 0.0]\n\n[[arm]]\nname = \"a\"\n\n[[arm]]\nname = \"b\"\nbase = { xyz = [1.0, 2.0, 3.0] }\n";
         assert_eq!(field_location(text, "object.com[1]"), Some((3, 13)));
