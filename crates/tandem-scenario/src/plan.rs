@@ -1,6 +1,7 @@
-//! Running the planners of tandem-topp on a problem, with timing.
+//! Running the planners of tandem-topp on a single arm's problem, with timing, and the rule
+//! that a grid plan stalled on a stage is infeasible on that grid (for every kind of system).
 
-use crate::exit::CliError;
+use crate::error::{Result, ScenarioError};
 use serde::Serialize;
 use std::time::Instant;
 use tandem_topp::planners::dp::DpSettings;
@@ -67,8 +68,8 @@ pub struct PlanRun {
 }
 
 /// Maps a planner error: unsupported problem types and bad values are the user's input.
-pub fn planner_error(method: Method, e: ToppError) -> CliError {
-    CliError::input(format!("planner {}: {e}", method.name()))
+fn planner_error(method: Method, e: ToppError) -> ScenarioError {
+    ScenarioError::input(format!("planner {}: {e}", method.name()))
 }
 
 /// Runs `method` on `problem` over `grid` (tandem-topp's [`solve`]), `repeats` times (at
@@ -79,21 +80,24 @@ pub fn run_planner(
     method: Method,
     dp: &DpSettings,
     repeats: usize,
-) -> Result<PlanRun, CliError> {
+) -> Result<PlanRun> {
     let settings = PlannerSettings {
         dp: dp.clone(),
         ..PlannerSettings::default()
     };
-    let mut times = Vec::with_capacity(repeats.max(1));
-    let mut last = None;
-    for _ in 0..repeats.max(1) {
+    let once = || {
         let start = Instant::now();
         let solution =
             solve(problem, grid, method, &settings).map_err(|e| planner_error(method, e))?;
-        times.push(start.elapsed().as_secs_f64());
-        last = Some(solution);
+        Ok::<_, ScenarioError>((solution, start.elapsed().as_secs_f64()))
+    };
+    let (mut solution, first) = once()?;
+    let mut times = vec![first];
+    for _ in 1..repeats {
+        let (s, t) = once()?;
+        solution = s;
+        times.push(t);
     }
-    let solution = last.ok_or_else(|| CliError::internal("no solve was run"))?;
     Ok(PlanRun {
         method,
         outcome: solution.outcome,
