@@ -79,9 +79,11 @@
 //!   problem; RA, like toppra, does not impose the last gridpoint's own rows).
 
 pub(crate) mod field;
+mod finegrid;
 mod gridfit;
 mod passes;
 pub(crate) mod sets;
+mod switches;
 
 use crate::Real;
 use crate::diagnose;
@@ -92,7 +94,8 @@ use crate::phase::{PhaseModel, RowModel};
 use crate::problem::Problem;
 use crate::profile::{Infeasibility, Method, Outcome, Profile};
 use crate::rows::PointRows;
-use passes::{FineGrid, Solver};
+use finegrid::FineGrid;
+use passes::Solver;
 
 /// Integration steps on each side of a numerical failure that are refined.
 const REFINE_STEPS: usize = 4;

@@ -1,0 +1,510 @@
+//! The evaluation engine: every limit evaluated at a state, the worst point kept per limit
+//! row and per place (at the gridpoints, between them, external samples), the report
+//! assembled from them; and the check of a trajectory at and between its gridpoints.
+
+use super::limits::{Limit, LimitKind, Limits};
+use super::report::{
+    CheckReport, CheckSource, Derivative, Derivatives, Evaluated, Extreme, Figures, LimitReport,
+    Skipped, Worst,
+};
+use super::settings::{CheckSettings, check_settings};
+use crate::Real;
+use crate::constraint::{PathPoint, Scratch};
+use crate::error::{Result, ToppError};
+use crate::rows::{Order, Row, SpeedDependence};
+use crate::trajectory::{Parameterization, Trajectory, uniform_times};
+use tandem_model::{Data, frame_velocity, rnea};
+
+/// Where a state counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Class {
+    Gridpoint = 0,
+    Between = 1,
+    Sample = 2,
+}
+
+/// A state to check. Path quantities are optional (external samples).
+pub(super) struct Point<'a> {
+    pub(super) t: Real,
+    pub(super) s: Option<Real>,
+    pub(super) sdot: Option<Real>,
+    pub(super) sddot: Option<Real>,
+    pub(super) q: &'a [Real],
+    pub(super) qdot: &'a [Real],
+    pub(super) qddot: &'a [Real],
+    pub(super) dq: Option<&'a [Real]>,
+    pub(super) ddq: Option<&'a [Real]>,
+}
+
+enum Work {
+    None,
+    Model(Box<Data>),
+    Rows {
+        scratch: Scratch,
+        rows: Vec<Row>,
+        speed: Vec<Option<SpeedDependence>>,
+    },
+}
+
+/// Per-row utilization of a value against bounds, with per-side scales (see "Normalization" in
+/// the checker's module docs).
+fn utilization(value: Real, lo: Real, hi: Real, scale_lo: Real, scale_hi: Real) -> Real {
+    fn side(own: Real, other: Real) -> Real {
+        if own.is_finite() && own > 0.0 {
+            own
+        } else if other.is_finite() && other > 0.0 {
+            other
+        } else {
+            1.0
+        }
+    }
+    let (sl, sh) = (scale_lo.abs(), scale_hi.abs());
+    let up = if hi.is_finite() {
+        (value - hi) / side(sh, sl)
+    } else {
+        Real::NEG_INFINITY
+    };
+    let dn = if lo.is_finite() {
+        (lo - value) / side(sl, sh)
+    } else {
+        Real::NEG_INFINITY
+    };
+    let m = up.max(dn);
+    if m == Real::NEG_INFINITY {
+        return if lo > hi { Real::MAX } else { 0.0 };
+    }
+    let u = 1.0 + m;
+    if u.is_nan() {
+        Real::MAX
+    } else {
+        u.clamp(0.0, Real::MAX)
+    }
+}
+
+fn finite(v: Real) -> Option<Real> {
+    v.is_finite().then_some(v)
+}
+
+pub(super) struct Engine<'l> {
+    limits: &'l Limits,
+    work: Vec<Work>,
+    /// Per limit, per row, per class.
+    acc: Vec<Vec<[Option<Extreme>; 3]>>,
+    skip_rows: Vec<bool>,
+    tau: Vec<Real>,
+    fric: Vec<Real>,
+}
+
+impl<'l> Engine<'l> {
+    pub(super) fn new(limits: &'l Limits) -> Self {
+        let dof = limits.dof();
+        let work = limits
+            .entries
+            .iter()
+            .map(|l| match l {
+                Limit::JointTorque { model, .. } | Limit::CartesianSpeed { model, .. } => {
+                    Work::Model(Box::new(model.create_data()))
+                }
+                Limit::Rows { constraint, .. } => Work::Rows {
+                    scratch: constraint.new_scratch(),
+                    rows: vec![Row::default(); constraint.num_rows()],
+                    speed: vec![None; constraint.num_rows()],
+                },
+                _ => Work::None,
+            })
+            .collect();
+        let acc = limits
+            .entries
+            .iter()
+            .map(|l| vec![[None; 3]; l.rows(dof)])
+            .collect();
+        Self {
+            limits,
+            work,
+            acc,
+            skip_rows: vec![false; limits.entries.len()],
+            tau: vec![0.0; dof],
+            fric: vec![0.0; dof],
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        e: usize,
+        row: usize,
+        class: Class,
+        p: &Point,
+        util: Real,
+        value: Real,
+        lo: Option<Real>,
+        hi: Option<Real>,
+    ) {
+        let slot = &mut self.acc[e][row][class as usize];
+        if slot.is_none_or(|x| util > x.utilization) {
+            *slot = Some(Extreme {
+                utilization: util,
+                violation: (util - 1.0).max(0.0),
+                t: p.t,
+                s: p.s,
+                value,
+                lower: lo,
+                upper: hi,
+            });
+        }
+    }
+
+    /// Records `values[j]` (per joint) against the constant box `[lower[j], upper[j]]`.
+    fn record_box(
+        &mut self,
+        e: usize,
+        class: Class,
+        p: &Point,
+        values: &[Real],
+        lower: &[Real],
+        upper: &[Real],
+    ) {
+        for (j, &v) in values.iter().enumerate() {
+            let u = utilization(v, lower[j], upper[j], lower[j], upper[j]);
+            self.record(e, j, class, p, u, v, finite(lower[j]), finite(upper[j]));
+        }
+    }
+
+    /// Evaluates every limit at `p`; `class_of` says where each limit's figure goes (None:
+    /// not evaluated here).
+    pub(super) fn visit(
+        &mut self,
+        p: &Point,
+        class_of: impl Fn(&Limit) -> Option<Class>,
+    ) -> Result<()> {
+        let limits = self.limits;
+        for (e, limit) in limits.entries.iter().enumerate() {
+            let Some(class) = class_of(limit) else {
+                continue;
+            };
+            match limit {
+                Limit::JointVelocity { lower, upper } => {
+                    self.record_box(e, class, p, p.qdot, lower, upper);
+                }
+                Limit::JointAcceleration { lower, upper, .. } => {
+                    self.record_box(e, class, p, p.qddot, lower, upper);
+                }
+                Limit::JointTorque {
+                    model,
+                    lower,
+                    upper,
+                    friction,
+                    speed_law,
+                    ..
+                } => {
+                    let Work::Model(data) = &mut self.work[e] else {
+                        continue;
+                    };
+                    let tau = rnea(model, data, p.q, p.qdot, p.qddot)?;
+                    self.tau.copy_from_slice(tau);
+                    if *friction {
+                        model.friction_torques(p.qdot, &mut self.fric)?;
+                        for (t, f) in self.tau.iter_mut().zip(&self.fric) {
+                            *t += f;
+                        }
+                    }
+                    for j in 0..self.tau.len() {
+                        let act = model.joint(j).actuator;
+                        let (lo, hi) = if *speed_law && act.is_speed_dependent() {
+                            act.torque_bounds(upper[j], p.qdot[j])
+                        } else {
+                            (lower[j], upper[j])
+                        };
+                        let v = self.tau[j];
+                        let u = utilization(v, lo, hi, lower[j], upper[j]);
+                        self.record(e, j, class, p, u, v, finite(lo), finite(hi));
+                    }
+                }
+                Limit::CartesianSpeed {
+                    model,
+                    frame,
+                    max_speed,
+                } => {
+                    let Work::Model(data) = &mut self.work[e] else {
+                        continue;
+                    };
+                    let v = frame_velocity(model, data, p.q, p.qdot, *frame)?;
+                    let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                    let u = speed / max_speed;
+                    self.record(e, 0, class, p, u, speed, None, Some(*max_speed));
+                }
+                Limit::Rows { constraint, .. } => {
+                    let (Some(s), Some(sdot), Some(sddot), Some(dq), Some(ddq)) =
+                        (p.s, p.sdot, p.sddot, p.dq, p.ddq)
+                    else {
+                        self.skip_rows[e] = true;
+                        continue;
+                    };
+                    let Work::Rows {
+                        scratch,
+                        rows,
+                        speed,
+                    } = &mut self.work[e]
+                    else {
+                        continue;
+                    };
+                    speed.fill(None);
+                    let point = PathPoint { s, q: p.q, dq, ddq };
+                    constraint.eval(&point, scratch, rows, speed)?;
+                    let x = sdot * sdot;
+                    let first = constraint.order() == Order::First;
+                    for k in 0..rows.len() {
+                        let r = rows[k];
+                        let (extra, lo, hi) = match &speed[k] {
+                            Some(sp) => sp.at(sdot.max(0.0), r.lo, r.hi),
+                            None => (0.0, r.lo, r.hi),
+                        };
+                        let value = r.a * sddot + r.b * x + r.c + extra;
+                        let u = if first && r.c == 0.0 && r.b >= 0.0 && lo <= 0.0 && hi > 0.0 {
+                            if hi.is_finite() {
+                                (value.max(0.0) / hi).sqrt()
+                            } else {
+                                0.0
+                            }
+                        } else {
+                            utilization(value, lo, hi, r.lo, r.hi)
+                        };
+                        let slot = &mut self.acc[e][k][class as usize];
+                        if slot.is_none_or(|x| u > x.utilization) {
+                            *slot = Some(Extreme {
+                                utilization: u,
+                                violation: (u - 1.0).max(0.0),
+                                t: p.t,
+                                s: p.s,
+                                value,
+                                lower: finite(lo),
+                                upper: finite(hi),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn report(
+        self,
+        settings: &CheckSettings,
+        source: CheckSource,
+        parameterization: Option<Parameterization>,
+        derivatives: Derivatives,
+        evaluated: Evaluated,
+    ) -> CheckReport {
+        let limits = self.limits;
+        let dof = limits.dof();
+        let mut rows = Vec::new();
+        let mut overall = Figures::default();
+        let mut classes = [Figures::default(); 3];
+        let mut used = [false; 3];
+        let mut worst: Option<Worst> = None;
+        let mut skipped = Vec::new();
+        for (e, limit) in limits.entries.iter().enumerate() {
+            let kind = limit.kind();
+            if kind == LimitKind::Canonical {
+                overall.max_violation.raise(kind, 0.0);
+                overall.max_utilization.raise(kind, 0.0);
+            }
+            if self.skip_rows[e] {
+                skipped.push(Skipped {
+                    constraint: limit.name(),
+                    reason: "a canonical constraint needs s, sdot and sddot with each sample (and the path)".into(),
+                });
+                continue;
+            }
+            for (k, acc) in self.acc[e].iter().enumerate() {
+                let mut best: Option<(Extreme, usize)> = None;
+                for (c, x) in acc.iter().enumerate() {
+                    if let Some(x) = x {
+                        used[c] = true;
+                        classes[c].max_violation.raise(kind, x.violation);
+                        classes[c].max_utilization.raise(kind, x.utilization);
+                        if best.is_none_or(|(b, _)| x.utilization > b.utilization) {
+                            best = Some((*x, c));
+                        }
+                    }
+                }
+                let label = limit.label(k, &limits.joint_names);
+                let joint = limit.joint(k, dof);
+                if let Some((b, c)) = best {
+                    overall.max_violation.raise(kind, b.violation);
+                    overall.max_utilization.raise(kind, b.utilization);
+                    if worst
+                        .as_ref()
+                        .is_none_or(|w| b.utilization > w.extreme.utilization)
+                    {
+                        worst = Some(Worst {
+                            kind,
+                            constraint: limit.name(),
+                            label: label.clone(),
+                            joint,
+                            location: ["at_gridpoints", "between_gridpoints", "samples"][c],
+                            extreme: b,
+                        });
+                    }
+                }
+                rows.push(LimitReport {
+                    kind,
+                    constraint: limit.name(),
+                    label,
+                    joint,
+                    independent: limit.is_independent(),
+                    worst: best.map(|(b, _)| b),
+                    at_gridpoints: acc[0],
+                    between_gridpoints: acc[1],
+                    samples: acc[2],
+                });
+            }
+        }
+        let tol = settings.tolerance;
+        let trajectory = source == CheckSource::Trajectory;
+        let at = trajectory.then_some(classes[0]);
+        CheckReport {
+            ok: overall.max_violation.max() <= tol,
+            ok_at_gridpoints: at.map(|f| f.max_violation.max() <= tol),
+            tolerance: tol,
+            max_violation: overall.max_violation,
+            max_utilization: overall.max_utilization,
+            at_gridpoints: at,
+            between_gridpoints: (trajectory && used[1]).then_some(classes[1]),
+            worst,
+            source,
+            parameterization,
+            derivatives,
+            evaluated,
+            checked: limits
+                .kinds()
+                .into_iter()
+                .filter(|k| {
+                    limits
+                        .entries
+                        .iter()
+                        .enumerate()
+                        .any(|(e, l)| l.kind() == *k && !self.skip_rows[e])
+                })
+                .collect(),
+            skipped,
+            limits: rows,
+        }
+    }
+}
+
+/// Checks a trajectory against `limits` at its gridpoints and between them (see the module
+/// docs). Errors: mismatched joint counts, a bad `dt`, a model that cannot evaluate a state.
+pub fn check_trajectory(
+    traj: &Trajectory,
+    limits: &Limits,
+    settings: &CheckSettings,
+) -> Result<CheckReport> {
+    check_settings(settings)?;
+    if limits.dof() != traj.dof() {
+        return Err(ToppError::Dimension {
+            what: "limits: joints".into(),
+            expected: traj.dof(),
+            got: limits.dof(),
+        });
+    }
+    let mut engine = Engine::new(limits);
+    let mut st = traj.new_state_without_torques();
+    let times = traj.gridpoint_times();
+    let n = traj.stages();
+    let mut evaluated = Evaluated::default();
+    macro_rules! point {
+        ($st:expr) => {
+            Point {
+                t: $st.t,
+                s: Some($st.s),
+                sdot: Some($st.sdot),
+                sddot: Some($st.sddot),
+                q: &$st.q,
+                qdot: &$st.qdot,
+                qddot: &$st.qddot,
+                dq: Some(&$st.dq),
+                ddq: Some(&$st.ddq),
+            }
+        };
+    }
+    for (i, &ti) in times.iter().enumerate() {
+        if i < n {
+            traj.eval_in_stage(i, ti, &mut st)?;
+            engine.visit(&point!(st), |_| Some(Class::Gridpoint))?;
+            evaluated.gridpoint_states += 1;
+        }
+        if i > 0 {
+            traj.eval_in_stage(i - 1, ti, &mut st)?;
+            engine.visit(&point!(st), |l| {
+                Some(if l.imposed_at_stage_end() {
+                    Class::Gridpoint
+                } else {
+                    Class::Between
+                })
+            })?;
+            evaluated.gridpoint_states += 1;
+        }
+    }
+    let duration = traj.duration();
+    let samples = match settings.dt {
+        Some(dt) => uniform_times(duration, dt, "check.dt")?,
+        None => {
+            let count = settings
+                .min_samples
+                .max(settings.samples_per_stage.saturating_mul(n))
+                .clamp(2, crate::trajectory::MAX_SAMPLES);
+            (0..count)
+                .map(|k| duration * k as Real / (count - 1) as Real)
+                .collect()
+        }
+    };
+    let knot_tol = 1e-12 * duration.max(1.0);
+    let mut hint = 0usize;
+    for &t in &samples {
+        while hint + 1 < times.len() && times[hint + 1] < t - knot_tol {
+            hint += 1;
+        }
+        let near = times[hint..times.len().min(hint + 2)]
+            .iter()
+            .any(|&tk| (tk - t).abs() <= knot_tol);
+        if near {
+            continue;
+        }
+        traj.eval(t, &mut st)?;
+        engine.visit(&point!(st), |_| Some(Class::Between))?;
+        evaluated.between_samples += 1;
+    }
+    Ok(engine.report(
+        settings,
+        CheckSource::Trajectory,
+        Some(traj.parameterization()),
+        Derivatives {
+            qdot: Derivative::Trajectory,
+            qddot: Derivative::Trajectory,
+        },
+        evaluated,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utilization_of_symmetric_and_one_sided_limits() {
+        assert!((utilization(1.5, -2.0, 2.0, -2.0, 2.0) - 0.75).abs() < 1e-15);
+        assert!((utilization(-2.2, -2.0, 2.0, -2.0, 2.0) - 1.1).abs() < 1e-15);
+        assert!((utilization(3.0, -1.0, 2.0, -1.0, 2.0) - 1.5).abs() < 1e-15);
+        assert!((utilization(-1.5, -1.0, 2.0, -1.0, 2.0) - 1.5).abs() < 1e-15);
+        assert_eq!(
+            utilization(5.0, Real::NEG_INFINITY, Real::INFINITY, 0.0, 0.0),
+            0.0
+        );
+        // Zero bound: scaled by the other side.
+        assert!((utilization(0.5, -2.0, 0.0, -2.0, 0.0) - 1.25).abs() < 1e-15);
+        // A speed-dependent bound scaled by the static one.
+        assert!((utilization(0.6, -0.5, 0.5, -10.0, 10.0) - 1.01).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,469 @@
+//! The limit model: the kinds of limits ([`LimitKind`]), one limit as the checker sees it
+//! ([`Limit`]), and the set a trajectory is checked against ([`Limits`]), built from a
+//! problem's constraints or by hand.
+
+use crate::Real;
+use crate::constraint::Constraint;
+use crate::constraints::{CartesianSpeed, JointAcceleration, JointTorque, JointVelocity};
+use crate::error::{Result, ToppError};
+use crate::problem::Problem;
+use crate::rows::{Discretization, Order};
+use serde::Serialize;
+use std::any::Any;
+use std::fmt;
+use std::sync::Arc;
+use tandem_model::{FrameId, Model};
+use tandem_path::Path;
+
+/// The kinds of limits, as the JSON report names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitKind {
+    /// Joint velocity (rad/s or m/s).
+    Velocity,
+    /// Joint acceleration (rad/s^2 or m/s^2).
+    Acceleration,
+    /// Joint torque (N m or N).
+    Torque,
+    /// Linear speed of a frame (m/s).
+    CartesianSpeed,
+    /// A generic canonical constraint (fractions of its row bounds).
+    Canonical,
+}
+
+impl LimitKind {
+    /// Every kind, in report order.
+    pub const ALL: [LimitKind; 5] = [
+        LimitKind::Velocity,
+        LimitKind::Acceleration,
+        LimitKind::Torque,
+        LimitKind::CartesianSpeed,
+        LimitKind::Canonical,
+    ];
+
+    /// `"velocity"`, `"acceleration"`, `"torque"`, `"cartesian_speed"` or `"canonical"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LimitKind::Velocity => "velocity",
+            LimitKind::Acceleration => "acceleration",
+            LimitKind::Torque => "torque",
+            LimitKind::CartesianSpeed => "cartesian_speed",
+            LimitKind::Canonical => "canonical",
+        }
+    }
+
+    /// The kind of a constraint from its [`Constraint::name`] (`"joint_velocity"` ->
+    /// velocity, ...; anything else is canonical).
+    pub fn of_constraint_name(name: &str) -> Self {
+        match name {
+            "joint_velocity" => LimitKind::Velocity,
+            "joint_acceleration" => LimitKind::Acceleration,
+            "joint_torque" => LimitKind::Torque,
+            "cartesian_speed" => LimitKind::CartesianSpeed,
+            _ => LimitKind::Canonical,
+        }
+    }
+}
+
+/// One limit as the checker sees it. Vectors have the robot's dof.
+#[derive(Clone)]
+pub enum Limit {
+    /// `lower_j <= qdot_j <= upper_j` (rad/s or m/s; infinite entries: no limit).
+    JointVelocity {
+        /// Lower bounds.
+        lower: Vec<Real>,
+        /// Upper bounds.
+        upper: Vec<Real>,
+    },
+    /// `lower_j <= qddot_j <= upper_j` (rad/s^2 or m/s^2).
+    JointAcceleration {
+        /// Lower bounds.
+        lower: Vec<Real>,
+        /// Upper bounds.
+        upper: Vec<Real>,
+        /// How the planners impose it (decides which one-sided states count as gridpoints).
+        discretization: Discretization,
+    },
+    /// `lower_j <= tau_j <= upper_j` with `tau = rnea(q, qdot, qddot)` of `model` (+ its
+    /// friction torques when `friction`); with `speed_law`, joints whose actuator has a
+    /// torque-speed law get the bounds `actuator.torque_bounds(upper_j, qdot_j)` (N m or N).
+    JointTorque {
+        /// The robot.
+        model: Arc<Model>,
+        /// Static lower bounds.
+        lower: Vec<Real>,
+        /// Static upper bounds (the stall torques of the torque-speed laws).
+        upper: Vec<Real>,
+        /// Include `Model::friction_torques` in the drive torque.
+        friction: bool,
+        /// Apply the actuators' torque-speed laws.
+        speed_law: bool,
+        /// How the planners impose it.
+        discretization: Discretization,
+    },
+    /// `|v| <= max_speed` (m/s) for the linear velocity of `frame`'s origin.
+    CartesianSpeed {
+        /// The robot.
+        model: Arc<Model>,
+        /// The frame.
+        frame: FrameId,
+        /// Speed limit (m/s), > 0.
+        max_speed: Real,
+    },
+    /// Any constraint, checked through its canonical rows at the sampled `(s, sddot, sdot^2)`
+    /// (needs `s`; speed-dependent rows are evaluated exactly). `kind` names it in the report.
+    Rows {
+        /// Report kind.
+        kind: LimitKind,
+        /// The constraint.
+        constraint: Arc<dyn Constraint>,
+    },
+}
+
+impl fmt::Debug for Limit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Limit::JointVelocity { lower, upper } => f
+                .debug_struct("JointVelocity")
+                .field("lower", lower)
+                .field("upper", upper)
+                .finish(),
+            Limit::JointAcceleration {
+                lower,
+                upper,
+                discretization,
+            } => f
+                .debug_struct("JointAcceleration")
+                .field("lower", lower)
+                .field("upper", upper)
+                .field("discretization", discretization)
+                .finish(),
+            Limit::JointTorque {
+                model,
+                lower,
+                upper,
+                friction,
+                speed_law,
+                discretization,
+            } => f
+                .debug_struct("JointTorque")
+                .field("model", &model.name())
+                .field("lower", lower)
+                .field("upper", upper)
+                .field("friction", friction)
+                .field("speed_law", speed_law)
+                .field("discretization", discretization)
+                .finish(),
+            Limit::CartesianSpeed {
+                model,
+                frame,
+                max_speed,
+            } => f
+                .debug_struct("CartesianSpeed")
+                .field("model", &model.name())
+                .field("frame", frame)
+                .field("max_speed", max_speed)
+                .finish(),
+            Limit::Rows { kind, constraint } => f
+                .debug_struct("Rows")
+                .field("kind", kind)
+                .field("constraint", &constraint.name())
+                .finish(),
+        }
+    }
+}
+
+impl Limit {
+    /// The limit of a constraint: the built-in constraint types become their typed limits
+    /// (checked by independent recomputation); any other type, and a [`JointVelocity`] without
+    /// finite constant bounds (a path-varying one), becomes [`Limit::Rows`].
+    pub fn from_constraint(c: &Arc<dyn Constraint>) -> Self {
+        limit_of_any(c.as_ref().as_any(), c.clone())
+    }
+
+    /// The report kind.
+    pub fn kind(&self) -> LimitKind {
+        match self {
+            Limit::JointVelocity { .. } => LimitKind::Velocity,
+            Limit::JointAcceleration { .. } => LimitKind::Acceleration,
+            Limit::JointTorque { .. } => LimitKind::Torque,
+            Limit::CartesianSpeed { .. } => LimitKind::CartesianSpeed,
+            Limit::Rows { kind, .. } => *kind,
+        }
+    }
+
+    /// The constraint name used in reports (`"joint_torque"`, or the constraint's own name).
+    pub fn name(&self) -> String {
+        match self {
+            Limit::JointVelocity { .. } => "joint_velocity".into(),
+            Limit::JointAcceleration { .. } => "joint_acceleration".into(),
+            Limit::JointTorque { .. } => "joint_torque".into(),
+            Limit::CartesianSpeed { .. } => "cartesian_speed".into(),
+            Limit::Rows { constraint, .. } => constraint.name().to_string(),
+        }
+    }
+
+    /// Whether the check recomputes the quantity itself (false: through the constraint's rows).
+    pub fn is_independent(&self) -> bool {
+        !matches!(self, Limit::Rows { .. })
+    }
+
+    pub(super) fn rows(&self, dof: usize) -> usize {
+        match self {
+            Limit::CartesianSpeed { .. } => 1,
+            Limit::Rows { constraint, .. } => constraint.num_rows(),
+            _ => dof,
+        }
+    }
+
+    pub(super) fn label(&self, k: usize, joint_names: &[String]) -> String {
+        match self {
+            Limit::CartesianSpeed { model, frame, .. } => model
+                .frame(*frame)
+                .map(|f| f.name.clone())
+                .unwrap_or_else(|_| format!("frame #{}", frame.0)),
+            Limit::Rows { constraint, .. } => constraint.row_label(k),
+            _ => joint_names.get(k).cloned().unwrap_or_default(),
+        }
+    }
+
+    pub(super) fn joint(&self, k: usize, dof: usize) -> Option<usize> {
+        match self {
+            Limit::CartesianSpeed { .. } => None,
+            Limit::Rows { kind, constraint } => (matches!(
+                kind,
+                LimitKind::Velocity | LimitKind::Acceleration | LimitKind::Torque
+            ) && constraint.num_rows() == dof)
+                .then_some(k),
+            _ => Some(k),
+        }
+    }
+
+    /// Whether the planners impose the limit also at the end of each stage (velocity-type
+    /// limits hold at every gridpoint; second-order limits only with interpolation).
+    pub(super) fn imposed_at_stage_end(&self) -> bool {
+        match self {
+            Limit::JointVelocity { .. } | Limit::CartesianSpeed { .. } => true,
+            Limit::JointAcceleration { discretization, .. }
+            | Limit::JointTorque { discretization, .. } => {
+                *discretization == Discretization::Interpolation
+            }
+            Limit::Rows { constraint, .. } => {
+                constraint.order() == Order::First
+                    || constraint.discretization() == Discretization::Interpolation
+            }
+        }
+    }
+}
+
+/// The typed limit of a constraint seen as `Any` (`dynamic` is the same constraint, kept for
+/// [`Limit::Rows`]).
+fn limit_of_any(any: &dyn Any, dynamic: Arc<dyn Constraint>) -> Limit {
+    if let Some(v) = any.downcast_ref::<JointVelocity>() {
+        let (lower, upper) = v.bounds();
+        if lower.iter().chain(upper).any(|b| b.is_finite()) {
+            return Limit::JointVelocity {
+                lower: lower.to_vec(),
+                upper: upper.to_vec(),
+            };
+        }
+    } else if let Some(a) = any.downcast_ref::<JointAcceleration>() {
+        let (lower, upper) = a.bounds();
+        return Limit::JointAcceleration {
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            discretization: a.discretization(),
+        };
+    } else if let Some(t) = any.downcast_ref::<JointTorque>() {
+        let (lower, upper) = t.bounds();
+        let o = t.options();
+        return Limit::JointTorque {
+            model: t.model().clone(),
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            friction: o.friction,
+            speed_law: o.speed_law,
+            discretization: o.discretization,
+        };
+    } else if let Some(c) = any.downcast_ref::<CartesianSpeed>() {
+        let (frame, max_speed) = c.limit();
+        return Limit::CartesianSpeed {
+            model: c.model().clone(),
+            frame,
+            max_speed,
+        };
+    }
+    Limit::Rows {
+        kind: LimitKind::of_constraint_name(dynamic.name()),
+        constraint: dynamic,
+    }
+}
+
+/// The limits a trajectory is checked against.
+#[derive(Clone)]
+pub struct Limits {
+    pub(super) joint_names: Vec<String>,
+    pub(super) path: Option<Arc<dyn Path>>,
+    pub(super) entries: Vec<Limit>,
+}
+
+impl fmt::Debug for Limits {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Limits")
+            .field("joint_names", &self.joint_names)
+            .field("path", &self.path.is_some())
+            .field("entries", &self.entries)
+            .finish()
+    }
+}
+
+fn check_bound_pair(what: &str, lower: &[Real], upper: &[Real], dof: usize) -> Result<()> {
+    for (name, v) in [("lower", lower), ("upper", upper)] {
+        if v.len() != dof {
+            return Err(ToppError::Dimension {
+                what: format!("{what}.{name}"),
+                expected: dof,
+                got: v.len(),
+            });
+        }
+        if let Some(j) = v.iter().position(|x| x.is_nan()) {
+            return Err(ToppError::BadValue {
+                what: format!("{what}.{name}[{j}]"),
+                value: v[j],
+                reason: "must be a number".into(),
+            });
+        }
+    }
+    if let Some(j) = (0..dof).find(|&j| lower[j] > upper[j]) {
+        return Err(ToppError::BadValue {
+            what: format!("{what}.lower[{j}]"),
+            value: lower[j],
+            reason: format!("is above {what}.upper[{j}] = {}", upper[j]),
+        });
+    }
+    Ok(())
+}
+
+impl Limits {
+    /// No limits yet, for a robot with these joints (their number is the dof).
+    pub fn new(joint_names: Vec<String>) -> Self {
+        Self {
+            joint_names,
+            path: None,
+            entries: Vec::new(),
+        }
+    }
+
+    /// Sets the path (needed for [`Limit::Rows`] on external samples with an `s` column).
+    pub fn with_path(mut self, path: Arc<dyn Path>) -> Self {
+        self.path = Some(path);
+        self
+    }
+
+    /// Adds a limit after checking its sizes and values.
+    pub fn push(&mut self, limit: Limit) -> Result<()> {
+        let dof = self.dof();
+        match &limit {
+            Limit::JointVelocity { lower, upper } => {
+                check_bound_pair("joint_velocity", lower, upper, dof)?
+            }
+            Limit::JointAcceleration { lower, upper, .. } => {
+                check_bound_pair("joint_acceleration", lower, upper, dof)?
+            }
+            Limit::JointTorque {
+                model,
+                lower,
+                upper,
+                ..
+            } => {
+                if model.dof() != dof {
+                    return Err(ToppError::Dimension {
+                        what: format!("joint_torque: model '{}' joints", model.name()),
+                        expected: dof,
+                        got: model.dof(),
+                    });
+                }
+                check_bound_pair("joint_torque", lower, upper, dof)?
+            }
+            Limit::CartesianSpeed {
+                model,
+                frame,
+                max_speed,
+            } => {
+                if model.dof() != dof {
+                    return Err(ToppError::Dimension {
+                        what: format!("cartesian_speed: model '{}' joints", model.name()),
+                        expected: dof,
+                        got: model.dof(),
+                    });
+                }
+                model.frame(*frame)?;
+                if !(max_speed.is_finite() && *max_speed > 0.0) {
+                    return Err(ToppError::BadValue {
+                        what: "cartesian_speed.max_speed".into(),
+                        value: *max_speed,
+                        reason: "must be positive and finite".into(),
+                    });
+                }
+            }
+            Limit::Rows { constraint, .. } => constraint.check(dof)?,
+        }
+        self.entries.push(limit);
+        Ok(())
+    }
+
+    /// The limits of `problem`: built-in constraint types get their typed limits, the others
+    /// are checked through their rows. The problem's path is kept for [`Limit::Rows`].
+    pub fn from_problem(problem: &Problem) -> Result<Self> {
+        let mut out = Self::new(problem.joint_names.clone()).with_path(problem.path.clone());
+        for c in &problem.constraints {
+            out.push(Limit::from_constraint(c))?;
+        }
+        Ok(out)
+    }
+
+    /// The limits of `problem`, every one checked through its canonical rows (to compare the
+    /// independent recomputation with the planners' own formulas).
+    pub fn rows_only(problem: &Problem) -> Result<Self> {
+        let mut out = Self::new(problem.joint_names.clone()).with_path(problem.path.clone());
+        for c in &problem.constraints {
+            out.push(Limit::Rows {
+                kind: LimitKind::of_constraint_name(c.name()),
+                constraint: c.clone(),
+            })?;
+        }
+        Ok(out)
+    }
+
+    /// The limits.
+    pub fn entries(&self) -> &[Limit] {
+        &self.entries
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// Joint names.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// The kinds present, in report order.
+    pub fn kinds(&self) -> Vec<LimitKind> {
+        LimitKind::ALL
+            .into_iter()
+            .filter(|k| self.entries.iter().any(|e| e.kind() == *k))
+            .collect()
+    }
+
+    /// The friction setting of the first typed torque limit (what
+    /// [`crate::trajectory::TrajectoryOptions::friction`] should be).
+    pub fn torque_friction(&self) -> Option<bool> {
+        self.entries.iter().find_map(|e| match e {
+            Limit::JointTorque { friction, .. } => Some(*friction),
+            _ => None,
+        })
+    }
+}
