@@ -44,6 +44,52 @@ pub fn random_cases(default: u64) -> u64 {
         .unwrap_or(default)
 }
 
+/// The lines of the first ```` ```rust ```` block after the line `heading` of a README (a
+/// program the README shows, which a test keeps identical to a doctest).
+///
+/// # Panics
+/// When the heading or the block is missing (the test then fails, saying which).
+#[allow(clippy::panic)]
+pub fn readme_rust_block(readme: &str, heading: &str) -> Vec<String> {
+    let mut lines = readme.lines().skip_while(|l| *l != heading);
+    if lines.next().is_none() {
+        panic!("the README has no '{heading}' section");
+    }
+    let mut lines = lines.skip_while(|l| *l != "```rust");
+    if lines.next().is_none() {
+        panic!("the README's '{heading}' section has no ```rust block");
+    }
+    lines
+        .take_while(|l| *l != "```")
+        .map(str::to_string)
+        .collect()
+}
+
+/// The visible lines (hidden `# ` lines dropped) of the first code block of a crate's docs
+/// (the leading `//!` lines of its `lib.rs` text).
+///
+/// # Panics
+/// When the docs have no code block.
+#[allow(clippy::panic)]
+pub fn first_doctest(lib_rs: &str) -> Vec<String> {
+    let docs = lib_rs
+        .lines()
+        .take_while(|l| l.starts_with("//!"))
+        .map(|l| l.strip_prefix("//! ").unwrap_or(&l[3..]));
+    let mut lines = docs.skip_while(|l| !l.starts_with("```"));
+    if lines.next().is_none() {
+        panic!("the crate docs have no code block");
+    }
+    lines
+        .take_while(|l| *l != "```")
+        .filter(|l| {
+            let t = l.trim_start();
+            !(t == "#" || t.starts_with("# "))
+        })
+        .map(str::to_string)
+        .collect()
+}
+
 /// Path of a file inside the fixtures directory, e.g. `fixture("robots/panda.urdf")`.
 pub fn fixture(rel: &str) -> PathBuf {
     fixtures_dir().join(rel)

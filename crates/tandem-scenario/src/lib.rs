@@ -6,20 +6,24 @@
 //! (`tandem-cli`) plans, checks and writes results. This crate sits between them, so that a
 //! library user gets from a file to something to plan in one call:
 //!
-//! ```no_run
-//! use tandem_scenario::{Plan, Scenario};
-//! let scenario = Scenario::load("scenarios/panda_quickstart.toml")?;
-//! if let Scenario::SingleArm(arm) = &scenario {
-//!     println!("{} joints, {} constraints", arm.arm.model.dof(), arm.arm.problem.constraints.len());
-//! }
-//! match scenario.plan()? {
-//!     Plan::SingleArm(run) => println!("{:?}", run.outcome.profile().map(|p| p.duration())),
-//!     Plan::Coop(plan) => println!("{} s", plan.duration),
-//!     Plan::Table(report) => println!("{:?}", report.best),
-//!     _ => {}
-//! }
-//! # Ok::<(), tandem_scenario::ScenarioError>(())
 //! ```
+//! use tandem_scenario::{Plan, Scenario};
+//!
+//! fn main() -> Result<(), tandem_scenario::ScenarioError> {
+//! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).unwrap();
+//!     // Any kind of scenario file: one arm, cooperating arms, a robot with a table.
+//!     let scenario = Scenario::load("scenarios/moon_ahmad_5_1.toml")?;
+//!     let Plan::Coop(plan) = scenario.plan()? else {
+//!         panic!("moon_ahmad_5_1.toml describes cooperating arms");
+//!     };
+//!     println!("{:.2} ms", plan.duration * 1e3); // Moon & Ahmad, section 5.1: 339 ms
+//!     assert!((plan.duration - 0.33896).abs() < 1e-5);
+//!     Ok(())
+//! }
+//! ```
+//!
+//! [`Scenario::plan`] returns the kind's plan ([`Plan`]); the program `tandem solve` adds the
+//! checker, the result files and the plots.
 //!
 //! ## The format
 //!

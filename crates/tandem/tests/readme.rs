@@ -8,40 +8,12 @@ fn read(relative: &str) -> String {
     std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()))
 }
 
-/// The lines of the first ```rust block after the heading `### From Rust`.
 fn readme_program(readme: &str) -> Vec<String> {
-    let mut lines = readme.lines().skip_while(|l| *l != "### From Rust");
-    assert!(
-        lines.next().is_some(),
-        "README.md has no '### From Rust' section"
-    );
-    let mut lines = lines.skip_while(|l| *l != "```rust");
-    assert!(
-        lines.next().is_some(),
-        "the From Rust section has no ```rust block"
-    );
-    lines
-        .take_while(|l| *l != "```")
-        .map(str::to_string)
-        .collect()
+    tandem_fixtures::readme_rust_block(readme, "### From Rust")
 }
 
-/// The visible lines of the first code block of the crate docs (`//!` lines of lib.rs).
 fn doctest_program(lib: &str) -> Vec<String> {
-    let docs = lib
-        .lines()
-        .take_while(|l| l.starts_with("//!"))
-        .map(|l| l.strip_prefix("//! ").unwrap_or(&l[3..]));
-    let mut lines = docs.skip_while(|l| *l != "```");
-    assert!(lines.next().is_some(), "lib.rs's docs have no code block");
-    lines
-        .take_while(|l| *l != "```")
-        .filter(|l| {
-            let t = l.trim_start();
-            !(t == "#" || t.starts_with("# "))
-        })
-        .map(str::to_string)
-        .collect()
+    tandem_fixtures::first_doctest(lib)
 }
 
 #[test]
