@@ -190,9 +190,8 @@ impl ArmFile {
         let method = match (method_override(over)?, &p.method) {
             (Some(m), _) => m,
             (None, Some(m)) => m.get_ref().0,
-            // DP's profile is exactly feasible for the discretized problem; NI's is exact in
-            // continuous s but, sampled on the grid, can exceed a limit at a gridpoint (the
-            // checker shows it), so DP is the default for speed-dependent limits.
+            // RA takes only rows linear in (u, x); with speed-dependent limits DP is the
+            // default: its profile is the optimum of the discretized problem itself.
             (None, None) if speed_dependent => Method::Dp,
             (None, None) => Method::Ra,
         };
