@@ -388,7 +388,7 @@ impl PhaseModel for CoopModel<'_> {
             .any(|p| tandem_topp::phase::is_corner_of(p.as_ref(), s))
     }
 
-    fn stop_speed(&self, _s: Real) -> Option<Real> {
+    fn stop_speed(&mut self, _s: Real) -> Option<Real> {
         None
     }
 

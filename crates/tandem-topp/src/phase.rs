@@ -113,7 +113,7 @@ pub trait PhaseModel {
 
     /// `|q'(s)|` of the path whose stops (`q' = 0`, where every limit is singular at once)
     /// must be integration points; `None` when the model does not evaluate stops.
-    fn stop_speed(&self, s: Real) -> Option<Real>;
+    fn stop_speed(&mut self, s: Real) -> Option<Real>;
 
     /// The limits at `s` (from the right at breakpoints; from the left at the domain's end).
     ///
@@ -162,7 +162,7 @@ impl<M: PhaseModel> PhaseModel for &mut M {
         (**self).is_corner(s)
     }
 
-    fn stop_speed(&self, s: Real) -> Option<Real> {
+    fn stop_speed(&mut self, s: Real) -> Option<Real> {
         (**self).stop_speed(s)
     }
 
@@ -306,11 +306,9 @@ impl PhaseModel for RowModel<'_> {
         is_corner_of(self.problem.path.as_ref(), s)
     }
 
-    fn stop_speed(&self, s: Real) -> Option<Real> {
-        let path = self.problem.path.as_ref();
-        let n = path.dof();
-        let (mut q, mut dq, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        path.eval(s, &mut q, &mut dq, &mut dd);
+    fn stop_speed(&mut self, s: Real) -> Option<Real> {
+        let [q, dq, ddq] = &mut self.q;
+        self.problem.path.eval(s, q, dq, ddq);
         Some(dq.iter().map(|v| v * v).sum::<Real>().sqrt())
     }
 

@@ -61,42 +61,34 @@ pub fn build_path(
         }
     };
     if kind == "joint" {
-        for (name, given) in [
-            ("shape", p.shape.is_some()),
-            ("points", p.points.is_some()),
-            ("relative", p.relative.is_some()),
-            ("blend", p.blend.is_some()),
-            ("frame", p.frame.is_some()),
-            ("tool", p.tool.is_some()),
-            ("start", p.start.is_some()),
-            ("orientation", p.orientation.is_some()),
-            ("ik", p.ik.is_some()),
-        ] {
-            if given {
-                return Err(source.error_at(
-                    spec,
-                    format!(
-                        "path.{name} belongs to Cartesian paths, but this path has kind = \"joint\""
-                    ),
-                ));
-            }
-        }
+        not_here(
+            source,
+            "path",
+            &[
+                ("shape", p.shape.is_some()),
+                ("points", p.points.is_some()),
+                ("relative", p.relative.is_some()),
+                ("blend", p.blend.is_some()),
+                ("frame", p.frame.is_some()),
+                ("tool", p.tool.is_some()),
+                ("start", p.start.is_some()),
+                ("orientation", p.orientation.is_some()),
+                ("ik", p.ik.is_some()),
+            ],
+            "belongs to Cartesian paths, but this path has kind = \"joint\"",
+        )?;
         joint_path(source, spec, model)
     } else {
-        for (name, given) in [
-            ("waypoints", p.waypoints.is_some()),
-            ("knots", p.knots.is_some()),
-            ("spline", p.spline.is_some()),
-        ] {
-            if given {
-                return Err(source.error_at(
-                    spec,
-                    format!(
-                        "path.{name} belongs to joint paths, but this path has kind = \"cartesian\""
-                    ),
-                ));
-            }
-        }
+        not_here(
+            source,
+            "path",
+            &[
+                ("waypoints", p.waypoints.is_some()),
+                ("knots", p.knots.is_some()),
+                ("spline", p.spline.is_some()),
+            ],
+            "belongs to joint paths, but this path has kind = \"cartesian\"",
+        )?;
         cartesian_path(source, spec, model, grid_hint)
     }
 }

@@ -38,11 +38,11 @@ const STOP: Real = 1e-8;
 /// Local minima of `|q'(s)|` (relative to its largest value) below [`NEAR_STOP`] at the
 /// integration points `s`, refined by golden-section search: `(s, |q'|, max |q'|)`. Nothing for
 /// a model that does not evaluate stops.
-fn near_stops<M: PhaseModel>(model: &M, s: &[Real]) -> Vec<(Real, Real)> {
+fn near_stops<M: PhaseModel>(model: &mut M, s: &[Real]) -> Vec<(Real, Real)> {
     if model.stop_speed(s[0]).is_none() {
         return Vec::new();
     }
-    let speed = |t: Real| -> Real { model.stop_speed(t).unwrap_or(Real::NAN) };
+    let mut speed = |t: Real| -> Real { model.stop_speed(t).unwrap_or(Real::NAN) };
     let v: Vec<Real> = s.iter().map(|&t| speed(t)).collect();
     let top = v.iter().cloned().fold(0.0, Real::max);
     let mut out = Vec::new();
@@ -87,7 +87,7 @@ impl FineGrid {
     /// `zones`: intervals of `s` where the steps are refined [`REFINE_FACTOR`]-fold, once per
     /// zone that contains a step's midpoint (after a numerical failure there).
     pub fn new<M: PhaseModel>(
-        model: &M,
+        model: &mut M,
         grid: &Grid,
         settings: &NiSettings,
         zones: &[(Real, Real)],

@@ -314,7 +314,7 @@ fn integrate<M: PhaseModel>(
     loop {
         let fine = match fg.take() {
             Some(f) => f,
-            None => FineGrid::new(&model, grid, settings, &zones)?,
+            None => FineGrid::new(&mut model, grid, settings, &zones)?,
         };
         let mut solver = Solver::new(model, fine, settings);
         solver.stats.steps = solver.fg.steps();
@@ -389,9 +389,9 @@ pub fn solve_ni_detailed(
 ) -> Result<NiResult> {
     settings.validate()?;
     problem.validate()?;
-    let model = RowModel::new(problem)?;
+    let mut model = RowModel::new(problem)?;
     // The integration grid checks that `grid` lies in the path's domain before rows are built.
-    let first = FineGrid::new(&model, grid, settings, &[])?;
+    let first = FineGrid::new(&mut model, grid, settings, &[])?;
     let rows = GridRows::build(problem, grid)?;
     if let Some(cause) = diagnose::check_ends_on_grid(problem, &rows) {
         let inf = diagnose::infeasible_ends(problem, &rows, Method::Ni, cause);
