@@ -3,8 +3,11 @@
 
 use crate::exit::CliError;
 use serde::Serialize;
-use tandem_coop::{CheckReport, CoopPlan, CoopReport, CoopSystem, LimitId, ReportSettings, report};
+use tandem_coop::{
+    CoopPlan, CoopReport, CoopSystem, GridpointCheck, LimitId, ReportSettings, report,
+};
 use tandem_model::Real;
+use tandem_topp::checker::{CheckReport, CheckSettings};
 use tandem_topp::{Binding, Outcome, SwitchKind};
 
 /// Timing of repeated solves (ms): rows plus solve (median, minimum, repeats, as for a single
@@ -49,9 +52,38 @@ struct SolvedJson<'a> {
     switch_point_kinds: Vec<SwitchKind>,
     binding: Vec<String>,
     timing: Timing,
-    check: CheckReport,
+    check: CheckJson<'a>,
     load_shares: &'a [Vec<Real>],
     arms: Vec<&'a str>,
+}
+
+/// The check of every system kind (at and between the gridpoints, per limit kind, the
+/// worst row), and what cooperating arms have more to check: the plan's own forces at its
+/// gridpoints.
+#[derive(Serialize)]
+struct CheckJson<'a> {
+    #[serde(flatten)]
+    trajectory: &'a CheckReport,
+    /// The object equation, the arms' agreement on the object's motion and the recomputed
+    /// torques with the forces the report chooses at each gridpoint.
+    gridpoint_forces: GridpointCheck,
+}
+
+/// How densely a cooperative plan is checked between its gridpoints: every checked state
+/// solves a force distribution, so fewer samples than for one arm.
+pub fn check_settings() -> CheckSettings {
+    CheckSettings {
+        min_samples: 2000,
+        samples_per_stage: 2,
+        ..CheckSettings::default()
+    }
+}
+
+/// The trajectory check of a plan (None when infeasible).
+pub fn check_plan(sys: &CoopSystem, plan: &CoopPlan) -> Result<Option<CheckReport>, CliError> {
+    tandem_coop::check::check_plan(sys, plan, &check_settings())
+        .map(|c| c.map(|(_, r)| r))
+        .map_err(|e| CliError::internal(format!("checking the plan: {e}")))
 }
 
 /// Names of what binds on each stage of a plan.
@@ -67,12 +99,13 @@ pub fn binding_names(sys: &CoopSystem, b: &[Binding]) -> Vec<String> {
         .collect()
 }
 
-/// The JSON object of a plan (with its report, computed here if not given).
+/// The JSON object of a plan (with its report and trajectory check, computed here if not
+/// given).
 pub fn solve_json(
     name: &str,
     sys: &CoopSystem,
     plan: &CoopPlan,
-    rep: Option<&CoopReport>,
+    (rep, checked): (Option<&CoopReport>, Option<&CheckReport>),
     timing: Timing,
 ) -> Result<serde_json::Value, CliError> {
     match &plan.outcome {
@@ -84,6 +117,15 @@ pub fn solve_json(
                     owned = report(sys, plan, &ReportSettings::default())
                         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
                     &owned
+                }
+            };
+            let owned_check;
+            let checked = match checked {
+                Some(c) => c,
+                None => {
+                    owned_check = check_plan(sys, plan)?
+                        .ok_or_else(|| CliError::internal("a solved plan without a trajectory"))?;
+                    &owned_check
                 }
             };
             let out = SolvedJson {
@@ -100,7 +142,10 @@ pub fn solve_json(
                 switch_point_kinds: p.switch_points.iter().map(|s| s.kind).collect(),
                 binding: binding_names(sys, &p.binding),
                 timing,
-                check: rep.check,
+                check: CheckJson {
+                    trajectory: checked,
+                    gridpoint_forces: rep.check,
+                },
                 load_shares: &rep.load_shares,
                 arms: sys.arms.iter().map(|a| a.name.as_str()).collect(),
             };
@@ -163,7 +208,7 @@ mod tests {
         let p = plan(&sys, CoopMethod::LppRa, &PlanSettings::default()).unwrap();
         assert!(p.profile().is_some(), "{:?}", p.outcome);
         let t = Timing::from_plans(&[&p]);
-        let v = solve_json(&name, &sys, &p, None, t).unwrap();
+        let v = solve_json(&name, &sys, &p, (None, None), t).unwrap();
         for f in [
             "status",
             "method",
@@ -197,7 +242,7 @@ mod tests {
         ] {
             let p = plan(&sys, m, &PlanSettings::default()).unwrap();
             assert!(p.profile().is_none(), "{m:?} solved a 40 kg bar");
-            let v = solve_json("heavy", &sys, &p, None, Timing::from_plans(&[&p])).unwrap();
+            let v = solve_json("heavy", &sys, &p, (None, None), Timing::from_plans(&[&p])).unwrap();
             assert_eq!(v["status"], "infeasible");
             assert!(v["arm"].as_str().unwrap().starts_with("robot"));
             assert!(v["joint"].as_str().unwrap().starts_with("joint"));

@@ -594,15 +594,7 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
     let binding = profile.binding_names(problem);
     let shares = binding_shares(&binding);
     if let Some(dir) = folder {
-        let dt = study
-            .output
-            .dt
-            .unwrap_or_else(|| DEFAULT_DT.max(traj.duration() / MAX_DEFAULT_SAMPLES as f64));
-        let samples = traj
-            .sample(dt)
-            .map_err(|e| CliError::input(format!("output.dt: {e}")))?;
-        let csv = dir.join("trajectory.csv");
-        crate::results::write_with(&csv, |mut w| samples.write_csv(&mut w))?;
+        let (csv, samples) = write_trajectory_csv(dir, &traj, study.output.dt)?;
         files.push(csv);
         let prof = json!({
             "scenario": study.name,
@@ -716,6 +708,24 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
     })
 }
 
+/// Samples `traj` every `dt` s (default 1 ms, coarsened to at most
+/// `MAX_DEFAULT_SAMPLES` samples) and writes them to `dir/trajectory.csv`, the time samples
+/// of every system kind: one column per system joint (`q_robot.joint1`, `q_table.x` for
+/// systems of several devices).
+pub fn write_trajectory_csv(
+    dir: &Path,
+    traj: &Trajectory,
+    dt: Option<f64>,
+) -> Result<(PathBuf, TrajectorySamples), CliError> {
+    let dt = dt.unwrap_or_else(|| DEFAULT_DT.max(traj.duration() / MAX_DEFAULT_SAMPLES as f64));
+    let samples = traj
+        .sample(dt)
+        .map_err(|e| CliError::input(format!("output.dt: {e}")))?;
+    let csv = dir.join("trajectory.csv");
+    crate::results::write_with(&csv, |mut w| samples.write_csv(&mut w))?;
+    Ok((csv, samples))
+}
+
 /// Turns a planned result's JSON into that of a plan the checker rejects: status
 /// `infeasible`, cause `plan_fails_check`, and the checker's finding as the message.
 pub fn mark_rejected(value: &mut Value, message: &str) {
@@ -729,7 +739,7 @@ pub fn mark_rejected(value: &mut Value, message: &str) {
 /// The checker's finding when the plan exceeds a limit at the gridpoints, where the planners
 /// impose them (between gridpoints a grid planner's plan may exceed them slightly; the summary
 /// says by how much).
-fn gridpoint_failure(report: &CheckReport) -> Option<String> {
+pub fn gridpoint_failure(report: &CheckReport) -> Option<String> {
     if report.ok || report.ok_at_gridpoints == Some(true) {
         return None;
     }

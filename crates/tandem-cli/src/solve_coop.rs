@@ -1,12 +1,13 @@
 //! `tandem solve` for cooperating arms carrying an object (scenarios with `[object]`,
 //! `[[arm]]`, `[[grasp]]`, built by tandem-scenario): plans with LPP-NI, LPP-RA or OLD, prints
 //! the JSON of [`crate::coop_json::solve_json`] (the single-arm fields plus `load_shares`) and
-//! writes `summary.json`, `trajectory.csv`, `figures.json` (the data of the paper's figures)
-//! and the plots to the output folder.
+//! writes `summary.json`, `trajectory.csv` (every arm's joints in time, as for every system),
+//! `gridpoints.csv` (joint states, torques, wrenches and load shares at the gridpoints),
+//! `figures.json` (the data of the paper's figures) and the plots to the output folder.
 
 use crate::coop_json::{Timing, solve_json};
 use crate::exit::CliError;
-use crate::solve::{SolveOptions, Solved, Status};
+use crate::solve::{SolveOptions, Solved, Status, verdict_line, write_trajectory_csv};
 use std::fmt::Write as _;
 use tandem_coop::{CoopPlan, ReportSettings, figure_data, report};
 use tandem_scenario::coop::CoopScenario;
@@ -41,7 +42,15 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         .map(|_| report(sys, last, &report_settings))
         .transpose()
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
-    let mut value = solve_json(name, sys, last, rep.as_ref(), timing)?;
+    let checked = tandem_coop::check::check_plan(sys, last, &crate::coop_json::check_settings())
+        .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
+    let mut value = solve_json(
+        name,
+        sys,
+        last,
+        (rep.as_ref(), checked.as_ref().map(|c| &c.1)),
+        timing,
+    )?;
     // A plan that exceeds a limit at its gridpoints (beyond the checker's tolerance) is no
     // plan, whatever the planner said (exit 2; the files are written for inspection). The
     // object equation residual is reported, not judged here: it measures how well the arms'
@@ -78,8 +87,11 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
     if let Some(rep) = &rep {
         let fig = figure_data(&format!("{name} ({})", method.name()), sys, last, rep)
             .map_err(|e| CliError::internal(e.to_string()))?;
-        let csv = folder.join("trajectory.csv");
-        crate::results::write_text(&csv, &trajectory_csv(sys, rep))?;
+        if let Some((traj, _)) = &checked {
+            files.push(write_trajectory_csv(&folder, traj, scenario.output.dt)?.0);
+        }
+        let csv = folder.join("gridpoints.csv");
+        crate::results::write_text(&csv, &gridpoints_csv(sys, rep))?;
         files.push(csv);
         let formats = &scenario.output.plots;
         if !formats.is_empty() {
@@ -134,12 +146,15 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
             let c = &rep.check;
             let _ = writeln!(
                 summary,
-                "  checker         torque violation {:.3e} (utilization {:.3}), force-limit violation {:.3e}, object equation residual {:.1e}",
+                "  gridpoints      torque violation {:.3e} (utilization {:.3}), force-limit violation {:.3e}, object equation residual {:.1e}",
                 c.torque_violation,
                 c.torque_utilization,
                 c.force_limit_violation,
                 c.object_equation_residual
             );
+        }
+        if let Some((_, c)) = &checked {
+            let _ = writeln!(summary, "  checker         {}", verdict_line(c));
         }
     } else {
         let _ = writeln!(
@@ -160,7 +175,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         "  results         {}/ (summary.json{})",
         folder.display(),
         if rep.is_some() {
-            format!(", trajectory.csv, figures.json, {plot_count} plots")
+            format!(", trajectory.csv, gridpoints.csv, figures.json, {plot_count} plots")
         } else {
             String::new()
         }
@@ -173,7 +188,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         },
         message: value["message"].as_str().unwrap_or_default().to_string(),
         duration: if solved { last.duration } else { f64::INFINITY },
-        check: rep.as_ref().map(|r| r.check.torque_violation),
+        check: checked.as_ref().map(|c| c.1.max_violation.max()),
         solve_ms: timing.total.solve_ms_median,
         json: value,
         summary,
@@ -185,7 +200,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
 /// The plan at its gridpoints as CSV: `t, s, sdot, sddot`, then per arm and joint `q`, `qdot`,
 /// `qddot`, `tau`, then per arm its wrench on the object (world axes, at the centre of mass:
 /// `fx, fy, fz` in N, `mx, my, mz` in N m) and its load share.
-fn trajectory_csv(sys: &tandem_coop::CoopSystem, rep: &tandem_coop::CoopReport) -> String {
+fn gridpoints_csv(sys: &tandem_coop::CoopSystem, rep: &tandem_coop::CoopReport) -> String {
     let mut header = vec!["t".to_string(), "s".into(), "sdot".into(), "sddot".into()];
     for arm in &sys.arms {
         let joints = arm.model.joint_names();

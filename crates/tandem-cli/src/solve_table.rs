@@ -5,7 +5,9 @@
 //! with the bundled font.
 
 use crate::exit::CliError;
-use crate::solve::{SolveOptions, Solved, Status};
+use crate::solve::{
+    SolveOptions, Solved, Status, gridpoint_failure, verdict_line, write_trajectory_csv,
+};
 use std::fmt::Write as _;
 use std::sync::Mutex;
 use tandem_scenario::table::TableScenario;
@@ -51,13 +53,23 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
     }
 
     crate::results::prepare_folder(&folder)?;
+    let mut files = Vec::new();
+    if let Some(m) = &report.best_motion {
+        files.push(write_trajectory_csv(&folder, &m.trajectory, scenario.output.dt)?.0);
+    }
     let written = plots::write_report_plots(&report, &folder, &scenario.output.plots)
         .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
-    let mut value = serde_json::to_value(&report).map_err(|e| CliError::internal(e.to_string()))?;
     let plot_count = written.len();
+    files.extend(written);
+    let mut value = serde_json::to_value(&report).map_err(|e| CliError::internal(e.to_string()))?;
+    // As for a single arm: a plan that exceeds a limit at its gridpoints is no plan.
+    let rejection = report.check.as_ref().and_then(gridpoint_failure);
+    if let Some(m) = &rejection {
+        crate::solve::mark_rejected(&mut value, m);
+    }
     let results = crate::results::ResultsFolder {
         dir: folder.clone(),
-        files: written,
+        files,
         summary: value.clone(),
     };
     if let Some(obj) = value.as_object_mut() {
@@ -91,26 +103,34 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
             );
         }
     }
+    if let Some(c) = &report.check {
+        let _ = writeln!(summary, "  checker (best)  {}", verdict_line(c));
+    }
     let _ = writeln!(
         summary,
-        "  results         {}/ (summary.json, {} plots)",
+        "  results         {}/ (summary.json{}, {} plots)",
         folder.display(),
+        if report.best_motion.is_some() {
+            ", trajectory.csv"
+        } else {
+            ""
+        },
         plot_count
     );
     let best = report.refined.as_ref().or(report.best.as_ref());
+    let (status, message) = match (solved, rejection) {
+        (true, None) => (Status::Optimal, String::new()),
+        (true, Some(m)) => (Status::Infeasible, m),
+        (false, _) => (
+            Status::Infeasible,
+            "no split of the grid is feasible".into(),
+        ),
+    };
     Ok(Solved {
-        status: if solved {
-            Status::Optimal
-        } else {
-            Status::Infeasible
-        },
-        message: if solved {
-            String::new()
-        } else {
-            "no split of the grid is feasible".into()
-        },
+        status,
+        message,
         duration: best.map_or(f64::INFINITY, |b| b.duration),
-        check: None,
+        check: report.check.as_ref().map(|c| c.max_violation.max()),
         solve_ms: value["timing"]["total_ms"].as_f64().unwrap_or(f64::NAN),
         json: value,
         summary,

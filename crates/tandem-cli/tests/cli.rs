@@ -605,14 +605,24 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert_eq!(v["method"], "old");
     assert_eq!(v["load_shares"].as_array().unwrap().len(), 2);
     assert!(out.join("summary.json").is_file());
-    // The trajectory with the grasp wrenches and load shares, and the paper-style figures.
-    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    // The gridpoints with the grasp wrenches and load shares, the trajectory in time with
+    // every arm's joints, and the paper-style figures.
+    let csv = std::fs::read_to_string(out.join("gridpoints.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(
         header.starts_with("t,s,sdot,sddot,q_robot1_") && header.ends_with("share_robot2"),
         "{header}"
     );
     assert_eq!(csv.lines().count(), 1 + 101);
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,s,sdot,sddot,q_robot1.joint1,")
+            && header.ends_with("qddot_robot2.joint3"),
+        "{header}"
+    );
+    // 1 ms steps over the 0.339 s of the motion, and its end.
+    assert_eq!(csv.lines().count(), 1 + 341, "{}", csv.lines().count());
     assert!(out.join("moon_ahmad_5_1_1_load_shares.png").is_file());
     // Every scenario of the bundled folder plans (model files in it are skipped).
     let (code, stdout, stderr) = tandem(&[
@@ -1355,7 +1365,7 @@ fn a_coarse_coop_plan_within_its_limits_is_solved() {
             &["--gridpoints", "24"],
         );
         assert_eq!(code, 0, "{method}: {stderr}");
-        let c = &v["check"];
+        let c = &v["check"]["gridpoint_forces"];
         for k in [
             "torque_violation",
             "force_limit_violation",
@@ -1364,6 +1374,12 @@ fn a_coarse_coop_plan_within_its_limits_is_solved() {
         ] {
             assert!(c[k].as_f64().unwrap() <= 1e-6, "{method}: {c}");
         }
+        // The trajectory's check holds them at its gridpoints too.
+        assert_eq!(
+            v["check"]["ok_at_gridpoints"], true,
+            "{method}: {}",
+            v["check"]
+        );
     }
 }
 

@@ -37,7 +37,7 @@
 //!   the latter with OLD's line search.
 //! * **Outputs** ([`report()`] -> [`CoopReport`], [`figure_data`]): joint states,
 //!   torques against limits (recomputed independently with `rnea_with_wrenches`), end-effector
-//!   and internal forces, load shares, binding limits, and a [`CheckReport`] (the object's
+//!   and internal forces, load shares, binding limits, and a [`GridpointCheck`] (the object's
 //!   Newton-Euler equation from the arms' own forward kinematics, torque and force limits).
 //!   The JSON object `tandem solve --json` prints is the program's (tandem-cli).
 //!
@@ -74,6 +74,7 @@
 pub use tandem_model::Real;
 
 mod arm;
+pub mod check;
 mod error;
 pub mod figures;
 mod forces;
@@ -101,7 +102,7 @@ pub use oracle::{Bounder, Engine, OneBound, PointBounds};
 pub use phase::{CoopModel, CoopPoint};
 pub use plan::{CoopMethod, CoopPlan, PlanSettings, engine_for, plan, plan_with};
 pub use report::{
-    CheckReport, CoopReport, GridpointState, ReportSettings, choose_forces, max_velocity_curve,
+    CoopReport, GridpointCheck, GridpointState, ReportSettings, choose_forces, max_velocity_curve,
     report,
 };
 pub use rows::{CoopRow, ForceMap, LimitId, PointRows, build_rows};

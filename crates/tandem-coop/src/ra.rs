@@ -23,7 +23,7 @@ use crate::oracle::{Bounder, OneBound, PointBounds};
 use crate::rows::{LimitId, PointRows};
 use crate::system::CoopSystem;
 use tandem_lp::{Active, DenseLp, DenseProblem, DenseSettings, DenseStatus};
-use tandem_topp::planners::{ReachStages, StageAnswer, StageBound, reach};
+use tandem_topp::planners::{FitStats, ReachStages, StageAnswer, StageBound, fit_to_stages, reach};
 use tandem_topp::{Grid, Outcome, RowId};
 
 /// Settings of the reachability planners.
@@ -579,4 +579,41 @@ pub fn solve_ra_bounds(
         bounder,
     };
     run(&mut stages, sys)
+}
+
+/// Lowers gridpoint values `x` on `g` (samples of NI's curve) until every stage holds its
+/// limits with its constant `u` (tandem-topp's `fit_to_stages`), with the stage sets of the
+/// grid's form: the LP over `(u, x, z)` for free internal forces, the root search with
+/// `engine` for load shares.
+pub(crate) fn fit_to_grid(
+    sys: &CoopSystem,
+    g: &CoopGrid,
+    engine: crate::oracle::Engine,
+    x: &mut [Real],
+) -> Result<FitStats> {
+    let settings = RaSettings::default();
+    let fit = if g.shares {
+        let mut bounder = Bounder::new(engine, sys.n_arms());
+        fit_to_stages(
+            &mut BoundStages {
+                sys,
+                g,
+                settings: &settings,
+                bounder: &mut bounder,
+            },
+            x,
+        )
+    } else {
+        let m = g.rows.iter().map(|r| r.rows.len()).max().unwrap_or(0);
+        fit_to_stages(
+            &mut LpStages {
+                sys,
+                g,
+                settings: &settings,
+                st: StageLp::new(m, g.rows[0].nz),
+            },
+            x,
+        )
+    };
+    fit.map_err(|e| CoopError::Unsupported(e.to_string()))
 }

@@ -85,9 +85,12 @@ pub struct GridpointState {
     pub margin: Real,
 }
 
-/// The independent check of a plan.
+/// The check of a plan at its gridpoints with the forces the report chooses there: the
+/// object's equation of motion from the arms' own kinematics, the arms' agreement on the
+/// object's motion, the torques recomputed against the planner's rows, and the limits (the
+/// check of the whole trajectory, at and between the gridpoints, is [`crate::check`]'s).
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-pub struct CheckReport {
+pub struct GridpointCheck {
     /// Largest `|sum_i F_i - (m (a - g), I w' + w x I w)|` over the checked gridpoints, with the
     /// object's acceleration taken from an arm's forward kinematics (N or N m).
     pub object_equation_residual: Real,
@@ -119,7 +122,7 @@ pub struct CoopReport {
     /// Per gridpoint (length N + 1).
     pub gridpoints: Vec<GridpointState>,
     /// The check.
-    pub check: CheckReport,
+    pub check: GridpointCheck,
     /// Load shares per arm at the gridpoints (`load_shares[i][k]`: arm i, gridpoint k).
     pub load_shares: Vec<Vec<Real>>,
 }
@@ -316,7 +319,7 @@ pub fn report(sys: &CoopSystem, plan: &CoopPlan, settings: &ReportSettings) -> R
     let mut rows = PointRows::default();
     let mut data: Vec<_> = sys.arms.iter().map(|a| a.model.create_data()).collect();
     let mut out = Vec::with_capacity(n_pts);
-    let mut check = CheckReport {
+    let mut check = GridpointCheck {
         object_equation_residual: 0.0,
         grasp_acceleration_mismatch: 0.0,
         torque_violation: Real::NEG_INFINITY,
@@ -448,7 +451,7 @@ fn arm_state(
     at: &ArmAt<'_>,
     i: usize,
     data: &mut tandem_model::Data,
-    check: &mut CheckReport,
+    check: &mut GridpointCheck,
 ) -> Result<(ArmState, Option<Vector3<Real>>)> {
     let (sys, pt, u, x, sd) = (at.sys, at.pt, at.u, at.x, at.sd);
     let arm = &sys.arms[i];

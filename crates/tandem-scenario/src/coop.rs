@@ -345,11 +345,8 @@ impl CoopFile {
         not_here(
             source,
             "output",
-            &[
-                ("dt", o.dt.is_some()),
-                ("parameterization", o.parameterization.is_some()),
-            ],
-            "does not apply to cooperating arms (trajectory.csv holds the gridpoints)",
+            &[("parameterization", o.parameterization.is_some())],
+            "does not apply to cooperating arms",
         )?;
         let method = match (&over.method, &p.method) {
             (Some(m), _) => {

@@ -199,11 +199,8 @@ impl TableFile {
         not_here(
             source,
             "output",
-            &[
-                ("dt", o.dt.is_some()),
-                ("parameterization", o.parameterization.is_some()),
-            ],
-            &format!("{why} (its output settings: folder, plots)"),
+            &[("parameterization", o.parameterization.is_some())],
+            &format!("{why} (its output settings: folder, dt, plots)"),
         )?;
         let robot_file = match (&r.model, &r.urdf) {
             (Some(m), None) | (None, Some(m)) => source.resolve(m.get_ref()),

@@ -88,7 +88,10 @@ fn shared_fields_a_table_does_not_use_are_refused_where_written() {
     for (extra, field) in [
         ("[limits]\nacceleration = 3.0\n", "limits.acceleration"),
         ("[planner]\nstages = 10\n", "planner.stages"),
-        ("[output]\ndt = 0.01\n", "output.dt"),
+        (
+            "[output]\nparameterization = \"smooth\"\n",
+            "output.parameterization",
+        ),
         ("[limits]\nvelocity = { scale = 0.5 }\n", "limits.velocity"),
     ] {
         let text = format!("{GOOD}{extra}");
@@ -99,6 +102,15 @@ fn shared_fields_a_table_does_not_use_are_refused_where_written() {
             "{extra}: {e}"
         );
     }
+}
+
+/// `output.dt` sets the time step of the best plan's `trajectory.csv`, as for one arm.
+#[test]
+fn output_dt_applies_to_a_table() {
+    let text = format!("{GOOD}[output]\ndt = 0.01\n");
+    parse(&text).unwrap_or_else(|e| panic!("{e}"));
+    let e = parse(&format!("{GOOD}[output]\ndt = -1.0\n")).unwrap_err();
+    assert!(e.to_string().contains("output.dt"), "{e}");
 }
 
 #[test]

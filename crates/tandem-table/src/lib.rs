@@ -96,8 +96,8 @@ pub use arm_path::{ArmJointPath, ArmPoint, BRANCH_JUMP, CHECK_SAMPLES, SINGULAR_
 pub use corner::{CornerRelativePath, CornerTablePath, SharpCorner};
 pub use error::{Result, TableError};
 pub use plan::{
-    Histories, Plan, PlanSettings, SplitOutcome, SplitStatus, TimeOptimum, histories, motion_grid,
-    plan_motion, time_optimum,
+    CheckedMotion, Histories, Plan, PlanSettings, SplitOutcome, SplitStatus, TimeOptimum,
+    histories, motion_grid, plan_motion, time_optimum,
 };
 pub use run::{
     Best, CrossCheck, ProfileEntry, Report, SearchPlan, Timing, VaryingReport, run_searches,

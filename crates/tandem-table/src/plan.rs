@@ -6,9 +6,13 @@ use crate::error::{Result, TableError};
 use crate::split::DeviceMotion;
 use crate::system::{RobotTable, SystemProblem};
 use serde::Serialize;
+use std::fmt;
+use std::sync::Arc;
+use tandem_topp::checker::{CheckReport, CheckSettings, check_trajectory};
 use tandem_topp::planners::dp::{DpResult, DpSettings, solve_dp_rows};
 use tandem_topp::planners::ni::{NiSettings, solve_ni};
 use tandem_topp::planners::{RaSettings, solve_ra_rows};
+use tandem_topp::trajectory::{Parameterization, Trajectory, TrajectoryOptions};
 use tandem_topp::{Grid, GridRows, Outcome, Profile, RowId};
 
 /// Settings of the planning of one motion.
@@ -127,6 +131,55 @@ impl Plan {
     /// The profile, when solved.
     pub fn profile(&self) -> Option<&Profile> {
         self.dp.as_ref().and_then(|d| d.outcome.profile())
+    }
+}
+
+/// A solved plan as a trajectory in time of all system joints (robot joints, then the
+/// table's axes), with the independent checker's verdict on it at and between the
+/// gridpoints (each device's joint speeds and drive torques, recomputed with its model).
+#[derive(Clone)]
+pub struct CheckedMotion {
+    /// The trajectory (shared: reports are cloned).
+    pub trajectory: Arc<Trajectory>,
+    /// The check.
+    pub check: CheckReport,
+}
+
+impl fmt::Debug for CheckedMotion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("CheckedMotion")
+            .field("duration", &self.trajectory.duration())
+            .field("check.ok", &self.check.ok)
+            .finish()
+    }
+}
+
+impl PartialEq for CheckedMotion {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.trajectory, &other.trajectory) && self.check == other.check
+    }
+}
+
+impl Plan {
+    /// The solved plan in time, checked against `system`'s limits (None when not solved).
+    pub fn checked(
+        &self,
+        system: &RobotTable,
+        settings: &CheckSettings,
+    ) -> Result<Option<CheckedMotion>> {
+        let (Some(sp), Some(profile)) = (&self.system, self.profile()) else {
+            return Ok(None);
+        };
+        let options = TrajectoryOptions {
+            parameterization: Parameterization::ConstantAcceleration,
+            friction: system.limits().friction,
+        };
+        let trajectory = Trajectory::new(&sp.problem, profile, &options)?;
+        let check = check_trajectory(&trajectory, &system.checker_limits()?, settings)?;
+        Ok(Some(CheckedMotion {
+            trajectory: Arc::new(trajectory),
+            check,
+        }))
     }
 }
 

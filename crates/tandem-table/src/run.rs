@@ -5,7 +5,7 @@
 
 use crate::Real;
 use crate::error::Result;
-use crate::plan::{Histories, SplitOutcome, TimeOptimum, histories};
+use crate::plan::{CheckedMotion, Histories, SplitOutcome, TimeOptimum, histories};
 use crate::search::{
     CornerEntry, GridSearch, ParetoEntry, ProgressFn, RefineSettings, Refinement, SplitGrid, Study,
     VaryingOutcome, VaryingSettings,
@@ -146,6 +146,8 @@ pub struct Timing {
     pub corner_ms: Real,
     /// The histories.
     pub profiles_ms: Real,
+    /// The check of the best plan.
+    pub check_ms: Real,
     /// Worker threads (rayon).
     pub threads: usize,
 }
@@ -201,8 +203,16 @@ pub struct Report {
     pub corner_stages: usize,
     /// The robot alone on the original (sharp) corner, on the strategy's grid.
     pub corner_robot_alone: Option<Best>,
+    /// The independent checker's verdict on the best constant split's plan (the refined one
+    /// when refined): the check schema of every system kind.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub check: Option<tandem_topp::checker::CheckReport>,
     /// Wall-clock times.
     pub timing: Timing,
+    /// The best constant split's plan in time and its check (for the trajectory file; not
+    /// serialized, `check` is).
+    #[serde(skip)]
+    pub best_motion: Option<CheckedMotion>,
     /// Histories of the profile splits (for the plots; not serialized).
     #[serde(skip)]
     pub profiles: Vec<ProfileEntry>,
@@ -318,6 +328,15 @@ pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
         }
     }
     timing.profiles_ms = ms(t);
+    let t = Instant::now();
+    let best_motion = match &best_constant {
+        Some(b) => study.plan(&Split::constant(b.a, b.b))?.checked(
+            &study.system,
+            &tandem_topp::checker::CheckSettings::default(),
+        )?,
+        None => None,
+    };
+    timing.check_ms = ms(t);
     timing.total_ms = ms(t_all);
     let limits = study.system.limits();
     Ok(Report {
@@ -342,7 +361,9 @@ pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
         corner,
         corner_stages: plan.corner_stages,
         corner_robot_alone,
+        check: best_motion.as_ref().map(|m| m.check.clone()),
         timing,
+        best_motion,
         profiles,
         grid_a: plan.grid.a.clone(),
         grid_b: plan.grid.b.clone(),

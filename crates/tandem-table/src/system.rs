@@ -13,6 +13,7 @@ use tandem_path::{
     CartesianPath, Elbow, IkTask, LiftOptions, NumericIk, Path, PathError, StackedPath,
     YawPitchPitch, lift,
 };
+use tandem_topp::checker::Limits;
 use tandem_topp::constraints::{JointTorque, JointVelocity, OnJoints, TorqueOptions};
 use tandem_topp::planners::dp::{DriveRows, TorqueSource};
 use tandem_topp::{Constraint, Discretization, Problem};
@@ -314,36 +315,9 @@ impl RobotTable {
         let table_joints = nr..nr + 2;
         let mut problem = Problem::new(stacked);
         problem.joint_names = self.joint_names();
-        let push = |problem: Problem,
-                    device: &str,
-                    joints: std::ops::Range<usize>,
-                    c: Arc<dyn Constraint>| {
-            problem.with_constraint(Arc::new(OnJoints::new(device, joints, c)))
-        };
-        problem = push(
-            problem,
-            "robot",
-            robot_joints.clone(),
-            self.velocity_limits(&self.robot),
-        );
-        problem = push(
-            problem,
-            "robot",
-            robot_joints.clone(),
-            self.torque_limits(&self.robot),
-        );
-        problem = push(
-            problem,
-            "table",
-            table_joints.clone(),
-            self.velocity_limits(&self.table),
-        );
-        problem = push(
-            problem,
-            "table",
-            table_joints.clone(),
-            self.torque_limits(&self.table),
-        );
+        for c in self.device_constraints() {
+            problem = problem.with_constraint(c);
+        }
         let torques = TorqueSource::Rows(vec![
             DriveRows {
                 constraint: 1,
@@ -363,6 +337,33 @@ impl RobotTable {
             torque_constraints: [1, 3],
             speed_limits: self.speed_limits(),
         }))
+    }
+
+    /// Each device's velocity and torque constraints on its system joints, in this order:
+    /// robot velocity, robot torque, table velocity, table torque (the indices
+    /// [`SystemProblem`] names).
+    fn device_constraints(&self) -> [Arc<dyn Constraint>; 4] {
+        let nr = self.robot.dof();
+        let on = |device: &str, joints: std::ops::Range<usize>, c| -> Arc<dyn Constraint> {
+            Arc::new(OnJoints::new(device, joints, c))
+        };
+        [
+            on("robot", 0..nr, self.velocity_limits(&self.robot)),
+            on("robot", 0..nr, self.torque_limits(&self.robot)),
+            on("table", nr..nr + 2, self.velocity_limits(&self.table)),
+            on("table", nr..nr + 2, self.torque_limits(&self.table)),
+        ]
+    }
+
+    /// The limits a trajectory of the system is checked against (`tandem_topp::checker`):
+    /// each device's joint speeds (when velocity limits are on) and drive torques, recomputed
+    /// with its own model, on its system joints (robot joints first, then the table's axes).
+    pub fn checker_limits(&self) -> Result<Limits> {
+        let mut constraints = self.device_constraints().to_vec();
+        if !self.limits.velocity {
+            constraints = vec![constraints[1].clone(), constraints[3].clone()];
+        }
+        Ok(Limits::from_constraints(self.joint_names(), &constraints)?)
     }
 
     /// Joint speed limits of the system joints (rad/s or m/s; infinite when none or when

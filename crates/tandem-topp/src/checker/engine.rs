@@ -2,7 +2,7 @@
 //! row and per place (at the gridpoints, between them, external samples), the report
 //! assembled from them; and the check of a trajectory at and between its gridpoints.
 
-use super::limits::{Limit, LimitKind, Limits};
+use super::limits::{BoundedValue, Limit, LimitKind, Limits, SampledState};
 use super::report::{
     CheckReport, CheckSource, Derivative, Derivatives, Evaluated, Extreme, Figures, LimitReport,
     Skipped, Worst,
@@ -44,6 +44,7 @@ enum Work {
         rows: Vec<Row>,
         speed: Vec<Option<SpeedDependence>>,
     },
+    State(Vec<BoundedValue>),
 }
 
 /// Per-row utilization of a value against bounds, with per-side scales (see "Normalization" in
@@ -110,13 +111,15 @@ impl<'l> Engine<'l> {
                     rows: vec![Row::default(); constraint.num_rows()],
                     speed: vec![None; constraint.num_rows()],
                 },
+                Limit::State(l) => Work::State(vec![BoundedValue::default(); l.num_rows()]),
                 _ => Work::None,
             })
             .collect();
         let acc = limits
             .entries
             .iter()
-            .map(|l| vec![[None; 3]; l.rows(dof)])
+            .zip(&limits.joints)
+            .map(|(l, j)| vec![[None; 3]; l.rows(j.len())])
             .collect();
         Self {
             limits,
@@ -182,12 +185,15 @@ impl<'l> Engine<'l> {
             let Some(class) = class_of(limit) else {
                 continue;
             };
+            // The joints of the device the limit applies to.
+            let on = limits.joints[e].clone();
+            let (q, qdot, qddot) = (&p.q[on.clone()], &p.qdot[on.clone()], &p.qddot[on]);
             match limit {
                 Limit::JointVelocity { lower, upper } => {
-                    self.record_box(e, class, p, p.qdot, lower, upper);
+                    self.record_box(e, class, p, qdot, lower, upper);
                 }
                 Limit::JointAcceleration { lower, upper, .. } => {
-                    self.record_box(e, class, p, p.qddot, lower, upper);
+                    self.record_box(e, class, p, qddot, lower, upper);
                 }
                 Limit::JointTorque {
                     model,
@@ -200,18 +206,19 @@ impl<'l> Engine<'l> {
                     let Work::Model(data) = &mut self.work[e] else {
                         continue;
                     };
-                    let tau = rnea(model, data, p.q, p.qdot, p.qddot)?;
-                    self.tau.copy_from_slice(tau);
+                    let n = q.len();
+                    let (tau_buf, fric) = (&mut self.tau[..n], &mut self.fric[..n]);
+                    tau_buf.copy_from_slice(rnea(model, data, q, qdot, qddot)?);
                     if *friction {
-                        model.friction_torques(p.qdot, &mut self.fric)?;
-                        for (t, f) in self.tau.iter_mut().zip(&self.fric) {
+                        model.friction_torques(qdot, fric)?;
+                        for (t, f) in tau_buf.iter_mut().zip(fric.iter()) {
                             *t += f;
                         }
                     }
-                    for j in 0..self.tau.len() {
+                    for j in 0..n {
                         let act = model.joint(j).actuator;
                         let (lo, hi) = if *speed_law && act.is_speed_dependent() {
-                            act.torque_bounds(upper[j], p.qdot[j])
+                            act.torque_bounds(upper[j], qdot[j])
                         } else {
                             (lower[j], upper[j])
                         };
@@ -228,7 +235,7 @@ impl<'l> Engine<'l> {
                     let Work::Model(data) = &mut self.work[e] else {
                         continue;
                     };
-                    let v = frame_velocity(model, data, p.q, p.qdot, *frame)?;
+                    let v = frame_velocity(model, data, q, qdot, *frame)?;
                     let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
                     let u = speed / max_speed;
                     self.record(e, 0, class, p, u, speed, None, Some(*max_speed));
@@ -283,6 +290,37 @@ impl<'l> Engine<'l> {
                         }
                     }
                 }
+                Limit::State(l) => {
+                    let (Some(s), Some(sdot), Some(sddot)) = (p.s, p.sdot, p.sddot) else {
+                        self.skip_rows[e] = true;
+                        continue;
+                    };
+                    let Work::State(out) = &mut self.work[e] else {
+                        continue;
+                    };
+                    let state = SampledState {
+                        t: p.t,
+                        s,
+                        sdot,
+                        sddot,
+                        q: p.q,
+                        qdot: p.qdot,
+                        qddot: p.qddot,
+                    };
+                    l.eval(&state, out).map_err(|message| ToppError::BadValue {
+                        what: format!("{} at t = {}", l.name(), p.t),
+                        value: s,
+                        reason: message,
+                    })?;
+                    let values = std::mem::take(out);
+                    for (k, b) in values.iter().enumerate() {
+                        let u = utilization(b.value, b.lower, b.upper, b.lower, b.upper);
+                        self.record(e, k, class, p, u, b.value, finite(b.lower), finite(b.upper));
+                    }
+                    if let Work::State(out) = &mut self.work[e] {
+                        *out = values;
+                    }
+                }
             }
         }
         Ok(())
@@ -311,12 +349,19 @@ impl<'l> Engine<'l> {
                 overall.max_utilization.raise(kind, 0.0);
             }
             if self.skip_rows[e] {
+                let reason = match limit {
+                    Limit::State(_) => "it needs s, sdot and sddot with each sample",
+                    _ => {
+                        "a canonical constraint needs s, sdot and sddot with each sample (and the path)"
+                    }
+                };
                 skipped.push(Skipped {
                     constraint: limit.name(),
-                    reason: "a canonical constraint needs s, sdot and sddot with each sample (and the path)".into(),
+                    reason: reason.into(),
                 });
                 continue;
             }
+            let on = &limits.joints[e];
             for (k, acc) in self.acc[e].iter().enumerate() {
                 let mut best: Option<(Extreme, usize)> = None;
                 for (c, x) in acc.iter().enumerate() {
@@ -329,8 +374,8 @@ impl<'l> Engine<'l> {
                         }
                     }
                 }
-                let label = limit.label(k, &limits.joint_names);
-                let joint = limit.joint(k, dof);
+                let label = limit.label(k, &limits.joint_names[on.clone()]);
+                let joint = limit.joint(k, on, dof);
                 if let Some((b, c)) = best {
                     overall.max_violation.raise(kind, b.violation);
                     overall.max_utilization.raise(kind, b.utilization);

@@ -4,13 +4,14 @@
 
 use crate::Real;
 use crate::constraint::Constraint;
-use crate::constraints::{CartesianSpeed, JointAcceleration, JointTorque, JointVelocity};
+use crate::constraints::{CartesianSpeed, JointAcceleration, JointTorque, JointVelocity, OnJoints};
 use crate::error::{Result, ToppError};
 use crate::problem::Problem;
 use crate::rows::{Discretization, Order};
 use serde::Serialize;
 use std::any::Any;
 use std::fmt;
+use std::ops::Range;
 use std::sync::Arc;
 use tandem_model::{FrameId, Model};
 use tandem_path::Path;
@@ -29,19 +30,24 @@ pub enum LimitKind {
     CartesianSpeed,
     /// A generic canonical constraint (fractions of its row bounds).
     Canonical,
+    /// A limit on the forces a system applies through its grasps (internal-force limits of
+    /// cooperating arms; N or N m).
+    GraspForce,
 }
 
 impl LimitKind {
     /// Every kind, in report order.
-    pub const ALL: [LimitKind; 5] = [
+    pub const ALL: [LimitKind; 6] = [
         LimitKind::Velocity,
         LimitKind::Acceleration,
         LimitKind::Torque,
         LimitKind::CartesianSpeed,
         LimitKind::Canonical,
+        LimitKind::GraspForce,
     ];
 
-    /// `"velocity"`, `"acceleration"`, `"torque"`, `"cartesian_speed"` or `"canonical"`.
+    /// `"velocity"`, `"acceleration"`, `"torque"`, `"cartesian_speed"`, `"canonical"` or
+    /// `"grasp_force"`.
     pub fn name(self) -> &'static str {
         match self {
             LimitKind::Velocity => "velocity",
@@ -49,6 +55,7 @@ impl LimitKind {
             LimitKind::Torque => "torque",
             LimitKind::CartesianSpeed => "cartesian_speed",
             LimitKind::Canonical => "canonical",
+            LimitKind::GraspForce => "grasp_force",
         }
     }
 
@@ -65,7 +72,67 @@ impl LimitKind {
     }
 }
 
-/// One limit as the checker sees it. Vectors have the robot's dof.
+/// A state of a trajectory or a sample, as a [`StateLimit`] sees it. Vectors have the
+/// system's dof.
+#[derive(Clone, Copy, Debug)]
+pub struct SampledState<'a> {
+    /// Time (s).
+    pub t: Real,
+    /// Path parameter.
+    pub s: Real,
+    /// Path speed (1/s).
+    pub sdot: Real,
+    /// Path acceleration (1/s^2).
+    pub sddot: Real,
+    /// Joint positions (rad or m).
+    pub q: &'a [Real],
+    /// Joint velocities.
+    pub qdot: &'a [Real],
+    /// Joint accelerations.
+    pub qddot: &'a [Real],
+}
+
+/// One limited value at a state and its bounds (infinite: no bound). The bounds also scale
+/// the utilization (see "Normalization" in the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoundedValue {
+    /// The value.
+    pub value: Real,
+    /// Its lower bound.
+    pub lower: Real,
+    /// Its upper bound.
+    pub upper: Real,
+}
+
+/// A limit whose value the checker cannot recompute from the joint states alone, evaluated by
+/// the system that defines it: for cooperating arms the joint torques and internal forces
+/// depend on how the object's load is shared among the grasps, which the arms' states leave
+/// open. It needs the path state (`s`, `sdot`, `sddot`), like [`Limit::Rows`].
+pub trait StateLimit: Send + Sync {
+    /// The constraint name in reports (`"arm_torque"`).
+    fn name(&self) -> &str;
+    /// The report kind.
+    fn kind(&self) -> LimitKind;
+    /// Number of rows (limited values).
+    fn num_rows(&self) -> usize;
+    /// Row label (`"robot1.joint2"`).
+    fn row_label(&self, k: usize) -> String;
+    /// The system joint of row `k`, for joint limits.
+    fn row_joint(&self, k: usize) -> Option<usize>;
+    /// Whether the planners impose it also at the end of each stage (see
+    /// [`Limit::Rows`]; collocated second-order limits: false).
+    fn imposed_at_stage_end(&self) -> bool;
+    /// The rows' values and bounds at `state` (`out` has [`StateLimit::num_rows`] entries).
+    /// An error is a message (the state could not be evaluated).
+    fn eval(
+        &self,
+        state: &SampledState,
+        out: &mut [BoundedValue],
+    ) -> std::result::Result<(), String>;
+}
+
+/// One limit as the checker sees it. Vectors have the dof of the joints it applies to (the
+/// robot's, or a device's with [`Limits::push_on`]).
 #[derive(Clone)]
 pub enum Limit {
     /// `lower_j <= qdot_j <= upper_j` (rad/s or m/s; infinite entries: no limit).
@@ -118,6 +185,8 @@ pub enum Limit {
         /// The constraint.
         constraint: Arc<dyn Constraint>,
     },
+    /// A limit a system evaluates itself at the sampled state (needs `s`, `sdot`, `sddot`).
+    State(Arc<dyn StateLimit>),
 }
 
 impl fmt::Debug for Limit {
@@ -169,6 +238,11 @@ impl fmt::Debug for Limit {
                 .field("kind", kind)
                 .field("constraint", &constraint.name())
                 .finish(),
+            Limit::State(l) => f
+                .debug_struct("State")
+                .field("kind", &l.kind())
+                .field("name", &l.name())
+                .finish(),
         }
     }
 }
@@ -181,6 +255,19 @@ impl Limit {
         limit_of_any(c.as_ref().as_any(), c.clone())
     }
 
+    /// The limit of a constraint and the system joints it applies to: a constraint of one
+    /// device within a larger system ([`OnJoints`]) becomes the typed limit of the wrapped
+    /// constraint on the device's joints where it has one.
+    fn placed(c: &Arc<dyn Constraint>, dof: usize) -> (Range<usize>, Self) {
+        if let Some(on) = c.as_ref().as_any().downcast_ref::<OnJoints>() {
+            let inner = Limit::from_constraint(on.inner());
+            if inner.is_independent() {
+                return (on.joints(), inner);
+            }
+        }
+        (0..dof, Limit::from_constraint(c))
+    }
+
     /// The report kind.
     pub fn kind(&self) -> LimitKind {
         match self {
@@ -189,6 +276,7 @@ impl Limit {
             Limit::JointTorque { .. } => LimitKind::Torque,
             Limit::CartesianSpeed { .. } => LimitKind::CartesianSpeed,
             Limit::Rows { kind, .. } => *kind,
+            Limit::State(l) => l.kind(),
         }
     }
 
@@ -200,22 +288,32 @@ impl Limit {
             Limit::JointTorque { .. } => "joint_torque".into(),
             Limit::CartesianSpeed { .. } => "cartesian_speed".into(),
             Limit::Rows { constraint, .. } => constraint.name().to_string(),
+            Limit::State(l) => l.name().to_string(),
         }
     }
 
-    /// Whether the check recomputes the quantity itself (false: through the constraint's rows).
+    /// Whether the check recomputes the quantity itself (false: through the constraint's rows,
+    /// or by the system that defines a [`Limit::State`]).
     pub fn is_independent(&self) -> bool {
-        !matches!(self, Limit::Rows { .. })
+        !matches!(self, Limit::Rows { .. } | Limit::State(_))
     }
 
+    /// Whether it is evaluated from the path state (`s`, `sdot`, `sddot`).
+    pub(super) fn needs_path_state(&self) -> bool {
+        matches!(self, Limit::Rows { .. } | Limit::State(_))
+    }
+
+    /// Number of rows on `dof` joints.
     pub(super) fn rows(&self, dof: usize) -> usize {
         match self {
             Limit::CartesianSpeed { .. } => 1,
             Limit::Rows { constraint, .. } => constraint.num_rows(),
+            Limit::State(l) => l.num_rows(),
             _ => dof,
         }
     }
 
+    /// Row `k`'s label; `joint_names` are those of the joints the limit applies to.
     pub(super) fn label(&self, k: usize, joint_names: &[String]) -> String {
         match self {
             Limit::CartesianSpeed { model, frame, .. } => model
@@ -223,11 +321,13 @@ impl Limit {
                 .map(|f| f.name.clone())
                 .unwrap_or_else(|_| format!("frame #{}", frame.0)),
             Limit::Rows { constraint, .. } => constraint.row_label(k),
+            Limit::State(l) => l.row_label(k),
             _ => joint_names.get(k).cloned().unwrap_or_default(),
         }
     }
 
-    pub(super) fn joint(&self, k: usize, dof: usize) -> Option<usize> {
+    /// Row `k`'s system joint, for joint limits on the system joints `joints`.
+    pub(super) fn joint(&self, k: usize, joints: &Range<usize>, dof: usize) -> Option<usize> {
         match self {
             Limit::CartesianSpeed { .. } => None,
             Limit::Rows { kind, constraint } => (matches!(
@@ -235,7 +335,8 @@ impl Limit {
                 LimitKind::Velocity | LimitKind::Acceleration | LimitKind::Torque
             ) && constraint.num_rows() == dof)
                 .then_some(k),
-            _ => Some(k),
+            Limit::State(l) => l.row_joint(k),
+            _ => Some(joints.start + k),
         }
     }
 
@@ -252,6 +353,7 @@ impl Limit {
                 constraint.order() == Order::First
                     || constraint.discretization() == Discretization::Interpolation
             }
+            Limit::State(l) => l.imposed_at_stage_end(),
         }
     }
 }
@@ -305,6 +407,8 @@ pub struct Limits {
     pub(super) joint_names: Vec<String>,
     pub(super) path: Option<Arc<dyn Path>>,
     pub(super) entries: Vec<Limit>,
+    /// The system joints each entry applies to.
+    pub(super) joints: Vec<Range<usize>>,
 }
 
 impl fmt::Debug for Limits {
@@ -313,6 +417,7 @@ impl fmt::Debug for Limits {
             .field("joint_names", &self.joint_names)
             .field("path", &self.path.is_some())
             .field("entries", &self.entries)
+            .field("joints", &self.joints)
             .finish()
     }
 }
@@ -351,6 +456,7 @@ impl Limits {
             joint_names,
             path: None,
             entries: Vec::new(),
+            joints: Vec::new(),
         }
     }
 
@@ -360,9 +466,31 @@ impl Limits {
         self
     }
 
-    /// Adds a limit after checking its sizes and values.
+    /// Adds a limit on all joints after checking its sizes and values.
     pub fn push(&mut self, limit: Limit) -> Result<()> {
-        let dof = self.dof();
+        self.push_on(0..self.dof(), limit)
+    }
+
+    /// Adds a limit of one device whose joints are the system joints `joints` (e.g. the
+    /// table's axes in a robot-and-table system: its vectors and model have `joints.len()`
+    /// joints), after checking its sizes and values. [`Limit::Rows`] and [`Limit::State`]
+    /// see the whole system and take all joints.
+    pub fn push_on(&mut self, joints: Range<usize>, limit: Limit) -> Result<()> {
+        if joints.start > joints.end || joints.end > self.dof() {
+            return Err(ToppError::Dimension {
+                what: format!("{}: joints {joints:?}", limit.name()),
+                expected: self.dof(),
+                got: joints.end,
+            });
+        }
+        if limit.needs_path_state() && joints != (0..self.dof()) {
+            return Err(ToppError::BadValue {
+                what: format!("{}: joints {joints:?}", limit.name()),
+                value: joints.start as Real,
+                reason: "a limit through rows or evaluated by its system takes all joints".into(),
+            });
+        }
+        let dof = joints.len();
         match &limit {
             Limit::JointVelocity { lower, upper } => {
                 check_bound_pair("joint_velocity", lower, upper, dof)?
@@ -407,17 +535,31 @@ impl Limits {
                 }
             }
             Limit::Rows { constraint, .. } => constraint.check(dof)?,
+            Limit::State(_) => {}
         }
         self.entries.push(limit);
+        self.joints.push(joints);
         Ok(())
     }
 
-    /// The limits of `problem`: built-in constraint types get their typed limits, the others
-    /// are checked through their rows. The problem's path is kept for [`Limit::Rows`].
+    /// The limits of `problem`: built-in constraint types get their typed limits (also a
+    /// device's within a larger system, [`OnJoints`]), the others are checked through their
+    /// rows. The problem's path is kept for [`Limit::Rows`].
     pub fn from_problem(problem: &Problem) -> Result<Self> {
-        let mut out = Self::new(problem.joint_names.clone()).with_path(problem.path.clone());
-        for c in &problem.constraints {
-            out.push(Limit::from_constraint(c))?;
+        Self::from_constraints(problem.joint_names.clone(), &problem.constraints)
+            .map(|l| l.with_path(problem.path.clone()))
+    }
+
+    /// The limits of `constraints` on a system with these joints, as [`Limits::from_problem`]
+    /// makes them (without a path).
+    pub fn from_constraints(
+        joint_names: Vec<String>,
+        constraints: &[Arc<dyn Constraint>],
+    ) -> Result<Self> {
+        let mut out = Self::new(joint_names);
+        for c in constraints {
+            let (joints, limit) = Limit::placed(c, out.dof());
+            out.push_on(joints, limit)?;
         }
         Ok(out)
     }

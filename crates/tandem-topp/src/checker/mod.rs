@@ -69,7 +69,7 @@ mod settings;
 mod text;
 
 pub use engine::check_trajectory;
-pub use limits::{Limit, LimitKind, Limits};
+pub use limits::{BoundedValue, Limit, LimitKind, Limits, SampledState, StateLimit};
 pub use report::{
     CheckReport, CheckSource, Derivative, Derivatives, Evaluated, Extreme, Figures, KindFigures,
     LimitReport, Skipped, Worst,

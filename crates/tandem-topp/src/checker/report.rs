@@ -95,7 +95,8 @@ pub struct LimitReport {
     pub samples: Option<Extreme>,
 }
 
-/// One number per limit kind (0 for kinds without limits; `canonical` only when present).
+/// One number per limit kind (0 for kinds without limits; `canonical` and `grasp_force` only
+/// when present).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct KindFigures {
     /// Joint velocity.
@@ -109,6 +110,9 @@ pub struct KindFigures {
     /// Canonical constraints.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub canonical: Option<Real>,
+    /// Grasp (internal) forces.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grasp_force: Option<Real>,
 }
 
 impl KindFigures {
@@ -120,6 +124,7 @@ impl KindFigures {
             LimitKind::Torque => self.torque,
             LimitKind::CartesianSpeed => self.cartesian_speed,
             LimitKind::Canonical => self.canonical.unwrap_or(0.0),
+            LimitKind::GraspForce => self.grasp_force.unwrap_or(0.0),
         }
     }
 
@@ -130,6 +135,7 @@ impl KindFigures {
             LimitKind::Torque => &mut self.torque,
             LimitKind::CartesianSpeed => &mut self.cartesian_speed,
             LimitKind::Canonical => self.canonical.get_or_insert(0.0),
+            LimitKind::GraspForce => self.grasp_force.get_or_insert(0.0),
         };
         *slot = slot.max(v);
     }

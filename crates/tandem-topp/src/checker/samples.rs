@@ -3,7 +3,7 @@
 
 use super::differences::{central_differences, second_differences};
 use super::engine::{Class, Engine, Point};
-use super::limits::Limits;
+use super::limits::{Limit, Limits};
 use super::report::{CheckReport, CheckSource, Derivative, Derivatives, Evaluated};
 use super::settings::{CheckSettings, check_settings};
 use crate::Real;
@@ -70,9 +70,10 @@ impl ExternalSamples {
     /// ignored. Blank lines and lines starting with `#` are skipped. `source` names the input
     /// in errors (`<source>:<line>`).
     pub fn from_csv(text: &str, source: &str, joint_names: &[String]) -> Result<Self> {
+        // `message` continues "line N": ": what is wrong" or ", column 'c': what is wrong".
         let err = |line: usize, message: String| ToppError::File {
-            location: format!("{source}:{line}"),
-            message,
+            location: source.to_string(),
+            message: format!("line {line}{message}"),
         };
         let mut lines = text
             .lines()
@@ -80,17 +81,17 @@ impl ExternalSamples {
             .map(|(i, l)| (i + 1, l.trim()))
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
         let Some((hline, header)) = lines.next() else {
-            return Err(err(1, "no header line".into()));
+            return Err(err(1, ": no header line".into()));
         };
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
         for (i, a) in names.iter().enumerate() {
             if names[..i].contains(a) {
-                return Err(err(hline, format!("column '{a}' appears twice")));
+                return Err(err(hline, format!(": column '{a}' appears twice")));
             }
         }
         let col = |name: &str| names.iter().position(|n| *n == name);
         let Some(t_col) = col("t") else {
-            return Err(err(hline, "no column 't' (time, s)".into()));
+            return Err(err(hline, ": no column 't' (time, s)".into()));
         };
         let group = |prefix: &str, required: bool| -> Result<Option<Vec<usize>>> {
             let found: Vec<Option<usize>> = joint_names
@@ -106,11 +107,21 @@ impl ExternalSamples {
                 .filter(|(_, f)| f.is_none())
                 .map(|(j, _)| format!("{prefix}_{j}"))
                 .collect();
-            if required || found.iter().any(Option::is_some) {
+            if required {
                 return Err(err(
                     hline,
                     format!(
-                        "missing column(s) {} ({} needs one column per joint)",
+                        ": no column '{}': the joints are {} (columns {prefix}_<joint>)",
+                        missing[0],
+                        joint_names.join(", ")
+                    ),
+                ));
+            }
+            if found.iter().any(Option::is_some) {
+                return Err(err(
+                    hline,
+                    format!(
+                        ": missing column(s) {} ({} needs one column per joint)",
                         missing.join(", "),
                         prefix
                     ),
@@ -135,24 +146,30 @@ impl ExternalSamples {
             if fields.len() != names.len() {
                 return Err(err(
                     ln,
-                    format!("{} fields, the header has {}", fields.len(), names.len()),
+                    format!(": {} fields, the header has {}", fields.len(), names.len()),
                 ));
             }
             let num = |c: usize| -> Result<Real> {
-                match fields[c].parse::<Real>() {
-                    Ok(v) if v.is_finite() => Ok(v),
-                    _ => Err(err(
-                        ln,
-                        format!(
-                            "column {} ('{}'): '{}' is not a finite number",
-                            c + 1,
-                            names[c],
-                            fields[c]
-                        ),
-                    )),
-                }
+                let what = match fields[c].parse::<Real>() {
+                    Ok(v) if v.is_finite() => return Ok(v),
+                    Ok(_) => "a finite number",
+                    Err(_) => "a number",
+                };
+                Err(err(
+                    ln,
+                    format!(", column '{}': '{}' is not {what}", names[c], fields[c]),
+                ))
             };
-            out.t.push(num(t_col)?);
+            let t = num(t_col)?;
+            if let Some(&prev) = out.t.last()
+                && t <= prev
+            {
+                return Err(err(
+                    ln,
+                    format!(": t = {t} does not increase (previous {prev})"),
+                ));
+            }
+            out.t.push(t);
             for &c in &q_cols {
                 out.q.push(num(c)?);
             }
@@ -305,10 +322,12 @@ pub fn check_samples(
             &qddot_fd
         }
     };
-    let path = limits
-        .path
-        .as_ref()
-        .filter(|_| limits.entries.iter().any(|l| !l.is_independent()));
+    let path = limits.path.as_ref().filter(|_| {
+        limits
+            .entries
+            .iter()
+            .any(|l| matches!(l, Limit::Rows { .. }))
+    });
     let (mut pq, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut engine = Engine::new(limits);
     for k in 0..m {
@@ -363,7 +382,17 @@ mod tests {
         let e = ExternalSamples::from_csv("t,q_a\n0,1\n", "x.csv", &names).unwrap_err();
         assert!(e.to_string().contains("q_b"), "{e}");
         let e = ExternalSamples::from_csv("t,q_a,q_b\n0,1,zz\n", "x.csv", &names).unwrap_err();
-        assert!(e.to_string().contains("x.csv:2") && e.to_string().contains("'q_b'"));
+        assert!(
+            e.to_string()
+                .contains("x.csv: line 2, column 'q_b': 'zz' is not a number"),
+            "{e}"
+        );
+        let e =
+            ExternalSamples::from_csv("t,q_a,q_b\n0,1,2\n0,1,2\n", "x.csv", &names).unwrap_err();
+        assert!(
+            e.to_string().contains("line 3: t = 0 does not increase"),
+            "{e}"
+        );
         let e =
             ExternalSamples::from_csv("t,q_a,q_b,qdot_a\n0,1,2,3\n", "x.csv", &names).unwrap_err();
         assert!(e.to_string().contains("qdot_b"), "{e}");

@@ -27,7 +27,9 @@ pub use ni::{
     solve_ni_detailed,
 };
 pub use ra::{RaResult, RaSettings, solve_ra, solve_ra_rows};
-pub use reach::{Reach, ReachStages, StageAnswer, StageBound, reach, switch_points};
+pub use reach::{
+    FitStats, Reach, ReachStages, StageAnswer, StageBound, fit_to_stages, reach, switch_points,
+};
 
 use crate::Real;
 use crate::error::Result;

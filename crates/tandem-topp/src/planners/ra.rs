@@ -556,3 +556,83 @@ fn contains(r: &Row2, y: [Real; 2]) -> bool {
     let v = r.coef[0] * y[0] + r.coef[1] * y[1];
     v >= r.lo && v <= r.hi
 }
+
+#[cfg(test)]
+mod fit_tests {
+    use super::*;
+    use crate::checker::{CheckSettings, Limits, check_trajectory};
+    use crate::phase::RowModel;
+    use crate::planners::ni::{NiSettings, solve_ni, solve_ni_model};
+    use crate::planners::reach::fit_to_stages;
+    use crate::profile::Profile;
+    use crate::sample::{RandomProblemOptions, random_problem};
+    use crate::trajectory::{Trajectory, TrajectoryOptions};
+
+    /// The trajectory through `x` and the worst violation the checker finds at its gridpoints.
+    fn at_gridpoints(problem: &Problem, like: &Profile, x: &[Real]) -> (Real, Real) {
+        let grid = &like.grid;
+        let u = (0..x.len() - 1)
+            .map(|i| (x[i + 1] - x[i]) / (2.0 * (grid[i + 1] - grid[i])))
+            .collect();
+        let p = Profile {
+            x: x.to_vec(),
+            u,
+            ..like.clone()
+        };
+        let t = Trajectory::new(problem, &p, &TrajectoryOptions::default()).unwrap();
+        let limits = Limits::from_problem(problem).unwrap();
+        let c = check_trajectory(&t, &limits, &CheckSettings::default()).unwrap();
+        (p.duration(), c.at_gridpoints.unwrap().max_violation.max())
+    }
+
+    /// The fit written for any system (over RA's stages) against NI's own fit over the rows:
+    /// NI's unfitted samples on random problems with velocity, acceleration (interpolated)
+    /// and torque (collocated) limits, fitted both ways, hold every limit at the gridpoints
+    /// by the independent checker (the samples do not), never rise above the samples, and
+    /// take the same time within 1e-4 (the fit over the stages lowers exactly to each
+    /// stage's set, the one over rows a little more: 2e-5 of the time on the first case).
+    #[test]
+    fn the_generic_fit_holds_the_limits_like_the_fit_over_rows() {
+        let opts = RandomProblemOptions {
+            acceleration: true,
+            ..RandomProblemOptions::default()
+        };
+        let mut fitted = 0;
+        for seed in 0..tandem_fixtures::random_cases(6) {
+            let problem = random_problem(seed, &opts).unwrap();
+            let grid = Grid::uniform_with_breakpoints(problem.path.as_ref(), 60).unwrap();
+            let settings = NiSettings::default();
+            let samples = solve_ni_model(RowModel::new(&problem).unwrap(), &grid, &settings)
+                .unwrap()
+                .outcome;
+            let (Outcome::Solved(raw), Outcome::Solved(by_rows)) =
+                (samples, solve_ni(&problem, &grid, &settings).unwrap())
+            else {
+                continue;
+            };
+            let rows = GridRows::build(&problem, &grid).unwrap();
+            let ra_settings = RaSettings::default();
+            let mut x = raw.x.clone();
+            let stats =
+                fit_to_stages(&mut Stage::new(&problem, &rows, &ra_settings), &mut x).unwrap();
+            assert_eq!(stats.unresolved, 0, "seed {seed}");
+            assert!(x.iter().zip(&raw.x).all(|(a, b)| a <= b), "seed {seed}");
+            let (t_stages, v_stages) = at_gridpoints(&problem, &by_rows, &x);
+            let (t_rows, v_rows) = at_gridpoints(&problem, &by_rows, &by_rows.x);
+            assert!(
+                v_stages <= 1e-9 && v_rows <= 1e-9,
+                "seed {seed}: {v_stages} {v_rows}"
+            );
+            assert!(
+                (t_stages / t_rows - 1.0).abs() <= 1e-4,
+                "seed {seed}: {t_stages} s (stages) vs {t_rows} s (rows)"
+            );
+            if stats.lowered > 0 {
+                fitted += 1;
+                let (_, v_raw) = at_gridpoints(&problem, &by_rows, &raw.x);
+                assert!(v_raw > 0.0, "seed {seed}: the samples needed no fit");
+            }
+        }
+        assert!(fitted > 0, "no case needed a fit");
+    }
+}

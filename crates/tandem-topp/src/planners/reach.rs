@@ -10,6 +10,9 @@
 //!   is missed ([`ReachStages::back_off`]) and a repair of stages stuck at rest
 //!   ([`ReachStages::repair`]).
 //! * **Switching points** from the binding pattern ([`switch_points`]).
+//! * **A profile fitted to the stages** ([`fit_to_stages`]): gridpoint values made elsewhere
+//!   (samples of a phase-plane curve) lowered until every stage holds its limits with the
+//!   constant `u` a trajectory follows.
 
 use crate::Real;
 use crate::error::Result;
@@ -304,4 +307,87 @@ fn merge_touches(points: Vec<SwitchPoint>, grid: &[Real]) -> Vec<SwitchPoint> {
         out.push(p);
     }
     out
+}
+
+/// Relative tolerance of a stage's end in [`fit_to_stages`] (the checker reports violations
+/// above 1e-6 of a limit).
+const FIT_TOLERANCE: Real = 1e-10;
+/// Most backward + forward sweep pairs of [`fit_to_stages`].
+const FIT_SWEEPS: usize = 64;
+
+/// What [`fit_to_stages`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FitStats {
+    /// Gridpoint values lowered (counted once per change).
+    pub lowered: usize,
+    /// Stages still not admissible after the sweeps (0 unless a boundary value is in the way).
+    pub unresolved: usize,
+}
+
+/// Lowers the gridpoint values `x` (length N + 1; never raised, the ends never changed) until
+/// every stage of `stages` is admissible with the constant `u_i = (x_(i+1) - x_i) / (2
+/// Delta_i)` that a trajectory through them follows, as in RA's profiles. A backward sweep
+/// lowers a start that cannot brake to its stage's end to the top of the stage's set
+/// ([`ReachStages::controllable`] of `[x_lo, x_(i+1)]`); a forward sweep lowers an end that
+/// its start cannot reach to the end of the largest admissible `u` ([`ReachStages::greedy`]).
+/// The sweeps repeat until nothing changes. Exact when each stage's admissible `x` form one
+/// interval, the planners' common assumption. Samples of a feasible phase-plane curve move by
+/// the order of the stage length.
+///
+/// # Errors
+/// What the stages report (a numerical failure).
+pub fn fit_to_stages<S: ReachStages>(stages: &mut S, x: &mut [Real]) -> Result<FitStats> {
+    let n = stages.grid().stages();
+    let mut stats = FitStats::default();
+    if x.len() != n + 1 {
+        return Err(crate::error::ToppError::Dimension {
+            what: "fit_to_stages: gridpoint values".into(),
+            expected: n + 1,
+            got: x.len(),
+        });
+    }
+    let above = |v: Real, top: Real| v > top + FIT_TOLERANCE * top.abs().max(1e-12);
+    for _ in 0..FIT_SWEEPS {
+        let mut changed = false;
+        stats.unresolved = 0;
+        for i in (0..n).rev() {
+            let next = [stages.x_range(i + 1).0, x[i + 1]];
+            match stages.controllable(i, next)? {
+                Ok([_, top]) if above(x[i], top) => {
+                    if i == 0 {
+                        stats.unresolved += 1;
+                    } else {
+                        x[i] = top.max(0.0);
+                        stats.lowered += 1;
+                        changed = true;
+                    }
+                }
+                Ok(_) => {}
+                Err(_) => stats.unresolved += 1,
+            }
+        }
+        for i in 0..n {
+            let next = [stages.x_range(i + 1).0, x[i + 1]];
+            let delta = stages.grid().delta(i);
+            match stages.greedy(i, x[i], next)? {
+                Ok((u, _)) => {
+                    let end = (x[i] + 2.0 * delta * u).max(0.0);
+                    if above(x[i + 1], end) {
+                        if i + 1 == n {
+                            stats.unresolved += 1;
+                        } else {
+                            x[i + 1] = end;
+                            stats.lowered += 1;
+                            changed = true;
+                        }
+                    }
+                }
+                Err(_) => stats.unresolved += 1,
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Ok(stats)
 }

@@ -25,6 +25,7 @@
 
 use crate::Real;
 use crate::evaluator::GridRows;
+use crate::planners::reach::FitStats;
 use crate::rows::{Row, SpeedDependence};
 use tandem_lp::{Lp2Settings, Lp2Status, Row2, solve_lp2};
 
@@ -36,16 +37,6 @@ const MAX_SWEEPS: usize = 64;
 const SPEED_ITERATIONS: usize = 30;
 /// Halvings of the step back to the bound when the frozen-speed fix is still infeasible.
 const BACKOFF_STEPS: usize = 60;
-
-/// What the fit did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(super) struct FitStats {
-    /// Gridpoint values lowered (counted once per change).
-    pub lowered: usize,
-    /// Stages still violating a row at an end after the sweeps (0 unless a boundary value or
-    /// a row that lowering cannot satisfy is in the way).
-    pub unresolved: usize,
-}
 
 /// Rows of one gridpoint as the start (`end = false`) or the end of a stage.
 struct Ends<'a> {
