@@ -172,6 +172,34 @@ fn binding_shares(names: &[String]) -> Vec<(String, f64)> {
         .collect()
 }
 
+/// `profile.json` of every system kind: the planner's profile on its grid (`gridpoints`,
+/// `sd_sq`, `sdot`, `sdd` per stage, `t` at the gridpoints), its switching points and kinds,
+/// the binding limit of each stage and, for RA, the controllable sets. `t`: the gridpoint
+/// times of the trajectory written (s).
+pub fn profile_json(
+    scenario: &str,
+    method: &str,
+    (profile, t): (&Profile, &[f64]),
+    binding: &[String],
+) -> Value {
+    let (sw, kinds) = switch_json(profile);
+    json!({
+        "scenario": scenario,
+        "method": method,
+        "status": "optimal",
+        "stages": profile.u.len(),
+        "gridpoints": profile.grid,
+        "sd_sq": profile.x,
+        "sdot": profile.sdot(),
+        "sdd": profile.u,
+        "t": t,
+        "switch_points": sw,
+        "switch_point_kinds": kinds,
+        "binding": binding,
+        "controllable_sets": profile.controllable_sets,
+    })
+}
+
 fn switch_json(p: &Profile) -> (Vec<f64>, Vec<tandem_topp::SwitchKind>) {
     (
         p.switch_points.iter().map(|s| s.s).collect(),
@@ -596,23 +624,15 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
     if let Some(dir) = folder {
         let (csv, samples) = write_trajectory_csv(dir, &traj, study.output.dt)?;
         files.push(csv);
-        let prof = json!({
-            "scenario": study.name,
-            "method": main.method.name(),
-            "status": "optimal",
-            "stages": profile.u.len(),
-            "gridpoints": profile.grid,
-            "sd_sq": profile.x,
-            "sdot": profile.sdot(),
-            "sdd": profile.u,
-            "t": traj.gridpoint_times(),
-            "switch_points": sw,
-            "switch_point_kinds": kinds,
-            "binding": binding,
-            "controllable_sets": profile.controllable_sets,
-            "maximum_velocity_curve": {"s": mvc_s, "sdot": mvc.clone().unwrap_or_default()},
-            "compare": compare_json(arm, &others, duration),
-        });
+        let mut prof = profile_json(
+            &study.name,
+            main.method.name(),
+            (profile, traj.gridpoint_times()),
+            &binding,
+        );
+        prof["maximum_velocity_curve"] =
+            json!({"s": mvc_s, "sdot": mvc.clone().unwrap_or_default()});
+        prof["compare"] = json!(compare_json(arm, &others, duration));
         files.push(write_json(dir, "profile.json", &prof)?);
         if want_plots {
             let mvc = mvc.clone().unwrap_or_default();

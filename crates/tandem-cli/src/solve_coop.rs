@@ -2,12 +2,15 @@
 //! `[[arm]]`, `[[grasp]]`, built by tandem-scenario): plans with LPP-NI, LPP-RA or OLD, prints
 //! the JSON of [`crate::coop_json::solve_json`] (the single-arm fields plus `load_shares`) and
 //! writes `summary.json`, `trajectory.csv` (every arm's joints in time, as for every system),
+//! `profile.json` (the profile on the output grid, as for every system),
 //! `gridpoints.csv` (joint states, torques, wrenches and load shares at the gridpoints),
 //! `figures.json` (the data of the paper's figures) and the plots to the output folder.
 
 use crate::coop_json::{Timing, solve_json};
 use crate::exit::CliError;
-use crate::solve::{SolveOptions, Solved, Status, verdict_line, write_trajectory_csv};
+use crate::solve::{
+    SolveOptions, Solved, Status, profile_json, verdict_line, write_trajectory_csv,
+};
 use std::fmt::Write as _;
 use tandem_coop::{CoopPlan, ReportSettings, figure_data, report};
 use tandem_scenario::coop::CoopScenario;
@@ -89,6 +92,11 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
             .map_err(|e| CliError::internal(e.to_string()))?;
         if let Some((traj, _)) = &checked {
             files.push(write_trajectory_csv(&folder, traj, scenario.output.dt)?.0);
+        }
+        if let Some(p) = last.profile() {
+            let binding = crate::coop_json::binding_names(sys, &p.binding);
+            let prof = profile_json(name, method.name(), (p, &p.times()), &binding);
+            files.push(crate::results::write_json(&folder, "profile.json", &prof)?);
         }
         let csv = folder.join("gridpoints.csv");
         crate::results::write_text(&csv, &gridpoints_csv(sys, rep))?;
@@ -175,7 +183,9 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         "  results         {}/ (summary.json{})",
         folder.display(),
         if rep.is_some() {
-            format!(", trajectory.csv, gridpoints.csv, figures.json, {plot_count} plots")
+            format!(
+                ", trajectory.csv, profile.json, gridpoints.csv, figures.json, {plot_count} plots"
+            )
         } else {
             String::new()
         }

@@ -6,7 +6,8 @@
 
 use crate::exit::CliError;
 use crate::solve::{
-    SolveOptions, Solved, Status, gridpoint_failure, verdict_line, write_trajectory_csv,
+    SolveOptions, Solved, Status, gridpoint_failure, profile_json, verdict_line,
+    write_trajectory_csv,
 };
 use std::fmt::Write as _;
 use std::sync::Mutex;
@@ -56,6 +57,13 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
     let mut files = Vec::new();
     if let Some(m) = &report.best_motion {
         files.push(write_trajectory_csv(&folder, &m.trajectory, scenario.output.dt)?.0);
+        let prof = profile_json(
+            &report.scenario,
+            "dp",
+            (&m.profile, m.trajectory.gridpoint_times()),
+            &m.binding,
+        );
+        files.push(crate::results::write_json(&folder, "profile.json", &prof)?);
     }
     let written = plots::write_report_plots(&report, &folder, &scenario.output.plots)
         .map_err(|e| CliError::internal(format!("plotting: {e}")))?;
@@ -111,7 +119,7 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
         "  results         {}/ (summary.json{}, {} plots)",
         folder.display(),
         if report.best_motion.is_some() {
-            ", trajectory.csv"
+            ", trajectory.csv, profile.json"
         } else {
             ""
         },

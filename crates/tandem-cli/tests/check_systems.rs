@@ -64,9 +64,10 @@ fn faster(csv: &Path, factor: f64) -> String {
 }
 
 /// Solves `scenario` (with `extra` flags), then checks the written trajectory: the common
-/// check schema in the solve's JSON, the columns named by device, the samples' figures
-/// bounded by the solve's check of the same trajectory, the exit code following the
-/// samples' verdict, and a copy 20 % faster rejected. Returns `tandem check`'s JSON.
+/// check schema in the solve's JSON, the result files, the columns named by device, the
+/// samples' figures bounded by the solve's check of the same trajectory, the exit code
+/// following the samples' verdict, and a copy 20 % faster rejected. Returns `tandem
+/// check`'s JSON.
 fn solve_then_check(name: &str, scenario: &str, extra: &[&str], device_column: &str) -> Value {
     let out = temp_dir(name);
     let o = out.to_str().unwrap();
@@ -89,6 +90,22 @@ fn solve_then_check(name: &str, scenario: &str, extra: &[&str], device_column: &
         assert!(check.get(field).is_some(), "{name}: check.{field} missing");
     }
     assert_eq!(check["ok_at_gridpoints"], true, "{name}: {check}");
+    // The result files of every system kind.
+    let profile: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("profile.json")).unwrap()).unwrap();
+    let stages = profile["stages"].as_u64().unwrap() as usize;
+    for (field, len) in [
+        ("gridpoints", stages + 1),
+        ("t", stages + 1),
+        ("binding", stages),
+    ] {
+        assert_eq!(
+            profile[field].as_array().unwrap().len(),
+            len,
+            "{name}: {field}"
+        );
+    }
+    assert!(out.join("summary.json").is_file());
     let csv = out.join("trajectory.csv");
     let header = std::fs::read_to_string(&csv).unwrap();
     assert!(

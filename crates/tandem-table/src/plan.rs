@@ -139,6 +139,10 @@ impl Plan {
 /// gridpoints (each device's joint speeds and drive torques, recomputed with its model).
 #[derive(Clone)]
 pub struct CheckedMotion {
+    /// The DP's profile.
+    pub profile: Profile,
+    /// The binding limit of each stage (`robot.joint_torque[shoulder]`, ...).
+    pub binding: Vec<String>,
     /// The trajectory (shared: reports are cloned).
     pub trajectory: Arc<Trajectory>,
     /// The check.
@@ -177,6 +181,8 @@ impl Plan {
         let trajectory = Trajectory::new(&sp.problem, profile, &options)?;
         let check = check_trajectory(&trajectory, &system.checker_limits()?, settings)?;
         Ok(Some(CheckedMotion {
+            profile: profile.clone(),
+            binding: profile.binding_names(&sp.problem),
             trajectory: Arc::new(trajectory),
             check,
         }))
