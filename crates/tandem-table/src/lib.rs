@@ -84,22 +84,18 @@ mod arm_path;
 pub mod corner;
 mod error;
 pub mod paths;
-mod plan;
 #[cfg(feature = "plots")]
 pub mod plots;
-mod run;
+mod report;
 mod search;
 mod split;
+mod split_plan;
 mod system;
 
 pub use arm_path::{ArmJointPath, ArmPoint, BRANCH_JUMP, CHECK_SAMPLES, SINGULAR_TOLERANCE};
 pub use corner::{CornerRelativePath, CornerTablePath, SharpCorner};
 pub use error::{Result, TableError};
-pub use plan::{
-    CheckedMotion, Histories, Plan, PlanSettings, SplitOutcome, SplitStatus, TimeOptimum,
-    histories, motion_grid, plan_motion, time_optimum,
-};
-pub use run::{
+pub use report::{
     Best, CrossCheck, ProfileEntry, Report, SearchPlan, Timing, VaryingReport, run_searches,
 };
 pub use search::{
@@ -107,6 +103,10 @@ pub use search::{
     Refinement, SplitGrid, Study, VaryingOutcome, VaryingSettings, best_index, no_progress,
 };
 pub use split::{AtRest, DeviceMotion, FRACTION_BOUND, Split};
+pub use split_plan::{
+    CheckedMotion, Histories, Plan, PlanSettings, SplitOutcome, SplitStatus, TimeOptimum,
+    histories, motion_grid, plan_motion, time_optimum,
+};
 pub use system::{
     LimitSettings, RobotKinematics, RobotTable, SystemProblem, TorqueLaw, Unreachable,
     YPP_TOLERANCE, detect_yaw_pitch_pitch, table_axes, tool_frame,

@@ -7,7 +7,7 @@
 //! library is needed.
 
 use crate::Real;
-use crate::run::{ProfileEntry, Report};
+use crate::report::{ProfileEntry, Report};
 use crate::search::{CornerEntry, ParetoEntry};
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -5,10 +5,10 @@
 use crate::Real;
 use crate::corner::SharpCorner;
 use crate::error::{Result, TableError, in_range};
-use crate::plan::{
+use crate::split::{DeviceMotion, Split};
+use crate::split_plan::{
     Plan, PlanSettings, SplitOutcome, SplitStatus, TimeOptimum, plan_motion, time_optimum,
 };
-use crate::split::{DeviceMotion, Split};
 use crate::system::RobotTable;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -526,7 +526,7 @@ impl Study {
             }
         }
         let motion = self.motion(split)?;
-        let grid = crate::plan::motion_grid(&motion, self.settings.stages)?;
+        let grid = crate::split_plan::motion_grid(&motion, self.settings.stages)?;
         let Ok(sp) = self.system.problem(&motion, grid.points())? else {
             return Ok(energy_weights
                 .iter()

@@ -1,5 +1,6 @@
-//! Planning one motion of the system: the DP of `tandem-topp` with cost `a1 T + a2 E`, the
-//! exact time optimum (RA or NI) as a cross-check, and the joint histories of a plan.
+//! Planning the motion of one split: the DP of `tandem-topp` with cost `a1 T + a2 E`, the
+//! exact time optimum (RA or NI) as a cross-check, the joint histories of a plan, and the
+//! plan in time with its check ([`CheckedMotion`]).
 
 use crate::Real;
 use crate::error::{Result, TableError};

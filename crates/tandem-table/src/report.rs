@@ -5,12 +5,12 @@
 
 use crate::Real;
 use crate::error::Result;
-use crate::plan::{CheckedMotion, Histories, SplitOutcome, TimeOptimum, histories};
 use crate::search::{
     CornerEntry, GridSearch, ParetoEntry, ProgressFn, RefineSettings, Refinement, SplitGrid, Study,
     VaryingOutcome, VaryingSettings,
 };
 use crate::split::Split;
+use crate::split_plan::{CheckedMotion, Histories, SplitOutcome, TimeOptimum, histories};
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::time::Instant;
