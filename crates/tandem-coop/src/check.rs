@@ -18,7 +18,6 @@ use crate::rows::{LimitId, PointRows, build_rows};
 use crate::system::{CoopSystem, SystemPoint, Workspace};
 use std::ops::Range;
 use std::sync::{Arc, Mutex};
-use tandem_model::{ExternalWrench, rnea_with_wrenches};
 use tandem_path::{Path, StackedPath};
 use tandem_topp::checker::{
     BoundedValue, CheckReport, CheckSettings, Limit, LimitKind, Limits, SampledState, StateLimit,
@@ -248,47 +247,33 @@ impl Loads {
         sys.eval_point(st.s, st.s >= end, ws, pt)?;
         build_rows(sys, pt, self.shares, rows)?;
         let choice = choose_forces(rows, st.sddot, st.sdot * st.sdot, None)?;
-        let mut torques = Vec::with_capacity(st.q.len());
-        for (i, arm) in sys.arms.iter().enumerate() {
-            let r = self.joints[i].clone();
-            let w = choice.wrenches[i];
-            let f = w.fixed_rows::<3>(0).into_owned();
-            let m_c = w.fixed_rows::<3>(3).into_owned();
-            let moment = m_c + (pt.object.com - pt.arms[i].grasp).cross(&f);
-            let ext = ExternalWrench {
-                frame: arm.grasp_frame,
-                force: -f,
-                moment: -moment,
-            };
-            let (q, qdot, qddot) = (&st.q[r.clone()], &st.qdot[r.clone()], &st.qddot[r]);
-            let tau = rnea_with_wrenches(
-                &arm.model,
+        let mut tau = vec![0.0; st.q.len()];
+        for (i, r) in self.joints.iter().enumerate() {
+            let r = r.clone();
+            crate::report::grasp_torques(
+                sys,
+                i,
                 &mut data[i],
-                q,
-                qdot,
-                qddot,
-                &sys.gravity,
-                &[ext],
-            )
-            .map_err(|source| CoopError::Model {
-                arm: arm.name.clone(),
-                source,
-            })?;
-            for (j, t) in tau.iter().enumerate() {
-                let cf = arm.model.joint(j).actuator.coulomb_friction;
-                let friction = if qdot[j] != 0.0 {
-                    cf * qdot[j].signum()
-                } else {
-                    0.0
-                };
-                let limit = arm.torque_limits[j];
-                torques.push(BoundedValue {
-                    value: t + friction,
-                    lower: -limit,
-                    upper: limit,
-                });
-            }
+                [
+                    &st.q[r.clone()],
+                    &st.qdot[r.clone()],
+                    &st.qddot[r.clone()],
+                    &pt.arms[i].dq,
+                ],
+                (&choice.wrenches[i], pt.object.com - pt.arms[i].grasp),
+                &mut tau[r],
+            )?;
         }
+        let limits = sys.arms.iter().flat_map(|a| a.torque_limits.iter());
+        let torques = tau
+            .iter()
+            .zip(limits)
+            .map(|(&value, &limit)| BoundedValue {
+                value,
+                lower: -limit,
+                upper: limit,
+            })
+            .collect();
         let forces = rows
             .rows
             .iter()

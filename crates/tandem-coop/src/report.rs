@@ -455,10 +455,6 @@ fn arm_state(
 ) -> Result<(ArmState, Option<Vector3<Real>>)> {
     let (sys, pt, u, x, sd) = (at.sys, at.pt, at.u, at.x, at.sd);
     let arm = &sys.arms[i];
-    let merr = |source| CoopError::Model {
-        arm: arm.name.clone(),
-        source,
-    };
     let ap = &pt.arms[i];
     let n = arm.model.dof();
     let qdot: Vec<Real> = ap.dq.iter().map(|d| d * sd).collect();
@@ -475,21 +471,15 @@ fn arm_state(
     let w = at.choice.wrenches[i];
     let f = w.fixed_rows::<3>(0).into_owned();
     let m_c = w.fixed_rows::<3>(3).into_owned();
-    let m_g = m_c + (pt.object.com - ap.grasp).cross(&f);
-    let ext = ExternalWrench {
-        frame: arm.grasp_frame,
-        force: -f,
-        moment: -m_g,
-    };
-    let tau = rnea_with_wrenches(&arm.model, data, &ap.q, &qdot, &qddot, &sys.gravity, &[ext])
-        .map_err(merr)?
-        .to_vec();
-    let torque_check: Vec<Real> = (0..n)
-        .map(|j| {
-            let cf = arm.model.joint(j).actuator.coulomb_friction;
-            tau[j] + cf * ap.dq[j].signum() * (ap.dq[j] != 0.0) as i32 as Real
-        })
-        .collect();
+    let mut torque_check = vec![0.0; n];
+    grasp_torques(
+        sys,
+        i,
+        data,
+        [&ap.q, &qdot, &qddot, &ap.dq],
+        (&w, pt.object.com - ap.grasp),
+        &mut torque_check,
+    )?;
     if at.checked {
         for j in 0..n {
             let jl = arm.model.joint(j).limits;
@@ -542,6 +532,40 @@ fn arm_state(
         share,
     };
     Ok((state, com_acc))
+}
+
+/// Arm `i`'s joint torques at the joint state `[q, qdot, qddot]` when it applies `wrench` to
+/// the object (at the centre of mass, world axes; `r` from the grasp point to the centre of
+/// mass): `rnea_with_wrenches` with the opposite wrench at the grasp frame, plus Coulomb
+/// friction in the direction of the joint's path derivative `dq` (the rows' model: the path
+/// is traversed forward, also from rest) (N m or N, into `out`, the arm's dof).
+pub(crate) fn grasp_torques(
+    sys: &CoopSystem,
+    i: usize,
+    data: &mut tandem_model::Data,
+    [q, qdot, qddot, dq]: [&[Real]; 4],
+    (wrench, r): (&Vector6<Real>, Vector3<Real>),
+    out: &mut [Real],
+) -> Result<()> {
+    let arm = &sys.arms[i];
+    let f = wrench.fixed_rows::<3>(0).into_owned();
+    let moment = wrench.fixed_rows::<3>(3).into_owned() + r.cross(&f);
+    let ext = ExternalWrench {
+        frame: arm.grasp_frame,
+        force: -f,
+        moment: -moment,
+    };
+    let tau = rnea_with_wrenches(&arm.model, data, q, qdot, qddot, &sys.gravity, &[ext]).map_err(
+        |source| CoopError::Model {
+            arm: arm.name.clone(),
+            source,
+        },
+    )?;
+    for (j, (o, t)) in out.iter_mut().zip(tau).enumerate() {
+        let cf = arm.model.joint(j).actuator.coulomb_friction;
+        *o = t + cf * dq[j].signum() * (dq[j] != 0.0) as i32 as Real;
+    }
+    Ok(())
 }
 
 /// The object's centre-of-mass acceleration, angular velocity and angular acceleration from
