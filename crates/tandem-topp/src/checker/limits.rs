@@ -609,3 +609,45 @@ impl Limits {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn speed(n: usize) -> Limit {
+        Limit::JointVelocity {
+            lower: vec![-1.0; n],
+            upper: vec![1.0; n],
+        }
+    }
+
+    /// A device's limit takes its own joints' sizes, inside the system's joints; limits that
+    /// see the whole system take all of them.
+    #[test]
+    fn device_limits_are_placed_on_their_joints() {
+        let names = ["r.a", "r.b", "t.x", "t.y"].map(String::from).to_vec();
+        let mut limits = Limits::new(names);
+        limits.push_on(2..4, speed(2)).unwrap();
+        assert_eq!(limits.joints, vec![2..4]);
+        let e = limits.push_on(2..4, speed(3)).unwrap_err().to_string();
+        assert!(e.contains("joint_velocity"), "{e}");
+        let e = limits.push_on(3..5, speed(2)).unwrap_err().to_string();
+        assert!(e.contains("3..5"), "{e}");
+        let c: Arc<dyn Constraint> = Arc::new(JointVelocity::symmetric(
+            vec!["x".into(), "y".into()],
+            &[1.0, 1.0],
+        ));
+        let rows = Limit::Rows {
+            kind: LimitKind::Velocity,
+            constraint: c.clone(),
+        };
+        let e = limits.push_on(2..4, rows).unwrap_err().to_string();
+        assert!(e.contains("takes all joints"), "{e}");
+        // A constraint of one device within the system gets its typed limit on the device.
+        let on: Arc<dyn Constraint> = Arc::new(OnJoints::new("t", 2..4, c));
+        let (joints, limit) = Limit::placed(&on, 4);
+        assert_eq!(joints, 2..4);
+        assert!(matches!(limit, Limit::JointVelocity { .. }));
+        assert_eq!(limit.joint(1, &joints, 4), Some(3));
+    }
+}
