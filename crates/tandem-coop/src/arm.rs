@@ -10,6 +10,7 @@ use tandem_path::{Elbow, NumericIkOptions, Planar3R};
 /// How a gripper holds the object (Moon & Ahmad, Definitions 2.1 and 2.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Contact {
     /// Neither the contact point nor the relative orientation may change: the gripper transmits
     /// a full wrench (force and moment).
@@ -21,6 +22,7 @@ pub enum Contact {
 
 /// How an arm's joint path is computed from its grasp's path.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ArmIk {
     /// Closed-form planar 3R arm (`tandem_path::Planar3R`): the grasp frame is the tip of link 3,
     /// whose absolute angle follows the object's planar angle plus the grasp's yaw. The

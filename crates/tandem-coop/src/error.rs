@@ -7,6 +7,7 @@ use thiserror::Error;
 /// Bad input to the cooperative planner: a malformed system, a grasp that does not fit the
 /// object, a path an arm cannot follow.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum CoopError {
     /// A value out of its admissible range (NaN, negative mass, ...).
     #[error("{what} = {}: {reason}", tandem_model::Number(*.value))]

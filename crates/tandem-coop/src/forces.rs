@@ -9,6 +9,7 @@ use nalgebra::{DMatrix, DVector, Vector6};
 /// Which wrench components the problem has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum WrenchSpace {
     /// Motion in the world x-y plane: forces `fx`, `fy` and the moment `mz` (3 components).
     Planar,
@@ -47,6 +48,7 @@ impl WrenchSpace {
 /// How the end-effector wrenches `F_i` (at the object's centre of mass, world axes) are related
 /// to the wrench `P` the object's motion requires.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ForceModel {
     /// Specified internal forces (Moon & Ahmad's OLD model, equation (20), and docs/coop.md's
     /// reading of "zero internal forces"): `F_i = alpha_i P + F_Ii` with load shares
@@ -121,6 +123,7 @@ impl ForceModel {
 /// moment about a world axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Component {
     /// `e_t . f_i`, with `e_t` the unit tangent of the centre of mass's path (N).
     Tangent,

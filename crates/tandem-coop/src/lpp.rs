@@ -21,6 +21,7 @@ pub struct LpEnd {
 
 /// The admissible `u` at a phase-plane point, or the most violated row.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum LpBounds {
     /// `[lo, hi]`.
     Admissible {

@@ -26,6 +26,7 @@ use tandem_topp::RowId;
 /// Which limit a row (or an `x` bound) comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
+#[non_exhaustive]
 pub enum LimitId {
     /// Joint torque of an arm.
     Torque {

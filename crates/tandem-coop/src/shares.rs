@@ -65,6 +65,7 @@ pub fn share_rows_at(rows: &PointRows, x: Real, out: &mut Vec<ShareRow>) {
 
 /// The largest admissible `u` and a share vector that attains it.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ShareBound {
     /// A finite bound: `u`, the shares (length n, in the simplex) and the row that limits it
     /// (index into the rows).
@@ -500,6 +501,7 @@ impl BoundFunction {
 /// Which line search [`line_search_max`] uses on each continuity interval.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum OldAlgorithm {
     /// Algorithm 4.3 (acceleration) / 4.4 (deceleration): candidate points, the
     /// intersections of an increasing and a decreasing bound function.

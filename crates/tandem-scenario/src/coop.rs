@@ -63,6 +63,7 @@ pub struct CoopFile {
 /// `space`: which wrench components the problem has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum SpaceSpec {
     /// Planar when gravity, the object's motion and every arm lie in the world x-y plane, else
     /// spatial.
@@ -136,6 +137,7 @@ pub struct ObjectPathSpec {
 /// The kind of the object's orientation along the path.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum OrientationKind {
     /// Constant (`rpy`).
     #[default]
@@ -190,6 +192,7 @@ pub struct ArmSpec {
 /// The kind of an arm's inverse kinematics.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum IkKind {
     /// The closed form of a planar 3R arm.
     #[serde(rename = "planar_3r")]
@@ -201,6 +204,7 @@ pub enum IkKind {
 /// The elbow branch of a planar 3R arm: the sign of `q2`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ElbowSpec {
     /// `q2 > 0`.
     Positive,
@@ -245,6 +249,7 @@ fn rigid() -> Contact {
 /// `internal_forces.model`: how the arms share the load.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ForceModelKind {
     /// `F_i = alpha_i P` (load shares, no internal forces).
     #[default]

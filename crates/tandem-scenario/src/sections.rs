@@ -125,6 +125,7 @@ pub struct PathSpec {
 /// The kind of a corner blend.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum BlendKind {
     /// No blend: the path stops at the corner.
     Sharp,
@@ -365,6 +366,7 @@ impl DpSpec {
 /// A plot format of `output.plots`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum PlotFormat {
     /// PNG.
     Png,

@@ -11,6 +11,7 @@ use std::fmt;
 /// A per-joint quantity: one number for every joint, or one per joint (in the model's joint
 /// order). Every entry is finite.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum JointValues {
     /// The same value for every joint.
     All(f64),
@@ -92,6 +93,7 @@ impl<'de> Deserialize<'de> for JointValues {
 
 /// A joint limit (velocity, acceleration or torque): what the user wrote.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum LimitSpec {
     /// `"model"` (or `"urdf"`): the robot description's limits, times `scale`.
     FromModel {
@@ -195,6 +197,7 @@ impl<'de> Deserialize<'de> for LimitSpec {
 
 /// `torque_speed` of `[limits]`: the model's laws, constant limits, or a law for every joint.
 #[derive(Clone, Debug, PartialEq, Default)]
+#[non_exhaustive]
 pub enum TorqueSpeedChoice {
     /// `"model"` (default): the laws of the robot description (model files can give one per
     /// joint; URDF has none, so constant).
@@ -329,6 +332,7 @@ pub fn min_stages_reason() -> String {
 
 /// `gridpoints` of `[planner]`: a number of stages or `"auto"`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum GridpointsSpec {
     /// N uniform stages (N + 1 gridpoints).
     Stages(usize),

@@ -7,6 +7,7 @@ use thiserror::Error;
 /// Bad input: devices that do not fit the robot-and-table system, settings out of range, or an
 /// error of the crates below (a malformed model file, bad geometry).
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum TableError {
     /// A value is out of its allowed range.
     #[error("{what} = {}: {reason}", tandem_model::Number(*.value))]

@@ -201,6 +201,7 @@ pub fn heat_map(
 
 /// Which history to plot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Quantity {
     /// Joint speeds with their limits.
     Speed,

@@ -21,6 +21,7 @@ use tandem_topp::planners::dp::DpSettings;
 /// What the search is doing, for progress reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Phase {
     /// The grid of constant splits.
     Grid,

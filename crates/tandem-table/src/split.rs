@@ -18,6 +18,7 @@ pub const FRACTION_BOUND: Real = 10.0;
 /// the y motion; `(1, 1)` is the robot alone, `(0, 0)` the table alone.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Split {
     /// Constant fractions along the whole path (the paper's case).
     Constant {

@@ -61,6 +61,7 @@ impl PlanSettings {
 /// What became of one split.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum SplitStatus {
     /// Planned: duration and energy are known.
     Solved,

@@ -24,6 +24,7 @@ pub const YPP_TOLERANCE: Real = 1e-9;
 /// How the torque limits depend on speed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum TorqueLaw {
     /// The models' torque-speed laws (Jouaneh et al.'s "variable torque limits" with the bundled
     /// model files).
@@ -66,6 +67,7 @@ impl Default for LimitSettings {
 
 /// How the robot's joint path is obtained from its tool path.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub enum RobotKinematics {
     /// Closed form for a yaw-pitch-pitch arm (exact at every `s`, see [`ArmJointPath`]).
     YawPitchPitch(YawPitchPitch),

@@ -11,6 +11,7 @@ use thiserror::Error;
 /// a [`crate::Plan`] whose outcome says where and why; only asking that plan for its trajectory
 /// ([`crate::Plan::sample`], [`crate::Plan::check`], ...) gives [`Error::Infeasible`].
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Error {
     /// Loading or evaluating the robot model failed (a missing file, a malformed URDF, a
     /// joint vector of the wrong length).

@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 /// Where the bounds of one kind of joint limit come from.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub enum Bound {
     /// No limit of this kind.
     #[default]

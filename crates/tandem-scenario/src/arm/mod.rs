@@ -60,6 +60,7 @@ pub struct ArmFile {
 
 /// The grid to plan on.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub enum GridChoice {
     /// N uniform stages, plus the path's breakpoints.
     Uniform(usize),
