@@ -6,6 +6,7 @@
 //! returns a [`LiftedPath`], a [`Path`] that can be evaluated at any `s`; [`lift_on_grid`]
 //! solves exactly on a planner's grid. See the crate docs for the accuracy each gives.
 
+mod closed;
 mod numeric;
 mod planar;
 mod ypp;
@@ -593,11 +594,6 @@ pub fn lift_on_grid<S: IkSolver>(
 pub(crate) fn nearest_angle(x: Real, reference: Real) -> Real {
     let two_pi = 2.0 * std::f64::consts::PI;
     x + two_pi * ((reference - x) / two_pi).round()
-}
-
-/// Smallest singular value of a 3 x 3 matrix.
-pub(crate) fn sigma_min3(j: &nalgebra::Matrix3<Real>) -> Real {
-    j.singular_values().min()
 }
 
 #[cfg(test)]

@@ -1,7 +1,8 @@
 //! Closed-form inverse kinematics of a planar 3R arm with a prescribed absolute angle of link 3
 //! (Moon & Ahmad's arms: the tip of link 3 at a grasp point, link 3 at a fixed angle).
 
-use super::{Elbow, IkSolver, nearest_angle, sigma_min3};
+use super::closed::{ClosedForm3, closed_form_ik};
+use super::{Elbow, IkSolver, nearest_angle};
 use crate::Real;
 use crate::cartesian::CartesianPath;
 use crate::error::{PathError, Result, check_finite};
@@ -190,7 +191,7 @@ impl Planar3R {
     }
 }
 
-/// [`IkSolver`] of a [`Planar3R`]: tip of link 3 on a point path, link 3 at a prescribed
+/// [`IkSolver`](super::IkSolver) of a [`Planar3R`]: tip of link 3 on a point path, link 3 at a prescribed
 /// absolute angle. Task vector `x = (x, y, phi)`.
 #[derive(Clone)]
 pub struct Planar3RIk {
@@ -213,8 +214,19 @@ impl Planar3RIk {
     pub fn arm(&self) -> &Planar3R {
         &self.arm
     }
+}
 
-    /// Task `(x, x', x'')` at `s`.
+closed_form_ik!(Planar3RIk);
+
+impl ClosedForm3 for Planar3RIk {
+    fn task_breakpoints(&self) -> Vec<Real> {
+        let mut b = self.point.breakpoints();
+        b.extend(self.angle.breakpoints());
+        b.sort_by(|x, y| x.total_cmp(y));
+        b.dedup();
+        b
+    }
+
     fn task(&self, s: Real, left: bool) -> [Vector3<Real>; 3] {
         let p = if left {
             self.point.eval_left(s)
@@ -228,93 +240,24 @@ impl Planar3RIk {
             Vector3::new(p.ddp.x, p.ddp.y, dda),
         ]
     }
-}
 
-fn arr3(q: &[Real]) -> [Real; 3] {
-    [q[0], q[1], q[2]]
-}
-
-impl IkSolver for Planar3RIk {
-    type Workspace = ();
-
-    fn dof(&self) -> usize {
-        3
+    fn inverse(&self, x: &Vector3<Real>) -> std::result::Result<[Real; 3], String> {
+        self.arm.inverse(x.x, x.y, x.z)
     }
 
-    fn workspace(&self) {}
-
-    fn breakpoints(&self) -> Vec<Real> {
-        let mut b = self.point.breakpoints();
-        b.extend(self.angle.breakpoints());
-        b.sort_by(|x, y| x.total_cmp(y));
-        b.dedup();
-        b
+    fn jacobian(&self, q: &[Real; 3]) -> Matrix3<Real> {
+        self.arm.jacobian(q)
     }
 
-    fn predicts(&self) -> bool {
-        false
+    fn jacobian_dot_times_v(&self, q: &[Real; 3], v: &[Real; 3]) -> Vector3<Real> {
+        self.arm.jacobian_dot_times_v(q, v)
     }
 
-    fn solve(&self, _: &mut (), s: Real, near: &[Real], q: &mut [Real]) -> Result<()> {
-        let [x, _, _] = self.task(s, false);
-        let sol = self
-            .arm
-            .inverse(x.x, x.y, x.z)
-            .map_err(|reason| PathError::Unreachable { s, reason })?;
-        for j in 0..3 {
-            q[j] = nearest_angle(sol[j], near[j]);
-        }
-        Ok(())
-    }
-
-    fn velocity(
-        &self,
-        ws: &mut (),
-        s: Real,
-        left: bool,
-        q: &[Real],
-        dq: &mut [Real],
-    ) -> Result<Real> {
-        let mut ddq = [0.0; 3];
-        self.rates(ws, s, left, q, dq, &mut ddq)
-    }
-
-    fn rates(
-        &self,
-        _: &mut (),
-        s: Real,
-        left: bool,
-        q: &[Real],
-        dq: &mut [Real],
-        ddq: &mut [Real],
-    ) -> Result<Real> {
-        let [_, dx, ddx] = self.task(s, left);
-        let q3 = arr3(q);
-        let j = self.arm.jacobian(&q3);
-        let sigma = sigma_min3(&j);
-        let lu = j.lu();
-        let v = lu.solve(&dx).ok_or(PathError::Singular {
-            s,
-            sigma_min: sigma,
-            tolerance: 0.0,
-        })?;
-        let rhs = ddx - self.arm.jacobian_dot_times_v(&q3, &[v.x, v.y, v.z]);
-        let a = lu.solve(&rhs).ok_or(PathError::Singular {
-            s,
-            sigma_min: sigma,
-            tolerance: 0.0,
-        })?;
-        dq[..3].copy_from_slice(v.as_slice());
-        ddq[..3].copy_from_slice(a.as_slice());
-        Ok(sigma)
-    }
-
-    fn residual(&self, _: &mut (), s: Real, q: &[Real]) -> Result<Real> {
-        let [x, _, _] = self.task(s, false);
-        let f = self.arm.forward(&arr3(q));
+    fn task_error(&self, q: &[Real; 3], x: &Vector3<Real>) -> Real {
+        let f = self.arm.forward(q);
         let dphi = f[2] - x.z;
         let dphi =
             dphi - 2.0 * std::f64::consts::PI * (dphi / (2.0 * std::f64::consts::PI)).round();
-        Ok((f[0] - x.x).hypot(f[1] - x.y).max(dphi.abs()))
+        (f[0] - x.x).hypot(f[1] - x.y).max(dphi.abs())
     }
 }

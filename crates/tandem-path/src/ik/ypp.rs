@@ -1,7 +1,8 @@
 //! Closed-form inverse kinematics of a 3-DOF yaw-pitch-pitch arm (Jouaneh et al.'s robot, as
 //! docs/table.md reads it).
 
-use super::{Elbow, IkSolver, nearest_angle, sigma_min3};
+use super::closed::{ClosedForm3, closed_form_ik};
+use super::{Elbow, IkSolver, nearest_angle};
 use crate::Real;
 use crate::cartesian::CartesianPath;
 use crate::error::{PathError, Result, check_finite};
@@ -223,7 +224,7 @@ impl YawPitchPitch {
     }
 }
 
-/// [`IkSolver`] of a [`YawPitchPitch`] arm: the tool point on a Cartesian path.
+/// [`IkSolver`](super::IkSolver) of a [`YawPitchPitch`] arm: the tool point on a Cartesian path.
 #[derive(Clone)]
 pub struct YppIk {
     arm: YawPitchPitch,
@@ -245,80 +246,35 @@ impl YppIk {
     }
 }
 
-impl IkSolver for YppIk {
-    type Workspace = ();
+closed_form_ik!(YppIk);
 
-    fn dof(&self) -> usize {
-        3
-    }
-
-    fn workspace(&self) {}
-
-    fn breakpoints(&self) -> Vec<Real> {
+impl ClosedForm3 for YppIk {
+    fn task_breakpoints(&self) -> Vec<Real> {
         self.point.breakpoints()
     }
 
-    fn predicts(&self) -> bool {
-        false
-    }
-
-    fn solve(&self, _: &mut (), s: Real, near: &[Real], q: &mut [Real]) -> Result<()> {
-        let p = self.point.eval(s).p;
-        let sol = self
-            .arm
-            .inverse(&p)
-            .map_err(|reason| PathError::Unreachable { s, reason })?;
-        for j in 0..3 {
-            q[j] = nearest_angle(sol[j], near[j]);
-        }
-        Ok(())
-    }
-
-    fn velocity(
-        &self,
-        ws: &mut (),
-        s: Real,
-        left: bool,
-        q: &[Real],
-        dq: &mut [Real],
-    ) -> Result<Real> {
-        let mut ddq = [0.0; 3];
-        self.rates(ws, s, left, q, dq, &mut ddq)
-    }
-
-    fn rates(
-        &self,
-        _: &mut (),
-        s: Real,
-        left: bool,
-        q: &[Real],
-        dq: &mut [Real],
-        ddq: &mut [Real],
-    ) -> Result<Real> {
+    fn task(&self, s: Real, left: bool) -> [Vector3<Real>; 3] {
         let x = if left {
             self.point.eval_left(s)
         } else {
             self.point.eval(s)
         };
-        let q3 = [q[0], q[1], q[2]];
-        let j = self.arm.jacobian(&q3);
-        let sigma = sigma_min3(&j);
-        let lu = j.lu();
-        let singular = PathError::Singular {
-            s,
-            sigma_min: sigma,
-            tolerance: 0.0,
-        };
-        let v = lu.solve(&x.dp).ok_or(singular.clone())?;
-        let rhs = x.ddp - self.arm.jacobian_dot_times_v(&q3, &[v.x, v.y, v.z]);
-        let a = lu.solve(&rhs).ok_or(singular)?;
-        dq[..3].copy_from_slice(v.as_slice());
-        ddq[..3].copy_from_slice(a.as_slice());
-        Ok(sigma)
+        [x.p, x.dp, x.ddp]
     }
 
-    fn residual(&self, _: &mut (), s: Real, q: &[Real]) -> Result<Real> {
-        let p = self.point.eval(s).p;
-        Ok((self.arm.forward(&[q[0], q[1], q[2]]) - p).norm())
+    fn inverse(&self, x: &Vector3<Real>) -> std::result::Result<[Real; 3], String> {
+        self.arm.inverse(x)
+    }
+
+    fn jacobian(&self, q: &[Real; 3]) -> Matrix3<Real> {
+        self.arm.jacobian(q)
+    }
+
+    fn jacobian_dot_times_v(&self, q: &[Real; 3], v: &[Real; 3]) -> Vector3<Real> {
+        self.arm.jacobian_dot_times_v(q, v)
+    }
+
+    fn task_error(&self, q: &[Real; 3], x: &Vector3<Real>) -> Real {
+        (self.arm.forward(q) - x).norm()
     }
 }
