@@ -15,11 +15,9 @@ use tandem_model::{
 };
 use tandem_path::*;
 
-fn eval(p: &dyn Path, s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let n = p.dof();
-    let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    p.eval(s, &mut q, &mut dq, &mut ddq);
-    (q, dq, ddq)
+/// Three numbers, each uniform in `[-m, m)` for its `m` of `max`, drawn in order.
+fn uniform3(r: &mut rand_chacha::ChaCha8Rng, max: [f64; 3]) -> [f64; 3] {
+    max.map(|m| uniform(r, -m, m))
 }
 
 /// Random parameters plus all knots: where the round trip is checked.
@@ -60,16 +58,8 @@ fn planar_3r_closed_form_matches_tandem_model() {
         let tip = model.frame_id("link3_tip").unwrap();
         let mut data = model.create_data();
         for _ in 0..cases(20) {
-            let q = [
-                uniform(&mut r, -3.0, 3.0),
-                uniform(&mut r, -3.0, 3.0),
-                uniform(&mut r, -3.0, 3.0),
-            ];
-            let v = [
-                uniform(&mut r, -2.0, 2.0),
-                uniform(&mut r, -2.0, 2.0),
-                uniform(&mut r, -2.0, 2.0),
-            ];
+            let q = uniform3(&mut r, [3.0, 3.0, 3.0]);
+            let v = uniform3(&mut r, [2.0; 3]);
             let x = frame_placement(&model, &mut data, &q, tip).unwrap();
             let f = arm.forward(&q);
             assert!((x.pos - Vector3::new(f[0], f[1], 0.0)).norm() < 1e-14);
@@ -157,16 +147,8 @@ fn ypp_conventions_match_its_chain_spec() {
     let mut data = model.create_data();
     let mut r = rng(21);
     for _ in 0..cases(20) {
-        let q = [
-            uniform(&mut r, -3.0, 3.0),
-            uniform(&mut r, -1.5, 1.5),
-            uniform(&mut r, -3.0, 3.0),
-        ];
-        let v = [
-            uniform(&mut r, -2.0, 2.0),
-            uniform(&mut r, -2.0, 2.0),
-            uniform(&mut r, -2.0, 2.0),
-        ];
+        let q = uniform3(&mut r, [3.0, 1.5, 3.0]);
+        let v = uniform3(&mut r, [2.0; 3]);
         let x = frame_placement(&model, &mut data, &q, tip).unwrap();
         assert!((x.pos - arm.forward(&q)).norm() < 1e-14);
         let j = frame_jacobian(&model, &mut data, &q, tip)
@@ -280,6 +262,18 @@ fn numeric_round_trip(ik: &NumericIk, lifted: &LiftedPath, seed: u64) -> f64 {
     worst
 }
 
+/// The round trip of a numerical lifting within 1e-10 (seed `seed`), then its rates (seed
+/// `seed + 1`); `what` names the case.
+fn check_numeric_lifting(what: &str, ik: &NumericIk, lifted: &LiftedPath, seed: u64) {
+    let worst = numeric_round_trip(ik, lifted, seed);
+    eprintln!(
+        "{what}: max |FK(IK(s)) - path| = {worst:.2e}, {:?}",
+        lifted.report()
+    );
+    assert!(worst < 1e-10, "{what}: {worst:e}");
+    check_rates_along(ik, lifted, seed + 1);
+}
+
 /// The minimum-norm rule along the lifted path: q' = J^+ x' at q(s), and q'' its derivative.
 fn check_rates_along(ik: &NumericIk, lifted: &LiftedPath, seed: u64) {
     let mut ws = ik.workspace();
@@ -365,31 +359,19 @@ fn panda_follows_pose_and_position_paths() {
     let pose = PosePath::new(Arc::new(line), Orientation::Slerp { from: r0, to: r1 }).unwrap();
     let ik = NumericIk::new(model.clone(), frame, IkTask::Pose(pose)).unwrap();
     let lifted = lift(&ik, &start, &LiftOptions::default()).unwrap();
-    let worst = numeric_round_trip(&ik, &lifted, 5);
-    eprintln!(
-        "panda pose line: max |FK(IK(s)) - path| = {worst:.2e}, {:?}",
-        lifted.report()
-    );
-    assert!(worst < 1e-10);
+    check_numeric_lifting("panda pose line", &ik, &lifted, 5);
     assert_close(
         "starts at the start configuration",
         &eval(&lifted, 0.0).0,
         &start,
         1e-9,
     );
-    check_rates_along(&ik, &lifted, 6);
     // Position task: an arc (3 rows, four redundant joints).
     let c = x0.pos + Vector3::new(0.0, 0.1, 0.0);
     let arc = CircularArc::new(c, x0.pos, Vector3::new(0.2, 0.1, 1.0), 1.5).unwrap();
     let ik = NumericIk::new(model, frame, IkTask::Position(Arc::new(arc))).unwrap();
     let lifted = lift(&ik, &start, &LiftOptions::default()).unwrap();
-    let worst = numeric_round_trip(&ik, &lifted, 7);
-    eprintln!(
-        "panda position arc: max |FK(IK(s)) - path| = {worst:.2e}, {:?}",
-        lifted.report()
-    );
-    assert!(worst < 1e-10);
-    check_rates_along(&ik, &lifted, 8);
+    check_numeric_lifting("panda position arc", &ik, &lifted, 7);
 }
 
 #[test]
@@ -404,13 +386,7 @@ fn ur5_follows_a_pose_line_and_a_cornered_path() {
     let pose = PosePath::new(Arc::new(line), Orientation::Constant(r0)).unwrap();
     let ik = NumericIk::new(model.clone(), frame, IkTask::Pose(pose)).unwrap();
     let lifted = lift(&ik, &start, &LiftOptions::default()).unwrap();
-    let worst = numeric_round_trip(&ik, &lifted, 9);
-    eprintln!(
-        "ur5 pose line: max |FK(IK(s)) - path| = {worst:.2e}, {:?}",
-        lifted.report()
-    );
-    assert!(worst < 1e-10);
-    check_rates_along(&ik, &lifted, 10);
+    check_numeric_lifting("ur5 pose line", &ik, &lifted, 9);
     // A sharp-cornered polyline with a constant orientation: q' jumps at the corner.
     let v = [
         x0.pos,
@@ -424,9 +400,7 @@ fn ur5_follows_a_pose_line_and_a_cornered_path() {
     let lifted = lift(&ik, &start, &LiftOptions::default()).unwrap();
     assert_eq!(lifted.breakpoints(), vec![corner_s]);
     assert!(lifted.knots().contains(&corner_s));
-    let worst = numeric_round_trip(&ik, &lifted, 11);
-    eprintln!("ur5 sharp corner: max |FK(IK(s)) - path| = {worst:.2e}");
-    assert!(worst < 1e-10);
+    check_numeric_lifting("ur5 sharp corner", &ik, &lifted, 11);
     let n = 6;
     let (mut q, mut dl, mut al) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     lifted.eval_left(corner_s, &mut q, &mut dl, &mut al);
@@ -437,7 +411,6 @@ fn ur5_follows_a_pose_line_and_a_cornered_path() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(jump > 1e-2, "q' jumps at the corner ({jump})");
-    check_rates_along(&ik, &lifted, 12);
 }
 
 #[test]

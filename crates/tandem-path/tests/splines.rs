@@ -85,15 +85,9 @@ fn piecewise_polynomial_from_problem_file_matches_spline() {
         let waypoints = rows(&p["waypoints"]);
         let spline = CubicSpline::not_a_knot(&uniform_knots(waypoints.len()), &waypoints).unwrap();
         let n = pp.dof();
-        let (mut a, mut b) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
         for i in 0..=200 {
             let s = i as f64 / 200.0;
-            let (q, r) = a.split_at_mut(n);
-            let (dq, ddq) = r.split_at_mut(n);
-            pp.eval(s, q, dq, ddq);
-            let (q2, r2) = b.split_at_mut(n);
-            let (dq2, ddq2) = r2.split_at_mut(n);
-            spline.eval(s, q2, dq2, ddq2);
+            let (a, b) = (eval_stacked(&pp, s, false), eval_stacked(&spline, s, false));
             assert_close("pp vs spline", &a, &b, 1e-11);
         }
         // Waypoints are interpolated.
@@ -124,13 +118,6 @@ fn random_knots(r: &mut rand_chacha::ChaCha8Rng, m: usize) -> Vec<f64> {
     }
     let total = k[m - 1];
     k.iter().map(|x| x / total).collect()
-}
-
-fn eval(p: &dyn Path, s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let n = p.dof();
-    let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    p.eval(s, &mut q, &mut dq, &mut ddq);
-    (q, dq, ddq)
 }
 
 #[test]
@@ -178,14 +165,7 @@ fn random_splines_match_finite_differences_and_their_end_conditions() {
             }
             // C2 at interior knots.
             for &k in &knots[1..m - 1] {
-                let n = sp.dof();
-                let (mut a, mut b) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
-                let (q, rest) = a.split_at_mut(n);
-                let (dq, ddq) = rest.split_at_mut(n);
-                sp.eval_left(k, q, dq, ddq);
-                let (q2, rest2) = b.split_at_mut(n);
-                let (dq2, ddq2) = rest2.split_at_mut(n);
-                sp.eval(k, q2, dq2, ddq2);
+                let (a, b) = (eval_stacked(&sp, k, true), eval_stacked(&sp, k, false));
                 assert_close("C2", &a, &b, 1e-9);
             }
             let (_, dqa, ddqa) = eval(&sp, 0.0);

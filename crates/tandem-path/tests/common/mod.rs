@@ -15,10 +15,7 @@ pub fn fixtures_dir() -> PathBuf {
 
 /// Number of random cases: `TANDEM_RANDOM_CASES` (default `default`).
 pub fn cases(default: usize) -> usize {
-    std::env::var("TANDEM_RANDOM_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
+    tandem_fixtures::random_cases(default as u64) as usize
 }
 
 /// A seeded generator.
@@ -45,25 +42,38 @@ pub fn assert_close(what: &str, got: &[Real], want: &[Real], tol: Real) {
 
 use tandem_path::{CartesianPath, Path};
 
+/// `q`, `q'`, `q''` (each length dof) of `path` at `s`.
+pub fn eval(path: &dyn Path, s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = path.dof();
+    let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    path.eval(s, &mut q, &mut dq, &mut ddq);
+    (q, dq, ddq)
+}
+
+/// `q`, `q'` and `q''` of `path` at `s` in one vector (length 3 dof), the limits from the left
+/// when `left`.
+pub fn eval_stacked(path: &dyn Path, s: f64, left: bool) -> Vec<f64> {
+    let n = path.dof();
+    let mut v = vec![0.0; 3 * n];
+    let (q, rest) = v.split_at_mut(n);
+    let (dq, ddq) = rest.split_at_mut(n);
+    if left {
+        path.eval_left(s, q, dq, ddq);
+    } else {
+        path.eval(s, q, dq, ddq);
+    }
+    v
+}
+
 /// Worst relative disagreement of `q'` and `q''` with central differences of `q` and `q'` at `s`
 /// (step `h`), staying inside one smooth piece (the caller avoids breakpoints).
 pub fn path_fd_error(path: &dyn Path, s: f64, h: f64) -> f64 {
-    let n = path.dof();
-    let mut buf = vec![0.0; 9 * n];
-    let (q0, rest) = buf.split_at_mut(3 * n);
-    let (qp, qm) = rest.split_at_mut(3 * n);
-    let (q, r0) = q0.split_at_mut(n);
-    let (dq, ddq) = r0.split_at_mut(n);
-    path.eval(s, q, dq, ddq);
-    let (qpq, rp) = qp.split_at_mut(n);
-    let (dqp, ddqp) = rp.split_at_mut(n);
-    path.eval(s + h, qpq, dqp, ddqp);
-    let (qmq, rm) = qm.split_at_mut(n);
-    let (dqm, ddqm) = rm.split_at_mut(n);
-    path.eval(s - h, qmq, dqm, ddqm);
+    let (_, dq, ddq) = eval(path, s);
+    let (qp, dqp, _) = eval(path, s + h);
+    let (qm, dqm, _) = eval(path, s - h);
     let mut worst: f64 = 0.0;
-    for j in 0..n {
-        let fd1 = (qpq[j] - qmq[j]) / (2.0 * h);
+    for j in 0..path.dof() {
+        let fd1 = (qp[j] - qm[j]) / (2.0 * h);
         let fd2 = (dqp[j] - dqm[j]) / (2.0 * h);
         worst = worst.max((fd1 - dq[j]).abs() / dq[j].abs().max(1.0));
         worst = worst.max((fd2 - ddq[j]).abs() / ddq[j].abs().max(1.0));
