@@ -13,7 +13,7 @@ mod common;
 use common::*;
 use microlp::{ComparisonOp, Error, OptimizationDirection, Problem};
 use rand::Rng;
-use tandem_lp::{DenseLp, DenseSettings, DenseStatus, Real};
+use tandem_lp::{DenseLp, DenseSettings, DenseSolution, DenseStatus, Real};
 
 #[derive(Debug, PartialEq)]
 enum Reference {
@@ -55,6 +55,38 @@ fn microlp(lp: &Lp) -> Reference {
     }
 }
 
+/// Checks our answer against microlp's: the same status, the same optimal value (within 1e-6
+/// of the objective's scale) with a valid certificate, a feasible point and a descent ray when
+/// unbounded. Returns which count it adds to: optimal, infeasible, unbounded, microlp failed.
+fn check_against_microlp(
+    lp: &Lp,
+    sol: &DenseSolution,
+    reference: &Reference,
+    ctx: &dyn Fn() -> String,
+) -> usize {
+    match reference {
+        Reference::Optimal(f) => {
+            assert_eq!(sol.status, DenseStatus::Optimal, "{}", ctx());
+            let s = obj_scale(lp, sol.y);
+            assert!((sol.objective - f).abs() <= 1e-6 * s, "{}", ctx());
+            check_certificate(lp, sol, ctx);
+            0
+        }
+        Reference::Infeasible => {
+            assert_eq!(sol.status, DenseStatus::Infeasible, "{}", ctx());
+            1
+        }
+        Reference::Unbounded => {
+            assert_eq!(sol.status, DenseStatus::Unbounded, "{}", ctx());
+            let v = lp.max_rel_violation(sol.y);
+            assert!(v <= DENSE_FEAS, "{}", ctx());
+            assert!(lp.objective(sol.ray) < 0.0, "{}", ctx());
+            2
+        }
+        Reference::Failed => 3,
+    }
+}
+
 #[test]
 fn random_problems_match_microlp() {
     let mut ws = DenseLp::new(15, 60);
@@ -73,27 +105,7 @@ fn random_problems_match_microlp() {
         let sol = ws.solve(&lp.problem(), &st).unwrap();
         iters_total += sol.iterations;
         let ctx = || format!("seed {seed}: {lp:?}\nours {sol:?}\nmicrolp {reference:?}");
-        match reference {
-            Reference::Optimal(f) => {
-                assert_eq!(sol.status, DenseStatus::Optimal, "{}", ctx());
-                let s = obj_scale(&lp, sol.y);
-                assert!((sol.objective - f).abs() <= 1e-6 * s, "{}", ctx());
-                check_certificate(&lp, &sol, &ctx);
-                counts[0] += 1;
-            }
-            Reference::Infeasible => {
-                assert_eq!(sol.status, DenseStatus::Infeasible, "{}", ctx());
-                counts[1] += 1;
-            }
-            Reference::Unbounded => {
-                assert_eq!(sol.status, DenseStatus::Unbounded, "{}", ctx());
-                let v = lp.max_rel_violation(sol.y);
-                assert!(v <= DENSE_FEAS, "{}", ctx());
-                assert!(lp.objective(sol.ray) < 0.0, "{}", ctx());
-                counts[2] += 1;
-            }
-            Reference::Failed => counts[3] += 1,
-        }
+        counts[check_against_microlp(&lp, &sol, &reference, &ctx)] += 1;
     }
     eprintln!(
         "vs microlp: optimal {}, infeasible {}, unbounded {}, microlp failed {}; mean iterations {:.1}",
@@ -184,24 +196,7 @@ fn largest_sizes_match_microlp() {
                 sol.status, sol.iterations
             )
         };
-        match reference {
-            Reference::Optimal(f) => {
-                assert_eq!(sol.status, DenseStatus::Optimal, "{}", ctx());
-                let s = obj_scale(&lp, sol.y);
-                assert!((sol.objective - f).abs() <= 1e-6 * s, "{}", ctx());
-                check_certificate(&lp, &sol, &ctx);
-                counts[0] += 1;
-            }
-            Reference::Infeasible => {
-                assert_eq!(sol.status, DenseStatus::Infeasible, "{}", ctx());
-                counts[1] += 1;
-            }
-            Reference::Unbounded => {
-                assert_eq!(sol.status, DenseStatus::Unbounded, "{}", ctx());
-                counts[2] += 1;
-            }
-            Reference::Failed => counts[3] += 1,
-        }
+        counts[check_against_microlp(&lp, &sol, &reference, &ctx)] += 1;
     }
     eprintln!(
         "large vs microlp: optimal {}, infeasible {}, unbounded {}, microlp failed {}",
