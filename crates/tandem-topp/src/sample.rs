@@ -100,7 +100,7 @@ pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem>
         )));
     }
     if opts.torque {
-        let limit = torque_limits_along(&model, path.as_ref(), opts.torque_margin)?;
+        let limit = gravity_torque_limits(&model, path.as_ref(), opts.torque_margin)?;
         let lower = limit.iter().map(|t| -t).collect();
         problem = problem.with_constraint(Arc::new(JointTorque::new(
             model.clone(),
@@ -112,8 +112,12 @@ pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem>
     Ok(problem)
 }
 
-/// `margin` times the largest gravity torque of each joint along the path (at least 1 N m).
-fn torque_limits_along(model: &Model, path: &dyn Path, margin: Real) -> Result<Vec<Real>> {
+/// Torque limits that bind but hold at rest: `margin` times the largest gravity torque of each
+/// joint (N m or N, length dof, at least 1) at 201 uniform points of `path` (domain [0, 1]).
+///
+/// # Errors
+/// A path point the model cannot evaluate.
+pub fn gravity_torque_limits(model: &Model, path: &dyn Path, margin: Real) -> Result<Vec<Real>> {
     let n = model.dof();
     let mut data = model.create_data();
     let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use tandem_fixtures::fixture;
 use tandem_model::chain::TorqueSpeedSpec;
 use tandem_model::sample::{RandomChainOptions, SplitMix64, random_chain};
-use tandem_model::{BrakingQuadrant, Model, gravity_torques};
+use tandem_model::{BrakingQuadrant, Model};
 use tandem_path::{CubicSpline, Path, uniform_knots};
 use tandem_topp::checker::{
     CheckReport, CheckSettings, Derivative, ExternalSamples, LimitKind, Limits, check_samples,
@@ -21,7 +21,7 @@ use tandem_topp::constraints::{
 use tandem_topp::planners::{DpSettings, NiSettings, RaSettings, solve_dp, solve_ni, solve_ra};
 use tandem_topp::problem_file::load_problem_file;
 use tandem_topp::rows::Discretization;
-use tandem_topp::sample::{RandomProblemOptions, random_problem};
+use tandem_topp::sample::{RandomProblemOptions, gravity_torque_limits, random_problem};
 use tandem_topp::trajectory::{Parameterization, Trajectory, TrajectoryOptions};
 use tandem_topp::{Grid, GridRows, Outcome, Problem, Profile};
 
@@ -80,23 +80,6 @@ fn fixture_problem(name: &str) -> (Problem, Limits) {
     (p, limits)
 }
 
-/// `margin` times the largest gravity torque of each joint along the path (>= 1 N m), as
-/// `tandem_topp::sample` sets its torque limits.
-fn gravity_limits(model: &Model, path: &dyn Path, margin: f64) -> Vec<f64> {
-    let n = model.dof();
-    let mut data = model.create_data();
-    let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut worst = vec![1.0 / margin; n];
-    for k in 0..=200 {
-        path.eval(k as f64 / 200.0, &mut q, &mut dq, &mut ddq);
-        let g = gravity_torques(model, &mut data, &q).unwrap();
-        for (w, t) in worst.iter_mut().zip(g) {
-            *w = w.max(t.abs());
-        }
-    }
-    worst.iter().map(|w| w * margin).collect()
-}
-
 /// A seeded random problem (robot and path of `tandem_topp::sample`) with registered
 /// velocity, optional acceleration and torque limits.
 fn random_case(seed: u64) -> (Problem, Limits) {
@@ -124,7 +107,7 @@ fn random_case(seed: u64) -> (Problem, Limits) {
             .collect();
         p = p.with_constraint(Arc::new(JointAcceleration::symmetric(names.clone(), &a)));
     }
-    let t = gravity_limits(&model, base.path.as_ref(), opts.torque_margin);
+    let t = gravity_torque_limits(&model, base.path.as_ref(), opts.torque_margin).unwrap();
     p = p.with_constraint(Arc::new(JointTorque::new(
         model.clone(),
         t.iter().map(|x| -x).collect(),
@@ -720,7 +703,7 @@ fn speed_laws_friction_and_cartesian_speed_agree_with_the_rows() {
             .iter()
             .map(|b| b.joint.limits.velocity)
             .collect();
-        let t = gravity_limits(&model, path.as_ref(), 2.0);
+        let t = gravity_torque_limits(&model, path.as_ref(), 2.0).unwrap();
         // RA plans with constant limits and no friction; the check adds friction and the laws.
         let plan = Problem::new(path.clone())
             .with_model(model.clone())

@@ -26,7 +26,7 @@ use tandem_topp::planners::ni::{
 use tandem_topp::planners::{RaSettings, solve_ra};
 use tandem_topp::problem_file::load_problem_file;
 use tandem_topp::rows::SpeedDependence;
-use tandem_topp::sample::{RandomProblemOptions, random_problem};
+use tandem_topp::sample::{RandomProblemOptions, gravity_torque_limits, random_problem};
 use tandem_topp::{
     Constraint, Discretization, Evaluator, Grid, Order, Outcome, PathPoint, PointRows, Problem,
     Row, Scratch, SwitchKind, ToppError,
@@ -273,18 +273,7 @@ fn problem_on_path(model: Arc<Model>, path: Arc<dyn Path>, margin: f64) -> Probl
         .iter()
         .map(|b| b.joint.limits.acceleration)
         .collect();
-    let n = model.dof();
-    let mut data = model.create_data();
-    let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut worst = vec![1.0 / margin; n];
-    for k in 0..=200 {
-        path.eval(k as f64 / 200.0, &mut q, &mut dq, &mut ddq);
-        let g = tandem_model::gravity_torques(&model, &mut data, &q).unwrap();
-        for (w, t) in worst.iter_mut().zip(g) {
-            *w = w.max(t.abs());
-        }
-    }
-    let upper: Vec<f64> = worst.iter().map(|w| w * margin).collect();
+    let upper = gravity_torque_limits(&model, path.as_ref(), margin).unwrap();
     let lower = upper.iter().map(|t| -t).collect();
     Problem::new(path)
         .with_model(model.clone())
