@@ -896,42 +896,20 @@ fn infeasible_problems_say_where() {
 fn bad_settings_are_errors_naming_the_field() {
     let problem = random(1);
     let grid = Grid::uniform((0.0, 1.0), 20).unwrap();
+    let with = |edit: fn(&mut DpSettings)| {
+        let mut s = DpSettings::default();
+        edit(&mut s);
+        s
+    };
     let cases = [
+        (with(|s| s.levels = 2), "DpSettings::levels"),
+        (with(|s| s.shrink = 1.0), "DpSettings::shrink"),
+        (with(|s| s.time_weight = 0.0), "DpSettings::time_weight"),
         (
-            DpSettings {
-                levels: 2,
-                ..DpSettings::default()
-            },
-            "DpSettings::levels",
-        ),
-        (
-            DpSettings {
-                shrink: 1.0,
-                ..DpSettings::default()
-            },
-            "DpSettings::shrink",
-        ),
-        (
-            DpSettings {
-                time_weight: 0.0,
-                ..DpSettings::default()
-            },
-            "DpSettings::time_weight",
-        ),
-        (
-            DpSettings {
-                energy_weight: f64::NAN,
-                ..DpSettings::default()
-            },
+            with(|s| s.energy_weight = f64::NAN),
             "DpSettings::energy_weight",
         ),
-        (
-            DpSettings {
-                tolerance: 0.0,
-                ..DpSettings::default()
-            },
-            "DpSettings::tolerance",
-        ),
+        (with(|s| s.tolerance = 0.0), "DpSettings::tolerance"),
     ];
     for (settings, field) in cases {
         match solve_dp(&problem, &grid, &settings) {

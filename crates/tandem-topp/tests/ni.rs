@@ -787,42 +787,17 @@ fn large_grids() {
 fn bad_settings_and_grids_are_errors() {
     let problem = random_problem(0, &RandomProblemOptions::default()).unwrap();
     let grid = Grid::uniform((0.0, 1.0), 50).unwrap();
+    let with = |edit: fn(&mut NiSettings)| {
+        let mut s = NiSettings::default();
+        edit(&mut s);
+        s
+    };
     for (settings, field) in [
-        (
-            NiSettings {
-                max_step: 0.0,
-                ..NiSettings::default()
-            },
-            "max_step",
-        ),
-        (
-            NiSettings {
-                max_step: f64::NAN,
-                ..NiSettings::default()
-            },
-            "max_step",
-        ),
-        (
-            NiSettings {
-                min_substeps: 0,
-                ..NiSettings::default()
-            },
-            "min_substeps",
-        ),
-        (
-            NiSettings {
-                stiffness_limit: -1.0,
-                ..NiSettings::default()
-            },
-            "stiffness_limit",
-        ),
-        (
-            NiSettings {
-                max_intervals: 0,
-                ..NiSettings::default()
-            },
-            "max_intervals",
-        ),
+        (with(|s| s.max_step = 0.0), "max_step"),
+        (with(|s| s.max_step = f64::NAN), "max_step"),
+        (with(|s| s.min_substeps = 0), "min_substeps"),
+        (with(|s| s.stiffness_limit = -1.0), "stiffness_limit"),
+        (with(|s| s.max_intervals = 0), "max_intervals"),
     ] {
         match solve_ni(&problem, &grid, &settings) {
             Err(ToppError::BadValue { what, .. }) => assert!(what.contains(field), "{what}"),
