@@ -740,6 +740,13 @@ fn batch_resume_plans_only_the_incomplete_scenarios() {
     }
 }
 
+/// Writes `text` with its first `from` replaced by `to` (which `text` must contain) to
+/// `dir/name`.
+fn write_edited(dir: &Path, name: &str, text: &str, from: &str, to: &str) {
+    assert!(text.contains(from), "{name}: no {from:?} to replace");
+    std::fs::write(dir.join(name), text.replacen(from, to, 1)).unwrap();
+}
+
 /// The quick-start scenario with `torque = { scale = <scale> }`, written into `dir`.
 fn quickstart_with_torque_scale(dir: &Path, scale: f64) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scenarios/panda_quickstart.toml")).unwrap();
@@ -1060,17 +1067,16 @@ fn model_coop_and_table_files_name_the_field_path() {
     // A model file with a misspelled actuator field and one with a string for a mass, used by
     // a single-arm scenario.
     let robot = read("jouaneh_robot.toml");
-    assert!(robot.contains("\ngear_ratio = 130.0") && robot.contains("\nmass = 50.0 "));
-    std::fs::write(
-        dir.join("typo_robot.toml"),
-        robot.replacen("\ngear_ratio = 130.0", "\ngear_rato = 130.0", 1),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("string_robot.toml"),
-        robot.replacen("\nmass = 50.0 ", "\nmass = \"heavy\" ", 1),
-    )
-    .unwrap();
+    let gear = "\ngear_ratio = 130.0";
+    write_edited(&dir, "typo_robot.toml", &robot, gear, "\ngear_rato = 130.0");
+    let mass = "\nmass = 50.0 ";
+    write_edited(
+        &dir,
+        "string_robot.toml",
+        &robot,
+        mass,
+        "\nmass = \"heavy\" ",
+    );
     let arm = |model: &str| {
         format!(
             "[robot]\nmodel = \"{model}\"\n[path]\nwaypoints = [[0.0, 0.3, -0.5], [0.5, 0.4, -0.6]]\n[limits]\nvelocity = \"model\"\n"
@@ -1081,29 +1087,19 @@ fn model_coop_and_table_files_name_the_field_path() {
     // A cooperative scenario with a misspelled planner field, and one with a single-arm
     // planner; a table scenario with a misspelled field and one with a cooperative planner.
     let moon = read("moon_ahmad_5_1.toml");
-    assert!(moon.contains("\nmethod = \"lpp-ni\""));
-    std::fs::write(
-        dir.join("coop_typo.toml"),
-        moon.replacen("\nmethod = \"lpp-ni\"", "\nmethd = \"lpp-ni\"", 1),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("coop_dp.toml"),
-        moon.replacen("\nmethod = \"lpp-ni\"", "\nmethod = \"dp\"", 1),
-    )
-    .unwrap();
+    let lpp_ni = "\nmethod = \"lpp-ni\"";
+    write_edited(
+        &dir,
+        "coop_typo.toml",
+        &moon,
+        lpp_ni,
+        "\nmethd = \"lpp-ni\"",
+    );
+    write_edited(&dir, "coop_dp.toml", &moon, lpp_ni, "\nmethod = \"dp\"");
     let table = read("jouaneh_line_constant.toml");
-    assert!(table.contains("\nmethod = \"dp\""));
-    std::fs::write(
-        dir.join("table_typo.toml"),
-        table.replacen("\nmethod = \"dp\"", "\nmethd = \"dp\"", 1),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("table_old.toml"),
-        table.replacen("\nmethod = \"dp\"", "\nmethod = \"old\"", 1),
-    )
-    .unwrap();
+    let dp = "\nmethod = \"dp\"";
+    write_edited(&dir, "table_typo.toml", &table, dp, "\nmethd = \"dp\"");
+    write_edited(&dir, "table_old.toml", &table, dp, "\nmethod = \"old\"");
     // The line of the planner's method, where a wrong planner is reported (column 10: the value).
     let method_line = |text: &str| {
         text.lines()
