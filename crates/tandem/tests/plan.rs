@@ -6,8 +6,9 @@
 use std::sync::Arc;
 use tandem::{
     Bound, CubicSpline, Error, Grid, JointAcceleration, JointTorque, JointVelocity, LimitKind,
-    Limits, Method, Model, Outcome, Parameterization, Path, PiecewisePolynomial, Planner, Problem,
-    RaSettings, Real, TorqueOptions, Trajectory, TrajectoryOptions, solve_ra, uniform_knots,
+    Limits, Method, Model, Outcome, Parameterization, Path, PiecewisePolynomial, Plan, Planner,
+    Problem, RaSettings, Real, TorqueOptions, Trajectory, TrajectoryOptions, solve_ra,
+    uniform_knots,
 };
 
 const FRANKA_ACCELERATION: [Real; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
@@ -35,6 +36,11 @@ fn quickstart_limits() -> Limits {
         .velocity_from_model()
         .acceleration_symmetric(FRANKA_ACCELERATION)
         .torque_from_model()
+}
+
+/// RA's plan of the quick-start path under `limits` on `gridpoints` gridpoints.
+fn quickstart_ra(model: &Arc<Model>, limits: &Limits, gridpoints: usize) -> Plan {
+    tandem::plan(model, &quickstart_path(), limits, Method::Ra, gridpoints).unwrap()
 }
 
 #[test]
@@ -84,14 +90,7 @@ fn plan_is_the_pipeline_by_hand() {
 #[test]
 fn samples_have_the_documented_lengths() {
     let model = panda();
-    let plan = tandem::plan(
-        &model,
-        &quickstart_path(),
-        &quickstart_limits(),
-        Method::Ra,
-        200,
-    )
-    .unwrap();
+    let plan = quickstart_ra(&model, &quickstart_limits(), 200);
     let t_end = plan.duration();
     assert!(t_end.is_finite() && t_end > 0.0);
     let dt = 0.002;
@@ -137,14 +136,7 @@ fn samples_have_the_documented_lengths() {
 
 #[test]
 fn the_check_looks_at_and_between_the_gridpoints() {
-    let plan = tandem::plan(
-        &panda(),
-        &quickstart_path(),
-        &quickstart_limits(),
-        Method::Ra,
-        200,
-    )
-    .unwrap();
+    let plan = quickstart_ra(&panda(), &quickstart_limits(), 200);
     let report = plan.check().unwrap();
     assert_eq!(report.ok_at_gridpoints, Some(true), "{}", report.summary());
     assert!(report.evaluated.gridpoint_states >= 2 * 200);
@@ -232,14 +224,7 @@ fn a_plan_is_a_path_for_the_next_plan() {
     // starts and ends at rest, where the path in time has q' = 0: the acceleration limits
     // bound the speed there.)
     let model = panda();
-    let first = tandem::plan(
-        &model,
-        &quickstart_path(),
-        &quickstart_limits(),
-        Method::Ra,
-        200,
-    )
-    .unwrap();
+    let first = quickstart_ra(&model, &quickstart_limits(), 200);
     let traj = first.trajectory().unwrap();
     let half: Vec<Real> = model
         .bodies()
@@ -363,14 +348,11 @@ fn bad_limits_are_errors_that_name_them() {
     let e = plan_error(&Limits::new().cartesian_speed("panda_hand", -1.0));
     assert!(e.contains("max_speed") && e.contains("-1"), "{e}");
     // A Cartesian speed limit on a real frame plans.
-    let ok = tandem::plan(
+    let ok = quickstart_ra(
         &panda(),
-        &quickstart_path(),
         &quickstart_limits().cartesian_speed("panda_hand", 0.5),
-        Method::Ra,
         100,
-    )
-    .unwrap();
+    );
     assert!(ok.is_solved());
     assert_eq!(
         ok.check().unwrap().checked,
@@ -387,22 +369,8 @@ fn bad_limits_are_errors_that_name_them() {
         .iter()
         .map(|b| b.joint.limits.velocity)
         .collect();
-    let a = tandem::plan(
-        &panda(),
-        &quickstart_path(),
-        &Limits::new().velocity(Bound::symmetric(v)),
-        Method::Ra,
-        100,
-    )
-    .unwrap();
-    let b = tandem::plan(
-        &panda(),
-        &quickstart_path(),
-        &Limits::new().velocity_from_model(),
-        Method::Ra,
-        100,
-    )
-    .unwrap();
+    let a = quickstart_ra(&panda(), &Limits::new().velocity(Bound::symmetric(v)), 100);
+    let b = quickstart_ra(&panda(), &Limits::new().velocity_from_model(), 100);
     assert_eq!(a.profile(), b.profile());
 }
 
