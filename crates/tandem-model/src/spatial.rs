@@ -71,12 +71,6 @@ impl Transform {
         }
     }
 
-    /// Maps a point from child to parent coordinates.
-    #[inline]
-    pub fn transform_point(&self, p: &Vector3<Real>) -> Vector3<Real> {
-        self.rot * p + self.pos
-    }
-
     /// Expresses a parent-frame motion in the child frame (referred to the child origin).
     #[inline]
     pub fn motion_to_child(&self, m: &Motion) -> Motion {
@@ -190,15 +184,6 @@ impl Motion {
         Self {
             ang: Vector3::zeros(),
             lin: Vector3::zeros(),
-        }
-    }
-
-    /// Spatial cross product `self x m` (motion by motion).
-    #[inline]
-    pub fn cross_motion(&self, m: &Motion) -> Motion {
-        Motion {
-            ang: self.ang.cross(&m.ang),
-            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
         }
     }
 

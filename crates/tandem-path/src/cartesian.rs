@@ -17,17 +17,6 @@ pub struct CartesianPoint {
     pub ddp: Vector3<Real>,
 }
 
-impl CartesianPoint {
-    /// A point at rest: zero derivatives.
-    pub fn at_rest(p: Vector3<Real>) -> Self {
-        Self {
-            p,
-            dp: Vector3::zeros(),
-            ddp: Vector3::zeros(),
-        }
-    }
-}
-
 /// A path of a point in space, `s in [0, 1] -> p(s)` with `p'` and `p''`.
 ///
 /// Contract: the domain is always `[0, 1]`; a parameter outside is clamped (end values and end

@@ -28,8 +28,7 @@
 
 use crate::Real;
 use crate::constraints::JointTorque;
-use crate::error::Result;
-use crate::evaluator::{Evaluator, GridRows};
+use crate::evaluator::GridRows;
 use crate::problem::Problem;
 use crate::profile::{Infeasibility, Method};
 use crate::rows::{PointRows, ROW_TOLERANCE, Row, RowId};
@@ -330,19 +329,6 @@ pub fn check_ends_on_grid(problem: &Problem, rows: &GridRows) -> Option<Cause> {
     cause.gridpoints = Some([g, g]);
     cause.at = Some((cause.s_range[0], Some(g)));
     Some(cause)
-}
-
-/// [`check_ends`] at the ends of the path's domain (rows evaluated there).
-///
-/// # Errors
-/// Bad input (see [`Problem::validate`]), a path the model cannot evaluate.
-pub fn check_ends_of_path(problem: &Problem) -> Result<Option<Cause>> {
-    let mut ev = Evaluator::new(problem)?;
-    let (a, b) = problem.path.domain();
-    let (mut start, mut end) = (PointRows::default(), PointRows::default());
-    ev.eval_point(a, &mut start)?;
-    ev.eval_point_left(b, &mut end)?;
-    Ok(check_ends(problem, &start, &end))
 }
 
 /// Every row that does not hold at rest (`x = 0`, `u = 0`), as contiguous ranges of gridpoints

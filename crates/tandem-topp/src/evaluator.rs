@@ -85,7 +85,7 @@ impl<'p> Evaluator<'p> {
         self.problem
             .path
             .eval(s, &mut self.q, &mut self.dq, &mut self.ddq);
-        self.fill(s, out)
+        self.fill_into(s, out)
     }
 
     /// All rows at `s` with the path's left limits (differs from [`Evaluator::eval_point`] only
@@ -94,7 +94,7 @@ impl<'p> Evaluator<'p> {
         self.problem
             .path
             .eval_left(s, &mut self.q, &mut self.dq, &mut self.ddq);
-        self.fill(s, out)
+        self.fill_into(s, out)
     }
 
     /// All rows at a point whose path values are given (each length dof).
@@ -109,15 +109,6 @@ impl<'p> Evaluator<'p> {
         self.q.copy_from_slice(q);
         self.dq.copy_from_slice(dq);
         self.ddq.copy_from_slice(ddq);
-        self.fill(s, out)
-    }
-
-    /// `q`, `q'`, `q''` of the last evaluated point.
-    pub fn last_path_values(&self) -> (&[Real], &[Real], &[Real]) {
-        (&self.q, &self.dq, &self.ddq)
-    }
-
-    fn fill(&mut self, s: Real, out: &mut PointRows) -> Result<()> {
         self.fill_into(s, out)
     }
 
