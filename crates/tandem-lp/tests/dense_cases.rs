@@ -1,12 +1,6 @@
 //! Hand-made cases of the dense LP: degenerate vertices, duplicated rows, equalities, zero
 //! rows, infeasible and unbounded problems, limits, warm starts and bad input.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::needless_range_loop,
-    clippy::collapsible_if,
-    missing_docs
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 use common::*;

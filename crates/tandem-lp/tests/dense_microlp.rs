@@ -1,13 +1,7 @@
 //! Random dense LPs (n up to 15, m up to 60) cross-checked against the independent pure-Rust
 //! LP solver `microlp`, including infeasible, unbounded and degenerate instances; and warm
 //! starts checked against cold solves on sequences of slightly perturbed problems.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::needless_range_loop,
-    clippy::collapsible_if,
-    missing_docs
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 use common::*;

@@ -1,12 +1,6 @@
 //! Random dense LPs cross-checked against `solve_lp2` (n = 2) and brute-force vertex
 //! enumeration (n <= 4); optimality certificates (duals) checked on every optimal answer.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::needless_range_loop,
-    clippy::collapsible_if,
-    missing_docs
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 use common::*;

@@ -1,11 +1,5 @@
 //! Hand-made degenerate cases of the 2-variable LP.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::needless_range_loop,
-    clippy::collapsible_if,
-    missing_docs
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use tandem_lp::{
     Active, Lp2Settings, Lp2Status, LpError, Real, Row2, Side, solve_lp2, solve_lp2_fixed,

@@ -1,11 +1,5 @@
 //! Random 2-variable LPs cross-checked against brute-force vertex enumeration.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::needless_range_loop,
-    clippy::collapsible_if,
-    missing_docs
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 use common::*;

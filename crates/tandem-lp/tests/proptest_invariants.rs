@@ -1,12 +1,6 @@
 //! Property tests: whatever the data, the answer is feasible within tolerance, no feasible
 //! sample point beats it, and an Infeasible verdict is never contradicted by a sample point.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::needless_range_loop,
-    clippy::collapsible_if,
-    missing_docs
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 mod common;
 use common::*;
