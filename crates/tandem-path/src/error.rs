@@ -153,6 +153,24 @@ pub(crate) fn check_finite(what: &'static str, index: usize, x: &[Real]) -> Resu
     }
 }
 
+/// Checks that a length `got` is the `expected` one; `what` and `index` name the item.
+pub(crate) fn check_length(
+    what: &'static str,
+    index: usize,
+    expected: usize,
+    got: usize,
+) -> Result<()> {
+    if got == expected {
+        return Ok(());
+    }
+    Err(PathError::LengthMismatch {
+        what,
+        index,
+        expected,
+        got,
+    })
+}
+
 /// Checks that `x` increases strictly and is finite.
 pub(crate) fn check_increasing(what: &'static str, x: &[Real]) -> Result<()> {
     for (i, &v) in x.iter().enumerate() {

@@ -3,7 +3,7 @@
 
 use crate::Real;
 use crate::cartesian::{CartesianPath, CartesianPoint};
-use crate::error::{PathError, Result, check_finite};
+use crate::error::{PathError, Result, check_finite, check_length};
 use crate::path::{Path, clamp};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::sync::Arc;
@@ -64,14 +64,7 @@ impl AnglePath {
             AnglePath::Constant(a) => check_finite("angle", 0, &[*a]),
             AnglePath::Linear { from, to } => check_finite("angle", 0, &[*from, *to]),
             AnglePath::Path(p) => {
-                if p.dof() != 1 {
-                    return Err(PathError::LengthMismatch {
-                        what: "angle path dof",
-                        index: 0,
-                        expected: 1,
-                        got: p.dof(),
-                    });
-                }
+                check_length("angle path dof", 0, 1, p.dof())?;
                 let (a, b) = p.domain();
                 if a != 0.0 || b != 1.0 {
                     return Err(PathError::BadParameter {

@@ -1,7 +1,7 @@
 //! Piecewise polynomials in scipy's `PPoly` layout, the storage behind every spline here.
 
 use crate::Real;
-use crate::error::{PathError, Result, check_finite, check_increasing};
+use crate::error::{PathError, Result, check_finite, check_increasing, check_length};
 use crate::path::{Path, PathSamples, clamp};
 
 /// Relative tolerance (on `max(1, |value|)`) below which one-sided derivatives at an interior
@@ -62,24 +62,10 @@ impl PiecewisePolynomial {
         }
         let mut coef = vec![0.0; m * (degree + 1) * dof];
         for (k, rows) in coefficients.iter().enumerate() {
-            if rows.len() != m {
-                return Err(PathError::LengthMismatch {
-                    what: "coefficients",
-                    index: k,
-                    expected: m,
-                    got: rows.len(),
-                });
-            }
+            check_length("coefficients", k, m, rows.len())?;
             for (i, row) in rows.iter().enumerate() {
                 let row = row.as_ref();
-                if row.len() != dof {
-                    return Err(PathError::LengthMismatch {
-                        what: "coefficients[k] rows",
-                        index: i,
-                        expected: dof,
-                        got: row.len(),
-                    });
-                }
+                check_length("coefficients[k] rows", i, dof, row.len())?;
                 check_finite("coefficients[k] rows", i, row)?;
                 let at = (i * (degree + 1) + k) * dof;
                 coef[at..at + dof].copy_from_slice(row);

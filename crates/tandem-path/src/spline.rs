@@ -1,7 +1,7 @@
 //! Cubic interpolating splines through joint-space waypoints.
 
 use crate::Real;
-use crate::error::{PathError, Result, check_finite, check_increasing};
+use crate::error::{PathError, Result, check_finite, check_increasing, check_length};
 use crate::path::{Path, PathSamples};
 use crate::piecewise::PiecewisePolynomial;
 
@@ -67,14 +67,7 @@ impl CubicSpline {
                 min: 2,
             });
         }
-        if knots.len() != m {
-            return Err(PathError::LengthMismatch {
-                what: "knots",
-                index: 0,
-                expected: m,
-                got: knots.len(),
-            });
-        }
+        check_length("knots", 0, m, knots.len())?;
         check_increasing("knots", knots)?;
         let n = waypoints[0].as_ref().len();
         if n == 0 {
@@ -87,26 +80,12 @@ impl CubicSpline {
         }
         for (k, w) in waypoints.iter().enumerate() {
             let w = w.as_ref();
-            if w.len() != n {
-                return Err(PathError::LengthMismatch {
-                    what: "waypoints",
-                    index: k,
-                    expected: n,
-                    got: w.len(),
-                });
-            }
+            check_length("waypoints", k, n, w.len())?;
             check_finite("waypoints", k, w)?;
         }
         for (what, bc) in [("start condition", &start), ("end condition", &end)] {
             if let EndCondition::FirstDerivative(v) | EndCondition::SecondDerivative(v) = bc {
-                if v.len() != n {
-                    return Err(PathError::LengthMismatch {
-                        what,
-                        index: 0,
-                        expected: n,
-                        got: v.len(),
-                    });
-                }
+                check_length(what, 0, n, v.len())?;
                 check_finite(what, 0, v)?;
             }
         }

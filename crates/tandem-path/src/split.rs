@@ -3,7 +3,7 @@
 
 use crate::Real;
 use crate::cartesian::{CartesianPath, CartesianPoint};
-use crate::error::{PathError, Result};
+use crate::error::{PathError, Result, check_length};
 use crate::path::{Path, clamp};
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -61,14 +61,7 @@ impl SplitFraction {
                 }
             }
             SplitFraction::Path(p) => {
-                if p.dof() != 1 {
-                    return Err(PathError::LengthMismatch {
-                        what,
-                        index: 0,
-                        expected: 1,
-                        got: p.dof(),
-                    });
-                }
+                check_length(what, 0, 1, p.dof())?;
                 Ok(())
             }
             SplitFraction::Function(_) => Ok(()),

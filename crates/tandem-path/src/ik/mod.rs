@@ -18,7 +18,7 @@ pub use planar::{Planar3R, Planar3RIk};
 pub use ypp::{YawPitchPitch, YppIk};
 
 use crate::Real;
-use crate::error::{PathError, Result, check_finite};
+use crate::error::{PathError, Result, check_finite, check_length};
 use crate::path::{Path, PathSamples};
 use crate::piecewise::PiecewisePolynomial;
 
@@ -257,14 +257,7 @@ fn inf_dist(a: &[Real], b: &[Real]) -> Real {
 pub fn lift<S: IkSolver>(solver: &S, start: &[Real], options: &LiftOptions) -> Result<LiftedPath> {
     let n = solver.dof();
     validate_options(options)?;
-    if start.len() != n {
-        return Err(PathError::LengthMismatch {
-            what: "start",
-            index: 0,
-            expected: n,
-            got: start.len(),
-        });
-    }
+    check_length("start", 0, n, start.len())?;
     check_finite("start", 0, start)?;
     for (i, &s) in options.extra_knots.iter().enumerate() {
         if !(0.0..=1.0).contains(&s) {
@@ -547,14 +540,7 @@ pub fn lift_on_grid<S: IkSolver>(
     out: &mut PathSamples,
 ) -> Result<()> {
     let n = solver.dof();
-    if lifted.dof() != n {
-        return Err(PathError::LengthMismatch {
-            what: "lifted path dof",
-            index: 0,
-            expected: n,
-            got: lifted.dof(),
-        });
-    }
+    check_length("lifted path dof", 0, n, lifted.dof())?;
     crate::error::check_increasing("grid", grid)?;
     let mut ws = solver.workspace();
     out.resize(n, grid.len());

@@ -443,10 +443,7 @@ impl IkSolver for NumericIk {
         dq.copy_from_slice(v.as_slice());
         // J' q' of the tool point: a_o + alpha x r + omega x (omega x r).
         let a = frame_jacobian_dot_times_v(&self.model, &mut ws.data, q, dq, self.frame)?;
-        let (j6, _) = (
-            frame_jacobian(&self.model, &mut ws.data, q, self.frame)?,
-            (),
-        );
+        let j6 = frame_jacobian(&self.model, &mut ws.data, q, self.frame)?;
         let omega = Vector3::new(
             (0..n).map(|c| j6[(3, c)] * dq[c]).sum(),
             (0..n).map(|c| j6[(4, c)] * dq[c]).sum(),
