@@ -54,6 +54,18 @@ impl Default for RandomProblemOptions {
     }
 }
 
+impl RandomProblemOptions {
+    /// The mix the randomized tests draw: `2 + seed % 5` joints, acceleration limits for even
+    /// seeds, the rest default.
+    pub fn mixed(seed: u64) -> Self {
+        Self {
+            dof: 2 + (seed as usize % 5),
+            acceleration: seed.is_multiple_of(2),
+            ..Self::default()
+        }
+    }
+}
+
 /// A random robot and path with limits, from `seed`.
 pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem> {
     let mut chain = random_chain(

@@ -83,29 +83,15 @@ fn fixture_problem(name: &str) -> (Problem, Limits) {
 /// A seeded random problem (robot and path of `tandem_topp::sample`) with registered
 /// velocity, optional acceleration and torque limits.
 fn random_case(seed: u64) -> (Problem, Limits) {
-    let opts = RandomProblemOptions {
-        dof: 2 + (seed as usize % 5),
-        acceleration: seed & 1 == 0,
-        ..RandomProblemOptions::default()
-    };
+    let opts = RandomProblemOptions::mixed(seed);
     let base = random_problem(seed, &opts).unwrap();
     let model = base.model.clone().unwrap();
-    let names = model.joint_names();
-    let v: Vec<f64> = model
-        .bodies()
-        .iter()
-        .map(|b| b.joint.limits.velocity)
-        .collect();
     let mut p = Problem::new(base.path.clone())
         .with_model(model.clone())
-        .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)));
+        .with_constraint(Arc::new(JointVelocity::from_model(&model)));
     if opts.acceleration {
-        let a: Vec<f64> = model
-            .bodies()
-            .iter()
-            .map(|b| b.joint.limits.acceleration)
-            .collect();
-        p = p.with_constraint(Arc::new(JointAcceleration::symmetric(names.clone(), &a)));
+        let a = JointAcceleration::from_model(&model, Discretization::Interpolation);
+        p = p.with_constraint(Arc::new(a));
     }
     let t = gravity_torque_limits(&model, base.path.as_ref(), opts.torque_margin).unwrap();
     p = p.with_constraint(Arc::new(JointTorque::new(
@@ -697,17 +683,11 @@ fn geared_robot(seed: u64) -> (Arc<Model>, Arc<dyn Path>) {
 fn speed_laws_friction_and_cartesian_speed_agree_with_the_rows() {
     for seed in 0..cases().min(4) {
         let (model, path) = geared_robot(seed);
-        let names = model.joint_names();
-        let v: Vec<f64> = model
-            .bodies()
-            .iter()
-            .map(|b| b.joint.limits.velocity)
-            .collect();
         let t = gravity_torque_limits(&model, path.as_ref(), 2.0).unwrap();
         // RA plans with constant limits and no friction; the check adds friction and the laws.
         let plan = Problem::new(path.clone())
             .with_model(model.clone())
-            .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)))
+            .with_constraint(Arc::new(JointVelocity::from_model(&model)))
             .with_constraint(Arc::new(JointTorque::new(
                 model.clone(),
                 t.iter().map(|x| -x).collect(),

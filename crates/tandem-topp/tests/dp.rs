@@ -53,15 +53,7 @@ fn fixture_problem(name: &str) -> Problem {
 }
 
 fn random(seed: u64) -> Problem {
-    random_problem(
-        seed,
-        &RandomProblemOptions {
-            dof: 2 + seed as usize % 5,
-            acceleration: seed.is_multiple_of(2),
-            ..RandomProblemOptions::default()
-        },
-    )
-    .unwrap()
+    random_problem(seed, &RandomProblemOptions::mixed(seed)).unwrap()
 }
 
 fn fine() -> DpSettings {
@@ -514,14 +506,9 @@ fn friction_problem(seed: u64, torque: bool) -> (Problem, Arc<Model>) {
     let path: Arc<dyn Path> =
         Arc::new(CubicSpline::not_a_knot(&uniform_knots(4), &waypoints).unwrap());
     let names = model.joint_names();
-    let v: Vec<f64> = model
-        .bodies()
-        .iter()
-        .map(|b| b.joint.limits.velocity)
-        .collect();
     let mut p = Problem::new(path)
         .with_model(model.clone())
-        .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)))
+        .with_constraint(Arc::new(JointVelocity::from_model(&model)))
         .with_constraint(Arc::new(JointAcceleration::symmetric(names, &vec![3.0; n])));
     if torque {
         p = p.with_constraint(Arc::new(JointTorque::new(

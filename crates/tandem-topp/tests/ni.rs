@@ -245,11 +245,7 @@ fn fixtures_ni_matches_ra_within_its_discretization_error() {
 #[test]
 fn random_problems_ni_matches_ra() {
     for seed in 0..cases() {
-        let opts = RandomProblemOptions {
-            dof: 2 + (seed as usize % 5),
-            acceleration: seed % 2 == 0,
-            ..RandomProblemOptions::default()
-        };
+        let opts = RandomProblemOptions::mixed(seed);
         let problem = random_problem(seed, &opts).unwrap();
         let d = compare_with_ra(&format!("random seed {seed} (dof {})", opts.dof), &problem);
         assert!(
@@ -262,23 +258,13 @@ fn random_problems_ni_matches_ra() {
 /// A problem on `path` with the joint limits of `model` (velocity, acceleration) and torque
 /// limits `margin` times the largest gravity torque along the path.
 fn problem_on_path(model: Arc<Model>, path: Arc<dyn Path>, margin: f64) -> Problem {
-    let names = model.joint_names();
-    let v: Vec<f64> = model
-        .bodies()
-        .iter()
-        .map(|b| b.joint.limits.velocity)
-        .collect();
-    let a: Vec<f64> = model
-        .bodies()
-        .iter()
-        .map(|b| b.joint.limits.acceleration)
-        .collect();
     let upper = gravity_torque_limits(&model, path.as_ref(), margin).unwrap();
     let lower = upper.iter().map(|t| -t).collect();
+    let acceleration = JointAcceleration::from_model(&model, Discretization::Interpolation);
     Problem::new(path)
         .with_model(model.clone())
-        .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)))
-        .with_constraint(Arc::new(JointAcceleration::symmetric(names, &a)))
+        .with_constraint(Arc::new(JointVelocity::from_model(&model)))
+        .with_constraint(Arc::new(acceleration))
         .with_constraint(Arc::new(JointTorque::new(
             model,
             lower,

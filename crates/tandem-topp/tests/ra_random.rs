@@ -15,12 +15,7 @@ fn cases() -> u64 {
 fn random_problems_are_solved_and_feasible_at_the_gridpoints() {
     let mut solved = 0;
     for seed in 0..cases() {
-        let opts = RandomProblemOptions {
-            dof: 2 + (seed as usize % 5),
-            acceleration: seed % 2 == 0,
-            ..RandomProblemOptions::default()
-        };
-        let problem = random_problem(seed, &opts).unwrap();
+        let problem = random_problem(seed, &RandomProblemOptions::mixed(seed)).unwrap();
         let grid = Grid::uniform((0.0, 1.0), 200).unwrap();
         let result = solve_ra(&problem, &grid, &RaSettings::default()).unwrap();
         let Outcome::Solved(p) = result.outcome else {

@@ -36,11 +36,7 @@ fn fixture_problem(name: &str) -> (Problem, Vec<f64>) {
 }
 
 fn random_case(seed: u64) -> (Problem, Vec<f64>) {
-    let opts = RandomProblemOptions {
-        dof: 2 + (seed as usize % 5),
-        acceleration: seed & 1 == 0,
-        ..RandomProblemOptions::default()
-    };
+    let opts = RandomProblemOptions::mixed(seed);
     (
         random_problem(seed, &opts).unwrap(),
         uniform_knots(opts.waypoints),
