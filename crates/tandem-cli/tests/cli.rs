@@ -369,14 +369,7 @@ fn bad_inputs_give_exit_codes_and_messages_never_panics() {
             "{} states no expected message",
             f.display()
         );
-        let (code, stdout, stderr) = tandem(&[
-            "solve",
-            f.to_str().unwrap(),
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, stdout, stderr) = solve_quiet(f, &out, &["--json"]);
         let name = f.file_name().unwrap().to_string_lossy();
         assert_eq!(code, expected_code, "{name}: {stderr}");
         assert!(
@@ -555,14 +548,7 @@ fn every_bundled_scenario_solves() {
     .collect();
     let out = temp_dir("bundled");
     for f in files {
-        let (code, stdout, stderr) = tandem(&[
-            "solve",
-            f.to_str().unwrap(),
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, stdout, stderr) = solve_quiet(&f, &out, &["--json"]);
         assert_eq!(code, 0, "{}: {stderr}", f.display());
         let v = json(&stdout);
         assert_eq!(v["status"], "optimal", "{}", f.display());
@@ -627,14 +613,8 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert!(json(&stdout)["solved"].as_u64().unwrap() >= 16);
     let (code, _, stderr) = tandem(&["solve", "scenarios/moon_ahmad_5_1.toml", "--method", "rra"]);
     assert_eq!(code, 1, "{stderr}");
-    let (code, stdout, stderr) = tandem(&[
-        "solve",
-        "scenarios/jouaneh_line_constant.toml",
-        "--json",
-        "--no-plots",
-        "--out",
-        o,
-    ]);
+    let table = Path::new("scenarios/jouaneh_line_constant.toml");
+    let (code, stdout, stderr) = solve_quiet(table, &out, &["--json"]);
     assert_eq!(code, 0, "{stderr}");
     let v = json(&stdout);
     assert_eq!(v["splits"].as_array().unwrap().len(), 121);
@@ -763,21 +743,24 @@ fn quickstart_with_torque_scale(dir: &Path, scale: f64) -> PathBuf {
     file
 }
 
-/// `tandem solve <file> --method <method> --json --no-plots --out <out> <extra>`: exit code,
-/// stderr and the JSON report.
-fn solve_json(file: &str, method: &str, out: &Path, extra: &[&str]) -> (i32, String, Value) {
+/// `tandem solve <file> --no-plots --out <out> <extra>`: exit code, stdout and stderr.
+fn solve_quiet(file: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
     let mut args = vec![
         "solve",
-        file,
-        "--method",
-        method,
-        "--json",
+        file.to_str().unwrap(),
         "--no-plots",
         "--out",
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let (code, stdout, stderr) = tandem(&args);
+    tandem(&args)
+}
+
+/// `tandem solve <file> --no-plots --out <out> --method <method> --json <extra>`: exit code,
+/// stderr and the JSON report.
+fn solve_json(file: &str, method: &str, out: &Path, extra: &[&str]) -> (i32, String, Value) {
+    let args = [&["--method", method, "--json"], extra].concat();
+    let (code, stdout, stderr) = solve_quiet(Path::new(file), out, &args);
     (code, stderr, json(&stdout))
 }
 
@@ -1152,12 +1135,7 @@ fn model_coop_and_table_files_name_the_field_path() {
         ("table_old.toml", &[], vec![&table_old]),
     ];
     for (name, extra, expects) in cases {
-        let f = dir.join(name);
-        let mut args = vec!["solve", f.to_str().unwrap(), "--no-plots", "--out"];
-        let out = dir.join("out");
-        args.push(out.to_str().unwrap());
-        args.extend_from_slice(extra);
-        let (code, _, stderr) = tandem(&args);
+        let (code, _, stderr) = solve_quiet(&dir.join(name), &dir.join("out"), extra);
         assert_eq!(code, 1, "{name}: {stderr}");
         for e in expects {
             assert!(stderr.contains(e), "{name}: expected '{e}' in: {stderr}");
@@ -1266,14 +1244,7 @@ fn coop_and_table_values_out_of_range_name_file_line_and_field() {
         let line = text.lines().position(|l| l.contains(to)).unwrap() + 1;
         let file = dir.join(name);
         std::fs::write(&file, &text).unwrap();
-        let out = dir.join("out");
-        let (code, _, stderr) = tandem(&[
-            "solve",
-            file.to_str().unwrap(),
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, _, stderr) = solve_quiet(&file, &dir.join("out"), &[]);
         assert_eq!(code, 1, "{name}: {stderr}");
         assert!(stderr.contains(expect), "{name}: {stderr}");
         let at = format!("{}:{line}:", file.display());
