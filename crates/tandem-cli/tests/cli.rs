@@ -369,14 +369,7 @@ fn bad_inputs_give_exit_codes_and_messages_never_panics() {
             "{} states no expected message",
             f.display()
         );
-        let (code, stdout, stderr) = tandem(&[
-            "solve",
-            f.to_str().unwrap(),
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, stdout, stderr) = solve_quiet(f, &out, &["--json"]);
         let name = f.file_name().unwrap().to_string_lossy();
         assert_eq!(code, expected_code, "{name}: {stderr}");
         assert!(
@@ -555,14 +548,7 @@ fn every_bundled_scenario_solves() {
     .collect();
     let out = temp_dir("bundled");
     for f in files {
-        let (code, stdout, stderr) = tandem(&[
-            "solve",
-            f.to_str().unwrap(),
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, stdout, stderr) = solve_quiet(&f, &out, &["--json"]);
         assert_eq!(code, 0, "{}: {stderr}", f.display());
         let v = json(&stdout);
         assert_eq!(v["status"], "optimal", "{}", f.display());
@@ -637,14 +623,8 @@ fn solve_dispatches_cooperative_and_table_scenarios_by_their_sections() {
     assert!(json(&stdout)["solved"].as_u64().unwrap() >= 16);
     let (code, _, stderr) = tandem(&["solve", "scenarios/moon_ahmad_5_1.toml", "--method", "rra"]);
     assert_eq!(code, 1, "{stderr}");
-    let (code, stdout, stderr) = tandem(&[
-        "solve",
-        "scenarios/jouaneh_line_constant.toml",
-        "--json",
-        "--no-plots",
-        "--out",
-        o,
-    ]);
+    let table = Path::new("scenarios/jouaneh_line_constant.toml");
+    let (code, stdout, stderr) = solve_quiet(table, &out, &["--json"]);
     assert_eq!(code, 0, "{stderr}");
     let v = json(&stdout);
     assert_eq!(v["splits"].as_array().unwrap().len(), 121);
@@ -750,6 +730,13 @@ fn batch_resume_plans_only_the_incomplete_scenarios() {
     }
 }
 
+/// Writes `text` with its first `from` replaced by `to` (which `text` must contain) to
+/// `dir/name`.
+fn write_edited(dir: &Path, name: &str, text: &str, from: &str, to: &str) {
+    assert!(text.contains(from), "{name}: no {from:?} to replace");
+    std::fs::write(dir.join(name), text.replacen(from, to, 1)).unwrap();
+}
+
 /// The quick-start scenario with `torque = { scale = <scale> }`, written into `dir`.
 fn quickstart_with_torque_scale(dir: &Path, scale: f64) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scenarios/panda_quickstart.toml")).unwrap();
@@ -766,21 +753,24 @@ fn quickstart_with_torque_scale(dir: &Path, scale: f64) -> PathBuf {
     file
 }
 
-/// `tandem solve <file> --method <method> --json --no-plots --out <out> <extra>`: exit code,
-/// stderr and the JSON report.
-fn solve_json(file: &str, method: &str, out: &Path, extra: &[&str]) -> (i32, String, Value) {
+/// `tandem solve <file> --no-plots --out <out> <extra>`: exit code, stdout and stderr.
+fn solve_quiet(file: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
     let mut args = vec![
         "solve",
-        file,
-        "--method",
-        method,
-        "--json",
+        file.to_str().unwrap(),
         "--no-plots",
         "--out",
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let (code, stdout, stderr) = tandem(&args);
+    tandem(&args)
+}
+
+/// `tandem solve <file> --no-plots --out <out> --method <method> --json <extra>`: exit code,
+/// stderr and the JSON report.
+fn solve_json(file: &str, method: &str, out: &Path, extra: &[&str]) -> (i32, String, Value) {
+    let args = [&["--method", method, "--json"], extra].concat();
+    let (code, stdout, stderr) = solve_quiet(Path::new(file), out, &args);
     (code, stderr, json(&stdout))
 }
 
@@ -1070,17 +1060,16 @@ fn model_coop_and_table_files_name_the_field_path() {
     // A model file with a misspelled actuator field and one with a string for a mass, used by
     // a single-arm scenario.
     let robot = read("jouaneh_robot.toml");
-    assert!(robot.contains("\ngear_ratio = 130.0") && robot.contains("\nmass = 50.0 "));
-    std::fs::write(
-        dir.join("typo_robot.toml"),
-        robot.replacen("\ngear_ratio = 130.0", "\ngear_rato = 130.0", 1),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("string_robot.toml"),
-        robot.replacen("\nmass = 50.0 ", "\nmass = \"heavy\" ", 1),
-    )
-    .unwrap();
+    let gear = "\ngear_ratio = 130.0";
+    write_edited(&dir, "typo_robot.toml", &robot, gear, "\ngear_rato = 130.0");
+    let mass = "\nmass = 50.0 ";
+    write_edited(
+        &dir,
+        "string_robot.toml",
+        &robot,
+        mass,
+        "\nmass = \"heavy\" ",
+    );
     let arm = |model: &str| {
         format!(
             "[robot]\nmodel = \"{model}\"\n[path]\nwaypoints = [[0.0, 0.3, -0.5], [0.5, 0.4, -0.6]]\n[limits]\nvelocity = \"model\"\n"
@@ -1091,29 +1080,19 @@ fn model_coop_and_table_files_name_the_field_path() {
     // A cooperative scenario with a misspelled planner field, and one with a single-arm
     // planner; a table scenario with a misspelled field and one with a cooperative planner.
     let moon = read("moon_ahmad_5_1.toml");
-    assert!(moon.contains("\nmethod = \"lpp-ni\""));
-    std::fs::write(
-        dir.join("coop_typo.toml"),
-        moon.replacen("\nmethod = \"lpp-ni\"", "\nmethd = \"lpp-ni\"", 1),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("coop_dp.toml"),
-        moon.replacen("\nmethod = \"lpp-ni\"", "\nmethod = \"dp\"", 1),
-    )
-    .unwrap();
+    let lpp_ni = "\nmethod = \"lpp-ni\"";
+    write_edited(
+        &dir,
+        "coop_typo.toml",
+        &moon,
+        lpp_ni,
+        "\nmethd = \"lpp-ni\"",
+    );
+    write_edited(&dir, "coop_dp.toml", &moon, lpp_ni, "\nmethod = \"dp\"");
     let table = read("jouaneh_line_constant.toml");
-    assert!(table.contains("\nmethod = \"dp\""));
-    std::fs::write(
-        dir.join("table_typo.toml"),
-        table.replacen("\nmethod = \"dp\"", "\nmethd = \"dp\"", 1),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("table_old.toml"),
-        table.replacen("\nmethod = \"dp\"", "\nmethod = \"old\"", 1),
-    )
-    .unwrap();
+    let dp = "\nmethod = \"dp\"";
+    write_edited(&dir, "table_typo.toml", &table, dp, "\nmethd = \"dp\"");
+    write_edited(&dir, "table_old.toml", &table, dp, "\nmethod = \"old\"");
     // The line of the planner's method, where a wrong planner is reported (column 10: the value).
     let method_line = |text: &str| {
         text.lines()
@@ -1166,12 +1145,7 @@ fn model_coop_and_table_files_name_the_field_path() {
         ("table_old.toml", &[], vec![&table_old]),
     ];
     for (name, extra, expects) in cases {
-        let f = dir.join(name);
-        let mut args = vec!["solve", f.to_str().unwrap(), "--no-plots", "--out"];
-        let out = dir.join("out");
-        args.push(out.to_str().unwrap());
-        args.extend_from_slice(extra);
-        let (code, _, stderr) = tandem(&args);
+        let (code, _, stderr) = solve_quiet(&dir.join(name), &dir.join("out"), extra);
         assert_eq!(code, 1, "{name}: {stderr}");
         for e in expects {
             assert!(stderr.contains(e), "{name}: expected '{e}' in: {stderr}");
@@ -1280,14 +1254,7 @@ fn coop_and_table_values_out_of_range_name_file_line_and_field() {
         let line = text.lines().position(|l| l.contains(to)).unwrap() + 1;
         let file = dir.join(name);
         std::fs::write(&file, &text).unwrap();
-        let out = dir.join("out");
-        let (code, _, stderr) = tandem(&[
-            "solve",
-            file.to_str().unwrap(),
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (code, _, stderr) = solve_quiet(&file, &dir.join("out"), &[]);
         assert_eq!(code, 1, "{name}: {stderr}");
         assert!(stderr.contains(expect), "{name}: {stderr}");
         let at = format!("{}:{line}:", file.display());

@@ -54,6 +54,18 @@ impl Default for RandomProblemOptions {
     }
 }
 
+impl RandomProblemOptions {
+    /// The mix the randomized tests draw: `2 + seed % 5` joints, acceleration limits for even
+    /// seeds, the rest default.
+    pub fn mixed(seed: u64) -> Self {
+        Self {
+            dof: 2 + (seed as usize % 5),
+            acceleration: seed.is_multiple_of(2),
+            ..Self::default()
+        }
+    }
+}
+
 /// A random robot and path with limits, from `seed`.
 pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem> {
     let mut chain = random_chain(
@@ -100,7 +112,7 @@ pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem>
         )));
     }
     if opts.torque {
-        let limit = torque_limits_along(&model, path.as_ref(), opts.torque_margin)?;
+        let limit = gravity_torque_limits(&model, path.as_ref(), opts.torque_margin)?;
         let lower = limit.iter().map(|t| -t).collect();
         problem = problem.with_constraint(Arc::new(JointTorque::new(
             model.clone(),
@@ -112,8 +124,12 @@ pub fn random_problem(seed: u64, opts: &RandomProblemOptions) -> Result<Problem>
     Ok(problem)
 }
 
-/// `margin` times the largest gravity torque of each joint along the path (at least 1 N m).
-fn torque_limits_along(model: &Model, path: &dyn Path, margin: Real) -> Result<Vec<Real>> {
+/// Torque limits that bind but hold at rest: `margin` times the largest gravity torque of each
+/// joint (N m or N, length dof, at least 1) at 201 uniform points of `path` (domain [0, 1]).
+///
+/// # Errors
+/// A path point the model cannot evaluate.
+pub fn gravity_torque_limits(model: &Model, path: &dyn Path, margin: Real) -> Result<Vec<Real>> {
     let n = model.dof();
     let mut data = model.create_data();
     let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);

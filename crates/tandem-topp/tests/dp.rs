@@ -53,15 +53,7 @@ fn fixture_problem(name: &str) -> Problem {
 }
 
 fn random(seed: u64) -> Problem {
-    random_problem(
-        seed,
-        &RandomProblemOptions {
-            dof: 2 + seed as usize % 5,
-            acceleration: seed.is_multiple_of(2),
-            ..RandomProblemOptions::default()
-        },
-    )
-    .unwrap()
+    random_problem(seed, &RandomProblemOptions::mixed(seed)).unwrap()
 }
 
 fn fine() -> DpSettings {
@@ -514,14 +506,9 @@ fn friction_problem(seed: u64, torque: bool) -> (Problem, Arc<Model>) {
     let path: Arc<dyn Path> =
         Arc::new(CubicSpline::not_a_knot(&uniform_knots(4), &waypoints).unwrap());
     let names = model.joint_names();
-    let v: Vec<f64> = model
-        .bodies()
-        .iter()
-        .map(|b| b.joint.limits.velocity)
-        .collect();
     let mut p = Problem::new(path)
         .with_model(model.clone())
-        .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)))
+        .with_constraint(Arc::new(JointVelocity::from_model(&model)))
         .with_constraint(Arc::new(JointAcceleration::symmetric(names, &vec![3.0; n])));
     if torque {
         p = p.with_constraint(Arc::new(JointTorque::new(
@@ -896,42 +883,20 @@ fn infeasible_problems_say_where() {
 fn bad_settings_are_errors_naming_the_field() {
     let problem = random(1);
     let grid = Grid::uniform((0.0, 1.0), 20).unwrap();
+    let with = |edit: fn(&mut DpSettings)| {
+        let mut s = DpSettings::default();
+        edit(&mut s);
+        s
+    };
     let cases = [
+        (with(|s| s.levels = 2), "DpSettings::levels"),
+        (with(|s| s.shrink = 1.0), "DpSettings::shrink"),
+        (with(|s| s.time_weight = 0.0), "DpSettings::time_weight"),
         (
-            DpSettings {
-                levels: 2,
-                ..DpSettings::default()
-            },
-            "DpSettings::levels",
-        ),
-        (
-            DpSettings {
-                shrink: 1.0,
-                ..DpSettings::default()
-            },
-            "DpSettings::shrink",
-        ),
-        (
-            DpSettings {
-                time_weight: 0.0,
-                ..DpSettings::default()
-            },
-            "DpSettings::time_weight",
-        ),
-        (
-            DpSettings {
-                energy_weight: f64::NAN,
-                ..DpSettings::default()
-            },
+            with(|s| s.energy_weight = f64::NAN),
             "DpSettings::energy_weight",
         ),
-        (
-            DpSettings {
-                tolerance: 0.0,
-                ..DpSettings::default()
-            },
-            "DpSettings::tolerance",
-        ),
+        (with(|s| s.tolerance = 0.0), "DpSettings::tolerance"),
     ];
     for (settings, field) in cases {
         match solve_dp(&problem, &grid, &settings) {

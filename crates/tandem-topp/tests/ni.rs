@@ -26,7 +26,7 @@ use tandem_topp::planners::ni::{
 use tandem_topp::planners::{RaSettings, solve_ra};
 use tandem_topp::problem_file::load_problem_file;
 use tandem_topp::rows::SpeedDependence;
-use tandem_topp::sample::{RandomProblemOptions, random_problem};
+use tandem_topp::sample::{RandomProblemOptions, gravity_torque_limits, random_problem};
 use tandem_topp::{
     Constraint, Discretization, Evaluator, Grid, Order, Outcome, PathPoint, PointRows, Problem,
     Row, Scratch, SwitchKind, ToppError,
@@ -245,11 +245,7 @@ fn fixtures_ni_matches_ra_within_its_discretization_error() {
 #[test]
 fn random_problems_ni_matches_ra() {
     for seed in 0..cases() {
-        let opts = RandomProblemOptions {
-            dof: 2 + (seed as usize % 5),
-            acceleration: seed % 2 == 0,
-            ..RandomProblemOptions::default()
-        };
+        let opts = RandomProblemOptions::mixed(seed);
         let problem = random_problem(seed, &opts).unwrap();
         let d = compare_with_ra(&format!("random seed {seed} (dof {})", opts.dof), &problem);
         assert!(
@@ -262,34 +258,13 @@ fn random_problems_ni_matches_ra() {
 /// A problem on `path` with the joint limits of `model` (velocity, acceleration) and torque
 /// limits `margin` times the largest gravity torque along the path.
 fn problem_on_path(model: Arc<Model>, path: Arc<dyn Path>, margin: f64) -> Problem {
-    let names = model.joint_names();
-    let v: Vec<f64> = model
-        .bodies()
-        .iter()
-        .map(|b| b.joint.limits.velocity)
-        .collect();
-    let a: Vec<f64> = model
-        .bodies()
-        .iter()
-        .map(|b| b.joint.limits.acceleration)
-        .collect();
-    let n = model.dof();
-    let mut data = model.create_data();
-    let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut worst = vec![1.0 / margin; n];
-    for k in 0..=200 {
-        path.eval(k as f64 / 200.0, &mut q, &mut dq, &mut ddq);
-        let g = tandem_model::gravity_torques(&model, &mut data, &q).unwrap();
-        for (w, t) in worst.iter_mut().zip(g) {
-            *w = w.max(t.abs());
-        }
-    }
-    let upper: Vec<f64> = worst.iter().map(|w| w * margin).collect();
+    let upper = gravity_torque_limits(&model, path.as_ref(), margin).unwrap();
     let lower = upper.iter().map(|t| -t).collect();
+    let acceleration = JointAcceleration::from_model(&model, Discretization::Interpolation);
     Problem::new(path)
         .with_model(model.clone())
-        .with_constraint(Arc::new(JointVelocity::symmetric(names.clone(), &v)))
-        .with_constraint(Arc::new(JointAcceleration::symmetric(names, &a)))
+        .with_constraint(Arc::new(JointVelocity::from_model(&model)))
+        .with_constraint(Arc::new(acceleration))
         .with_constraint(Arc::new(JointTorque::new(
             model,
             lower,
@@ -798,42 +773,17 @@ fn large_grids() {
 fn bad_settings_and_grids_are_errors() {
     let problem = random_problem(0, &RandomProblemOptions::default()).unwrap();
     let grid = Grid::uniform((0.0, 1.0), 50).unwrap();
+    let with = |edit: fn(&mut NiSettings)| {
+        let mut s = NiSettings::default();
+        edit(&mut s);
+        s
+    };
     for (settings, field) in [
-        (
-            NiSettings {
-                max_step: 0.0,
-                ..NiSettings::default()
-            },
-            "max_step",
-        ),
-        (
-            NiSettings {
-                max_step: f64::NAN,
-                ..NiSettings::default()
-            },
-            "max_step",
-        ),
-        (
-            NiSettings {
-                min_substeps: 0,
-                ..NiSettings::default()
-            },
-            "min_substeps",
-        ),
-        (
-            NiSettings {
-                stiffness_limit: -1.0,
-                ..NiSettings::default()
-            },
-            "stiffness_limit",
-        ),
-        (
-            NiSettings {
-                max_intervals: 0,
-                ..NiSettings::default()
-            },
-            "max_intervals",
-        ),
+        (with(|s| s.max_step = 0.0), "max_step"),
+        (with(|s| s.max_step = f64::NAN), "max_step"),
+        (with(|s| s.min_substeps = 0), "min_substeps"),
+        (with(|s| s.stiffness_limit = -1.0), "stiffness_limit"),
+        (with(|s| s.max_intervals = 0), "max_intervals"),
     ] {
         match solve_ni(&problem, &grid, &settings) {
             Err(ToppError::BadValue { what, .. }) => assert!(what.contains(field), "{what}"),
