@@ -5,63 +5,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+
+use common::{json, played_faster, tandem, temp_dir};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn tandem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tandem-check-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn json(stdout: &str) -> Value {
-    serde_json::from_str(stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
-}
-
-/// The motion of `csv` played `1 / factor` times faster (times scaled by `factor`).
-fn faster(csv: &Path, factor: f64) -> String {
-    let text = std::fs::read_to_string(csv).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap();
-    let cols: Vec<&str> = header.split(',').collect();
-    let mut out = String::from(header) + "\n";
-    for l in lines {
-        let vals: Vec<String> = l
-            .split(',')
-            .zip(&cols)
-            .map(|(x, c)| {
-                let x: f64 = x.parse().unwrap();
-                let f = if *c == "t" {
-                    factor
-                } else if c.starts_with("qdot_") || *c == "sdot" {
-                    1.0 / factor
-                } else if c.starts_with("qddot_") || *c == "sddot" {
-                    1.0 / (factor * factor)
-                } else {
-                    1.0
-                };
-                (x * f).to_string()
-            })
-            .collect();
-        out += &(vals.join(",") + "\n");
-    }
-    out
-}
 
 /// Solves `scenario` (with `extra` flags), then checks the written trajectory: the common
 /// check schema in the solve's JSON, the result files, the columns named by device, the
@@ -139,7 +86,11 @@ fn solve_then_check(name: &str, scenario: &str, extra: &[&str], device_column: &
     );
     // 20 % faster: speeds up by 1.25, accelerations and the torques' inertial part by 1.56.
     let fast = out.join("fast.csv");
-    std::fs::write(&fast, faster(&csv, 0.8)).unwrap();
+    std::fs::write(
+        &fast,
+        played_faster(&std::fs::read_to_string(&csv).unwrap(), 0.8),
+    )
+    .unwrap();
     let (code, stdout, stderr) = tandem(&["check", scenario, fast.to_str().unwrap(), "--json"]);
     assert_eq!(code, 2, "{name}: the faster copy passes: {stdout}{stderr}");
     let fast = json(&stdout);

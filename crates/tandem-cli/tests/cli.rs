@@ -7,37 +7,12 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+
+use common::{json, root, tandem, temp_dir};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn tandem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tandem"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tandem-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn json(stdout: &str) -> Value {
-    serde_json::from_str(stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
-}
 
 /// Compares `text` with `tests/snapshots/<name>.txt`.
 fn snapshot(name: &str, text: &str) {
@@ -242,30 +217,8 @@ fn check_accepts_the_plan_and_rejects_a_faster_copy() {
     assert!(v["path_deviation"].as_f64().unwrap() < 1e-9);
     // The same motion 25 % faster: velocities grow by 1/0.8, accelerations by 1/0.64.
     let text = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap();
-    let cols: Vec<&str> = header.split(',').collect();
-    let mut fast = String::from(header) + "\n";
-    for l in lines {
-        let vals: Vec<String> = l
-            .split(',')
-            .zip(&cols)
-            .map(|(x, c)| {
-                let x: f64 = x.parse().unwrap();
-                let f = if *c == "t" {
-                    0.8
-                } else if c.starts_with("qdot_") || *c == "sdot" {
-                    1.0 / 0.8
-                } else if c.starts_with("qddot_") || *c == "sddot" {
-                    1.0 / 0.64
-                } else {
-                    1.0
-                };
-                (x * f).to_string()
-            })
-            .collect();
-        fast += &(vals.join(",") + "\n");
-    }
+    let cols: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let fast = common::played_faster(&text, 0.8);
     let fast_file = out.join("fast.csv");
     std::fs::write(&fast_file, fast).unwrap();
     let (code, stdout, stderr) = tandem(&[
