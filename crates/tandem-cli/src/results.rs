@@ -31,6 +31,21 @@ pub struct ResultsFolder {
     pub summary: Value,
 }
 
+impl ResultsFolder {
+    /// The results in `dir`, with `summary` as `summary.json`'s content; `value` (the JSON the
+    /// solve prints) gains the folder as `output_folder`.
+    pub fn new(dir: &Path, files: Vec<PathBuf>, summary: Value, value: &mut Value) -> Self {
+        if let Some(obj) = value.as_object_mut() {
+            obj.insert("output_folder".into(), serde_json::json!(dir));
+        }
+        Self {
+            dir: dir.to_path_buf(),
+            files,
+            summary,
+        }
+    }
+}
+
 /// The content hash recorded in `summary.json`: FNV-1a (64 bits) of the file's bytes, as
 /// `"fnv1a64:<16 hex digits>"`. It tells an edited scenario from an unchanged one; it is not a
 /// cryptographic hash.

@@ -699,14 +699,12 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
             obj.insert("files".into(), json!(names));
             obj.insert("tandem_version".into(), json!(env!("CARGO_PKG_VERSION")));
         }
-        results = Some(ResultsFolder {
-            dir: dir.clone(),
-            files: files.clone(),
-            summary: summary_json,
-        });
-        if let Some(obj) = value.as_object_mut() {
-            obj.insert("output_folder".into(), json!(dir));
-        }
+        results = Some(ResultsFolder::new(
+            dir,
+            files.clone(),
+            summary_json,
+            &mut value,
+        ));
     }
     let summary = summary_text(
         study, arm, &main, &others, profile, &report, en, &shares, folder, &files,

@@ -111,14 +111,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         let fig = serde_json::to_value(&fig).map_err(|e| CliError::internal(e.to_string()))?;
         files.push(crate::results::write_json(&folder, "figures.json", &fig)?);
     }
-    let results = crate::results::ResultsFolder {
-        dir: folder.clone(),
-        files,
-        summary: value.clone(),
-    };
-    if let Some(obj) = value.as_object_mut() {
-        obj.insert("output_folder".into(), serde_json::json!(folder));
-    }
+    let results = crate::results::ResultsFolder::new(&folder, files, value.clone(), &mut value);
     let mut summary = String::new();
     let arms: Vec<&str> = sys.arms.iter().map(|a| a.name.as_str()).collect();
     let planned = last.profile().is_some();

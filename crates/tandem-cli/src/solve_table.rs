@@ -75,14 +75,7 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
     if let Some(m) = &rejection {
         crate::solve::mark_rejected(&mut value, m);
     }
-    let results = crate::results::ResultsFolder {
-        dir: folder.clone(),
-        files,
-        summary: value.clone(),
-    };
-    if let Some(obj) = value.as_object_mut() {
-        obj.insert("output_folder".into(), serde_json::json!(folder));
-    }
+    let results = crate::results::ResultsFolder::new(&folder, files, value.clone(), &mut value);
     let mut summary = String::new();
     let solved = report.best.is_some();
     let _ = writeln!(
