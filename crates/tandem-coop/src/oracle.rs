@@ -77,6 +77,59 @@ pub enum OneBound {
     },
 }
 
+/// The `x` at which [`Bounder::one`] answers a query at `x`: `x` itself, 0 for negative values
+/// within rounding; `None` outside `[0, x_hi]` (the answer is then inadmissible by speed,
+/// without an engine run).
+pub(crate) fn query_x(rows: &PointRows, x: Real) -> Option<Real> {
+    let xt = 1e-9 * rows.x_hi.abs().max(1.0);
+    if x < -xt || (rows.x_hi.is_finite() && x > rows.x_hi * (1.0 + 1e-9) + 1e-300) {
+        None
+    } else {
+        Some(x.max(0.0))
+    }
+}
+
+/// The admissible `u` interval from its two ends: the upper end `hi` and the lower end (asked
+/// only when `hi` is admissible), merged as [`Bounder::bounds`] does.
+///
+/// # Errors
+/// What `lo` reports.
+pub(crate) fn merge_ends(
+    hi: OneBound,
+    lo: impl FnOnce() -> Result<OneBound>,
+) -> Result<PointBounds> {
+    let (h, hr) = match hi {
+        OneBound::Bounded { u, row } => (u, row),
+        OneBound::Inadmissible { row, speed } => {
+            return Ok(PointBounds::Inadmissible { row, speed });
+        }
+    };
+    let (l, lr) = match lo()? {
+        OneBound::Bounded { u, row } => (u, row),
+        OneBound::Inadmissible { row, speed } => {
+            return Ok(PointBounds::Inadmissible { row, speed });
+        }
+    };
+    if l > h + 1e-9 * l.abs().max(h.abs()).max(1.0) {
+        return Ok(PointBounds::Inadmissible {
+            row: hr.or(lr),
+            speed: false,
+        });
+    }
+    let (l, h) = if l > h {
+        let m = 0.5 * (l + h);
+        (m, m)
+    } else {
+        (l, h)
+    };
+    Ok(PointBounds::Admissible {
+        lo: l,
+        hi: h,
+        lo_row: lr,
+        hi_row: hr,
+    })
+}
+
 /// Computes admissible intervals from a point's rows with one engine, keeping warm starts.
 #[derive(Clone, Debug)]
 pub struct Bounder {
@@ -122,14 +175,12 @@ impl Bounder {
     /// bound it returns).
     pub fn one(&mut self, rows: &PointRows, x: Real, upper: bool) -> Result<OneBound> {
         self.evaluations += 1;
-        let xt = 1e-9 * rows.x_hi.abs().max(1.0);
-        if x < -xt || (rows.x_hi.is_finite() && x > rows.x_hi * (1.0 + 1e-9) + 1e-300) {
+        let Some(x) = query_x(rows, x) else {
             return Ok(OneBound::Inadmissible {
                 row: None,
                 speed: true,
             });
-        }
-        let x = x.max(0.0);
+        };
         let sign = if upper { 1.0 } else { -1.0 };
         match self.engine {
             Engine::Lp => {
@@ -220,37 +271,11 @@ impl Bounder {
     /// The admissible `u` interval of `rows` at squared path speed `x`.
     pub fn bounds(&mut self, rows: &PointRows, x: Real) -> Result<PointBounds> {
         let hi = self.one(rows, x, true)?;
-        let (h, hr) = match hi {
-            OneBound::Bounded { u, row } => (u, row),
-            OneBound::Inadmissible { row, speed } => {
-                return Ok(PointBounds::Inadmissible { row, speed });
-            }
-        };
-        let lo = self.one(rows, x, false)?;
-        self.evaluations -= 1;
-        let (l, lr) = match lo {
-            OneBound::Bounded { u, row } => (u, row),
-            OneBound::Inadmissible { row, speed } => {
-                return Ok(PointBounds::Inadmissible { row, speed });
-            }
-        };
-        if l > h + 1e-9 * l.abs().max(h.abs()).max(1.0) {
-            return Ok(PointBounds::Inadmissible {
-                row: hr.or(lr),
-                speed: false,
-            });
-        }
-        let (l, h) = if l > h {
-            let m = 0.5 * (l + h);
-            (m, m)
-        } else {
-            (l, h)
-        };
-        Ok(PointBounds::Admissible {
-            lo: l,
-            hi: h,
-            lo_row: lr,
-            hi_row: hr,
+        merge_ends(hi, || {
+            let lo = self.one(rows, x, false);
+            // Both ends count as one evaluation.
+            self.evaluations -= 1;
+            lo
         })
     }
 }

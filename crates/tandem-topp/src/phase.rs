@@ -60,6 +60,25 @@ pub trait PhasePoint: Clone {
     /// A numerical failure of the point's solver.
     fn admissible(&self, w: &mut SetWork, out: &mut Vec<Interval>) -> Result<TopSig>;
 
+    /// [`PhasePoint::admissible`] for a caller that needs `A(s)` only up to `cap`: either
+    /// `A(s)` itself (then the flag is `true`), or `A(s)` cut at an admissible `c >= cap`
+    /// (everything of `A(s)` up to `c`; the last interval then ends at `c`, and the flag is
+    /// `false`), which spares a model whose top search is costly that search where nothing
+    /// comes near the top. The [`TopSig`] is that of `A(s)` either way. The default returns
+    /// `A(s)`.
+    ///
+    /// # Errors
+    /// As [`PhasePoint::admissible`].
+    fn admissible_below(
+        &self,
+        cap: Real,
+        w: &mut SetWork,
+        out: &mut Vec<Interval>,
+    ) -> Result<(TopSig, bool)> {
+        let _ = cap;
+        Ok((self.admissible(w, out)?, true))
+    }
+
     /// The implicit (collocation) step: the `x` of `A(s)` at this point from which some
     /// admissible `u` reaches `target` with `x + 2 h u` (`h > 0`: the point starts the step;
     /// `h < 0`: it ends it, and the result is what can be reached from `target`), into `out`.

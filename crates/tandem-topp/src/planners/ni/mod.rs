@@ -208,6 +208,9 @@ pub struct NiCurve {
     pub arcs: Vec<ArcKind>,
     /// Top of the admissible set `A(s)` (the maximum velocity curve) at each integration point
     /// (length M + 1; at breakpoints, of both sides' rows; NaN where nothing is admissible).
+    /// Where a model left the top unsearched because the controllable set stays below it (see
+    /// [`crate::phase::PhasePoint::admissible_below`]; single-arm rows always search it), a
+    /// lower bound of it, above the controllable set.
     pub mvc: Vec<Real>,
     /// Index in `s` of each output gridpoint (length N + 1).
     pub gridpoints: Vec<usize>,

@@ -4,7 +4,7 @@
 use super::field::{Step, explicit_reach, rk4};
 use super::finegrid::FineGrid;
 use super::sets::{Edge, Interval, SetWork, TOUCH_TOLERANCE, TopSig, intersect, normalize};
-use super::switches::switch_points;
+use super::switches::{mvc_reads, switch_points};
 use super::{ArcKind, NiSettings, NiStats};
 use crate::Real;
 use crate::error::{Result, ToppError};
@@ -18,8 +18,12 @@ pub(crate) struct Controllable {
     flat: Vec<Interval>,
     /// `offs[j]..offs[j + 1]`: the set of point `M - j`.
     offs: Vec<usize>,
-    /// Top of the admissible set (the maximum velocity curve) at each point; NaN where empty.
+    /// Top of the admissible set (the maximum velocity curve) at each point; NaN where empty;
+    /// a lower bound where `mvc_exact` is `false`.
     pub mvc: Vec<Real>,
+    /// Per point: whether `mvc` is the top of `A(s)` (else the model left it unsearched, see
+    /// [`PhasePoint::admissible_below`]).
+    pub mvc_exact: Vec<bool>,
     /// Per step: how the backward pass moved the top edge of the highest controllable
     /// interval (the forward pass uses the matching scheme when RK4 is stiff).
     pub schemes: Vec<Scheme>,
@@ -74,6 +78,29 @@ pub(crate) struct Solver<M: PhaseModel> {
 
 fn top_of(set: &[Interval]) -> Real {
     set.last().map_or(Real::NAN, |iv| iv.hi)
+}
+
+/// How high the admissible set at a point is needed when `mapped` is the image of the next
+/// controllable set: up to its top (infinite when it is empty or unbounded). Where a model then
+/// leaves the top unsearched, the forward pass searches it if the profile comes near it.
+fn search_cap(mapped: &[Interval]) -> Real {
+    let top = top_of(mapped);
+    if top.is_finite() { top } else { Real::INFINITY }
+}
+
+/// The admissible set at an integration point, as [`Solver::admissible_at`] found it.
+struct AdmissibleAt {
+    /// The limit that empties the set, if it is empty.
+    culprit: Option<RowId>,
+    /// What gives the top of the set of the rows from the right.
+    sig_right: TopSig,
+    /// What gives the top of the set of the rows from the left (at breakpoints; else as
+    /// `sig_right`).
+    sig_left: TopSig,
+    /// Whether the top of the set is the top of `A(s)` (else a lower bound of it).
+    exact: bool,
+    /// The same for the set of the left rows alone (at breakpoints; else as `exact`).
+    exact_left: bool,
 }
 
 impl<M: PhaseModel> Solver<M> {
@@ -144,18 +171,28 @@ impl<M: PhaseModel> Solver<M> {
 
     /// The admissible set at integration point `k` into `self.a_set`, with `p_start` holding
     /// the rows from the right at `s_k` (and the left rows evaluated into `p_left` at
-    /// breakpoints). Returns the culprit row when the set is empty, and what gives the top of
-    /// the set from the right and from the left (see [`TopSig`]).
-    fn admissible_at(&mut self, k: usize) -> Result<(Option<RowId>, TopSig, TopSig)> {
-        let sig_right = self.p_start.admissible(&mut self.w, &mut self.a_set)?;
+    /// breakpoints), needed up to `cap` (see [`PhasePoint::admissible_below`]; infinite: all of
+    /// it). Returns the culprit row when the set is empty, what gives the top of the set from
+    /// the right and from the left (see [`TopSig`]), and whether the set's top is the top of
+    /// `A(s_k)` (else a lower bound of it, at least `cap`).
+    fn admissible_at(&mut self, k: usize, cap: Real) -> Result<AdmissibleAt> {
+        let (sig_right, mut exact) =
+            self.p_start
+                .admissible_below(cap, &mut self.w, &mut self.a_set)?;
         let mut sig_left = sig_right;
+        let mut exact_set_left = exact;
         let mut culprit = None;
         if self.a_set.is_empty() {
             culprit = self.p_start.inadmissible_culprit();
         }
         if self.fg.breakpoint[k] {
             self.eval(self.fg.s[k], Which::Left)?;
-            sig_left = self.p_left.admissible(&mut self.w, &mut self.a_left)?;
+            let (sig, exact_left) =
+                self.p_left
+                    .admissible_below(cap, &mut self.w, &mut self.a_left)?;
+            sig_left = sig;
+            exact_set_left = exact_left;
+            exact &= exact_left;
             if self.a_left.is_empty() && culprit.is_none() {
                 culprit = self.p_left.inadmissible_culprit();
             }
@@ -165,6 +202,7 @@ impl<M: PhaseModel> Solver<M> {
         if self.fg.corner[k] {
             let rest = self.a_set.first().is_some_and(|iv| iv.lo <= 0.0);
             self.a_set.clear();
+            exact = true;
             if rest {
                 self.a_set.push(Interval {
                     lo: 0.0,
@@ -173,7 +211,20 @@ impl<M: PhaseModel> Solver<M> {
                 });
             }
         }
-        Ok((culprit, sig_right, sig_left))
+        Ok(AdmissibleAt {
+            culprit,
+            sig_right,
+            sig_left,
+            exact,
+            exact_left: exact_set_left,
+        })
+    }
+
+    /// The top of the admissible set at integration point `k` (the maximum velocity curve,
+    /// searched in full), with `p_start` holding the rows from the right at `s_k`.
+    fn exact_top(&mut self, k: usize) -> Result<Real> {
+        self.admissible_at(k, Real::INFINITY)?;
+        Ok(top_of(&self.a_set))
     }
 
     /// Top of the admissible set at `s` (inside a path segment), NaN where it is empty.
@@ -417,18 +468,36 @@ impl<M: PhaseModel> Solver<M> {
         let mut flat = Vec::with_capacity(m + 1);
         let mut offs = Vec::with_capacity(m + 2);
         let mut mvc = vec![Real::NAN; m + 1];
+        let mut mvc_exact = vec![true; m + 1];
         let mut schemes = vec![Scheme::Rk4; m];
         // The end point: x_end must be admissible there.
         let s_end = self.fg.s[m];
         self.eval(s_end, Which::Start)?;
-        let (culprit, _, sig_end) = self.admissible_at(m)?;
-        mvc[m] = top_of(&self.a_set);
         let sd_end = self.model.boundary_speeds().1;
         let x_end = sd_end * sd_end;
-        let fits = self.a_set.iter().any(|iv| {
-            let tol = 1e-9 * iv.hi.abs().max(1.0);
-            x_end >= iv.lo - tol && x_end <= iv.hi + tol
-        });
+        let fits_end = |set: &[Interval]| {
+            set.iter().any(|iv| {
+                let tol = 1e-9 * iv.hi.abs().max(1.0);
+                x_end >= iv.lo - tol && x_end <= iv.hi + tol
+            })
+        };
+        // The set up to x_end first: where it holds x_end, so does A(s) (the tolerance grows
+        // with the top); else A(s) in full, for the test and the message. At a breakpoint the
+        // first step's kink test reads the top of both sides' set: that too is then searched.
+        let mut at = self.admissible_at(m, x_end)?;
+        let mut fits = fits_end(&self.a_set);
+        if !at.exact && (!fits || self.fg.breakpoint[m]) {
+            at = self.admissible_at(m, Real::INFINITY)?;
+            fits = fits_end(&self.a_set);
+        }
+        let AdmissibleAt {
+            culprit,
+            sig_left: sig_end,
+            exact: exact_end,
+            ..
+        } = at;
+        mvc[m] = top_of(&self.a_set);
+        mvc_exact[m] = exact_end;
         if !fits {
             let message = if self.a_set.is_empty() {
                 let c = culprit.map(|id| self.model.limit_name(id));
@@ -474,6 +543,7 @@ impl<M: PhaseModel> Solver<M> {
         let mut fwd_cap = vec![Real::INFINITY; m];
         let mut sig_next = sig_end;
         let mut top_next = mvc[m];
+        let mut exact_next = exact_end;
         for k in (0..m).rev() {
             let (s0, s1) = (self.fg.s[k], self.fg.s[k + 1]);
             let h = s1 - s0;
@@ -484,9 +554,6 @@ impl<M: PhaseModel> Solver<M> {
             }
             self.eval(s0 + 0.5 * h, Which::Mid)?;
             self.eval_point_k(k, Which::Start)?;
-            // Top of the step's own rows at its two ends (before the breakpoint intersection).
-            let (culprit, sig_start, sig_left) = self.admissible_at(k)?;
-            let top_start = top_of(&self.a_set);
             self.mapped.clear();
             // The upper edges follow RK4 of alpha and the lower edges RK4 of beta; an edge whose
             // step is stiff takes the first-order step that is stable there (see `back_edge`).
@@ -523,13 +590,32 @@ impl<M: PhaseModel> Solver<M> {
             }
             schemes[k] = top_scheme;
             normalize(&mut self.mapped, &mut self.tmp);
+            // The admissible set, needed only as high as the image of the next set reaches.
+            let AdmissibleAt {
+                culprit,
+                sig_right: sig_start,
+                sig_left,
+                mut exact,
+                mut exact_left,
+            } = self.admissible_at(k, search_cap(&self.mapped))?;
+            let mut top_start = top_of(&self.a_set);
             // A kink of the maximum velocity curve inside the step: nothing may pass above its
             // lowest point, in either pass.
-            if sig_start != sig_next
+            let kink = sig_start != sig_next
                 && sig_start != TopSig::None
                 && sig_next != TopSig::None
                 && !self.fg.corner[k]
-                && !self.fg.corner[k + 1]
+                && !self.fg.corner[k + 1];
+            if kink && !exact {
+                top_start = self.exact_top(k)?;
+                (exact, exact_left) = (true, true);
+            }
+            if kink && !exact_next {
+                // The next point's own rows are in `p_end` (its left rows at a breakpoint).
+                self.p_end.admissible(&mut self.w, &mut self.a_probe)?;
+                top_next = top_of(&self.a_probe);
+            }
+            if kink
                 && top_start.is_finite()
                 && top_next.is_finite()
                 && let Some((sc, xc)) = self.dip(s0, s1, top_start, top_next)?
@@ -556,12 +642,13 @@ impl<M: PhaseModel> Solver<M> {
                 }
             }
             sig_next = sig_left;
-            top_next = if self.fg.breakpoint[k] {
-                top_of(&self.a_left)
+            (top_next, exact_next) = if self.fg.breakpoint[k] {
+                (top_of(&self.a_left), exact_left)
             } else {
-                top_start
+                (top_start, exact)
             };
             mvc[k] = top_of(&self.a_set);
+            mvc_exact[k] = exact;
             intersect(&self.mapped, &self.a_set, &mut next);
             if next.is_empty() {
                 // An empty admissible set is exact; an empty image of the next set may be the
@@ -586,6 +673,7 @@ impl<M: PhaseModel> Solver<M> {
             flat,
             offs,
             mvc,
+            mvc_exact,
             schemes,
             fwd_cap,
         }))
@@ -721,9 +809,17 @@ impl<M: PhaseModel> Solver<M> {
             // Leaving the maximum velocity curve on an acceleration arc, RK4's stages run
             // above the curve, where the fields ignore first-order limits: keep the step's
             // chord admissible at its midpoint.
+            let mut mvc_k = ctl.mvc[k];
+            if !ctl.mvc_exact[k]
+                && matches!(choice.kind, Picked::Reach)
+                && xk >= mvc_k * (1.0 - 1e-9)
+            {
+                // Only a lower bound of the top is known, and x is near it: search the top.
+                mvc_k = self.exact_top(k)?;
+            }
             if matches!(choice.kind, Picked::Reach)
-                && ctl.mvc[k].is_finite()
-                && xk >= ctl.mvc[k] * (1.0 - 1e-9)
+                && mvc_k.is_finite()
+                && xk >= mvc_k * (1.0 - 1e-9)
             {
                 self.p_mid.admissible(&mut self.w, &mut self.a_probe)?;
                 let mid_top = top_of(&self.a_probe);
@@ -803,8 +899,16 @@ impl<M: PhaseModel> Solver<M> {
             lo_rows.push(lo_id);
             hi_rows.push(hi_id);
         }
-        let switch_points =
-            switch_points(&self.fg, &arcs, &lo_rows, &hi_rows, &sign_changes, &ctl.mvc);
+        // The classification of a switching point on the maximum velocity curve reads the
+        // curve around it: search its top where it was left unsearched.
+        let mut mvc = ctl.mvc.clone();
+        for j in mvc_reads(&self.fg, &arcs) {
+            if !ctl.mvc_exact[j] {
+                self.eval_point_k(j, Which::Start)?;
+                mvc[j] = self.exact_top(j)?;
+            }
+        }
+        let switch_points = switch_points(&self.fg, &arcs, &lo_rows, &hi_rows, &sign_changes, &mvc);
         Ok(Ok(Forward {
             x,
             arcs,

@@ -20,15 +20,10 @@ pub(super) fn switch_points(
     let m = arcs.len();
     let mut found: Vec<(usize, SwitchKind)> = Vec::new();
     for k in 1..m {
-        let (prev, cur) = (arcs[k - 1], arcs[k]);
-        if prev == cur || cur == ArcKind::End || prev == ArcKind::End {
-            continue;
-        }
-        let kind = match (prev, cur) {
-            (ArcKind::VelocityLimit, _) | (_, ArcKind::VelocityLimit) => SwitchKind::VelocityLimit,
-            (ArcKind::Accel, ArcKind::Decel) => SwitchKind::AccelToDecel,
-            (ArcKind::Corner, _) | (_, ArcKind::Corner) => SwitchKind::Discontinuous,
-            _ => classify(fg, k, lo_rows, hi_rows, sign_changes, mvc),
+        let kind = match change_at(arcs, k) {
+            Change::None => continue,
+            Change::Kind(kind) => kind,
+            Change::OnCurve => classify(fg, k, lo_rows, hi_rows, sign_changes, mvc),
         };
         found.push((k, kind));
     }
@@ -57,6 +52,58 @@ pub(super) fn switch_points(
         .collect()
 }
 
+/// What the arcs do at integration point `k` (`1 <= k < arcs.len()`).
+enum Change {
+    /// They do not change (or change into or from the end).
+    None,
+    /// They change, and the arcs tell the kind.
+    Kind(SwitchKind),
+    /// They change on the maximum velocity curve: [`classify`] tells the kind.
+    OnCurve,
+}
+
+fn change_at(arcs: &[ArcKind], k: usize) -> Change {
+    let (prev, cur) = (arcs[k - 1], arcs[k]);
+    if prev == cur || cur == ArcKind::End || prev == ArcKind::End {
+        return Change::None;
+    }
+    match (prev, cur) {
+        (ArcKind::VelocityLimit, _) | (_, ArcKind::VelocityLimit) => {
+            Change::Kind(SwitchKind::VelocityLimit)
+        }
+        (ArcKind::Accel, ArcKind::Decel) => Change::Kind(SwitchKind::AccelToDecel),
+        (ArcKind::Corner, _) | (_, ArcKind::Corner) => Change::Kind(SwitchKind::Discontinuous),
+        _ => Change::OnCurve,
+    }
+}
+
+/// The integration points whose maximum velocity curve [`switch_points`] reads (sorted, each
+/// once).
+pub(super) fn mvc_reads(fg: &FineGrid, arcs: &[ArcKind]) -> Vec<usize> {
+    let m = arcs.len();
+    let mut out: Vec<usize> = Vec::new();
+    for k in 1..m {
+        if !matches!(change_at(arcs, k), Change::OnCurve) {
+            continue;
+        }
+        let (j0, j1) = window(k, m);
+        if (j0..=j1).any(|j| fg.breakpoint[j] || fg.corner[j]) {
+            continue;
+        }
+        let from = out.last().map_or(j0, |&last| j0.max(last + 1));
+        out.extend(from..=j1);
+    }
+    out
+}
+
+/// The integration points around `k` that [`classify`] looks at.
+fn window(k: usize, m: usize) -> (usize, usize) {
+    (
+        k.saturating_sub(CLASSIFY_STEPS),
+        (k + CLASSIFY_STEPS).min(m),
+    )
+}
+
 /// Switching points closer than this many integration steps are one.
 const MERGE_STEPS: usize = 2;
 
@@ -74,11 +121,7 @@ fn classify(
     sign_changes: &[(usize, RowId)],
     mvc: &[Real],
 ) -> SwitchKind {
-    let m = fg.steps();
-    let (j0, j1) = (
-        k.saturating_sub(CLASSIFY_STEPS),
-        (k + CLASSIFY_STEPS).min(m),
-    );
+    let (j0, j1) = window(k, fg.steps());
     if (j0..=j1).any(|j| fg.breakpoint[j] || fg.corner[j]) {
         return SwitchKind::Discontinuous;
     }
