@@ -26,12 +26,35 @@ pub fn tandem(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-/// An empty folder of this test process named `name`.
-pub fn temp_dir(name: &str) -> PathBuf {
+/// An empty folder of this test process named `name`, removed with everything in it when the
+/// guard is dropped (some tests write trajectories of tens of megabytes).
+pub fn temp_dir(name: &str) -> TempDir {
     let dir = std::env::temp_dir().join(format!("tandem-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    TempDir(dir)
+}
+
+/// A temporary folder that is deleted when dropped; dereferences to its path.
+pub struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TempDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 /// The JSON object `tandem` printed.
