@@ -314,43 +314,46 @@ pub fn simplex_max(
     settings: &ShareSettings,
 ) -> ShareBound {
     let tol = settings.feasibility;
-    // 1. A feasible start: the best of a few share vectors.
-    let mut best: Option<(Real, Vec<Real>)> = None;
+    // 1. A feasible start: the best of a few share vectors (no allocation per candidate: this
+    // runs for every bound the phase-plane passes ask for).
+    let mut trial = vec![0.0; n];
+    let mut best_alpha = vec![0.0; n];
+    let mut best_u: Option<Real> = None;
     let mut most_violated = None;
-    let mut try_alpha = |alpha: &[Real], best: &mut Option<(Real, Vec<Real>)>| -> bool {
+    let mut try_alpha = |alpha: &[Real], best_u: &mut Option<Real>, best_alpha: &mut [Real]| {
         let (lo, hi, _, _, worst, wrow) = u_interval(rows, alpha, sign, tol);
         if admissible(lo, hi, worst, tol) {
             if hi == Real::INFINITY {
                 return true; // unbounded
             }
             let u = hi.max(lo);
-            if best.as_ref().is_none_or(|b| u > b.0) {
-                *best = Some((u, alpha.to_vec()));
+            if best_u.is_none_or(|b| u > b) {
+                *best_u = Some(u);
+                best_alpha.copy_from_slice(alpha);
             }
         } else if most_violated.is_none() {
             most_violated = wrow;
         }
         false
     };
-    let mut candidates: Vec<Vec<Real>> = Vec::with_capacity(n + 2);
-    if warm.len() == n {
-        candidates.push(warm.clone());
+    if warm.len() == n && try_alpha(warm, &mut best_u, &mut best_alpha) {
+        return ShareBound::Unbounded;
     }
-    candidates.push(vec![1.0 / n as Real; n]);
+    trial.fill(1.0 / n as Real);
+    if try_alpha(&trial, &mut best_u, &mut best_alpha) {
+        return ShareBound::Unbounded;
+    }
     for i in 0..n {
-        let mut v = vec![0.0; n];
-        v[i] = 1.0;
-        candidates.push(v);
-    }
-    for c in &candidates {
-        if try_alpha(c, &mut best) {
+        trial.fill(0.0);
+        trial[i] = 1.0;
+        if try_alpha(&trial, &mut best_u, &mut best_alpha) {
             return ShareBound::Unbounded;
         }
     }
-    if best.is_none() {
+    if best_u.is_none() {
         let mut unbounded = false;
         lattice(n, settings.lattice.max(1), &mut |a| {
-            if try_alpha(a, &mut best) {
+            if try_alpha(a, &mut best_u, &mut best_alpha) {
                 unbounded = true;
                 return true;
             }
@@ -360,7 +363,7 @@ pub fn simplex_max(
             return ShareBound::Unbounded;
         }
     }
-    let Some((mut u0, alpha0)) = best else {
+    let Some(mut u0) = best_u else {
         return ShareBound::Inadmissible {
             row: culprit(rows, n, sign).or(most_violated),
         };
@@ -379,7 +382,8 @@ pub fn simplex_max(
             d *= 4.0;
         }
         if m0 < 0.0 {
-            *warm = alpha0;
+            warm.clear();
+            warm.extend_from_slice(&best_alpha);
             return ShareBound::Bounded {
                 u: u0,
                 alpha: warm.clone(),
@@ -409,7 +413,7 @@ pub fn simplex_max(
         .unwrap_or((u0, u1));
     // 4. Shares at the bound, and the limiting row: the most violated row just above it.
     margin(rows, n, a, sign, &mut iv);
-    let mut alpha = vec![0.0; n];
+    let mut alpha = trial;
     shares_in(&iv, n, &mut alpha);
     let uu = sign * b;
     let mut row = None;
@@ -423,7 +427,8 @@ pub fn simplex_max(
             row = Some(k);
         }
     }
-    *warm = alpha.clone();
+    warm.clear();
+    warm.extend_from_slice(&alpha);
     ShareBound::Bounded { u: a, alpha, row }
 }
 
