@@ -1,0 +1,1 @@
+//! A collocation solver for two-point boundary value problems (to come).

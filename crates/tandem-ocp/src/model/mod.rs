@@ -1,0 +1,1 @@
+//! Planar serial arms with rigid or flexible links on a moving base (to come).
