@@ -23,11 +23,14 @@
 //!   transversality condition `lambda_i = 0` (no terminal cost). The result is a two-point
 //!   boundary value problem in `y = [x; lambda]` (length `2 nx`) with `2 nx` conditions.
 //!
+//! [`check::check_answer`] checks an answer independently of the solver that found it.
+//!
 //! For continuation, the clip can be replaced by a smooth one of width `epsilon`
 //! ([`Saturation::Smooth`]); the costate then uses the same multiplier term with the smooth
 //! clip's derivatives with respect to the bounds, and reduces to the exact one as `epsilon`
 //! goes to 0.
 
+pub mod check;
 pub mod control;
 
 use nalgebra::{DMatrix, DVector};
