@@ -32,8 +32,10 @@ use tandem_topp::checker::{CheckSettings, ExternalSamples, Limits, check_samples
 The CSV needs a header with t and q_<joint> for every joint (q_<device>.<joint> for
 cooperating arms and robot-and-table systems, as tandem solve writes them); qdot_<joint> and
 qddot_<joint> are used when present (else finite differences), s, sdot and sddot for limits
-that need the path state. Exit code 0: every limit holds; 2: some limit
-is exceeded (by more than 1e-6 of the limit); 1: bad input.")]
+that need the path state. Besides the limits, the joints' ranges (of the robot descriptions)
+and the joint speeds at the first and last sample (against the scenario's boundary; needs the
+qdot columns) are checked. Exit code 0: every limit holds; 2: some limit is exceeded (by more
+than the tolerance, 1e-6 of the limit by default, as `tandem solve` checks); 1: bad input.")]
 pub struct CheckArgs {
     /// The scenario whose system and limits to check against (.toml).
     pub scenario: PathBuf,
@@ -45,6 +47,10 @@ pub struct CheckArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Largest normalized violation that passes (fraction of the limit); default 1e-6, the
+    /// tolerance `tandem solve` checks its plans with.
+    #[arg(long)]
+    pub tolerance: Option<f64>,
 }
 
 /// What a scenario's trajectories are checked against.
@@ -68,7 +74,7 @@ impl SystemLimits {
                     joint_names: arm.model.joint_names(),
                     limits: arm
                         .limits
-                        .checker_limits(&arm.model, path.clone())
+                        .checker_limits(&arm.model, &arm.problem)
                         .map_err(|e| internal(e.to_string()))?,
                     path: Some(path),
                 }
@@ -123,6 +129,15 @@ fn path_deviation(path: &dyn Path, s: &[f64], q: &[f64]) -> f64 {
 
 /// Runs `tandem check`.
 pub fn run(args: &CheckArgs) -> Result<serde_json::Value, CliError> {
+    let mut settings = CheckSettings::default();
+    if let Some(tol) = args.tolerance {
+        if !(tol.is_finite() && tol >= 0.0) {
+            return Err(CliError::input(format!(
+                "--tolerance {tol}: needs a non-negative fraction of the limit (default 1e-6)"
+            )));
+        }
+        settings.tolerance = tol;
+    }
     let scenario =
         ScenarioFile::parse(SourceFile::read(&args.scenario)?)?.build(&Overrides::default())?;
     let system = SystemLimits::of(&scenario)?;
@@ -134,7 +149,7 @@ pub fn run(args: &CheckArgs) -> Result<serde_json::Value, CliError> {
         &system.joint_names,
     )
     .map_err(|e| CliError::input(e.to_string()))?;
-    let report = check_samples(&samples, &system.limits, &CheckSettings::default())
+    let report = check_samples(&samples, &system.limits, &settings)
         .map_err(|e| CliError::input(format!("{}: {e}", args.trajectory.display())))?;
     let deviation = match (&system.path, &samples.s) {
         (Some(path), Some(s)) => Some(path_deviation(path.as_ref(), s, &samples.q)),

@@ -15,7 +15,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use tandem_scenario::arm::{ArmScenario, Bounds, DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm};
 use tandem_scenario::plan::{PlanRun, run_planner};
-use tandem_topp::checker::{CheckReport, CheckSettings, check_trajectory as check_trajectory_lib};
+use tandem_topp::checker::{
+    CheckReport, CheckSettings, LimitKind, check_trajectory as check_trajectory_lib,
+};
 use tandem_topp::trajectory::{Trajectory, TrajectoryOptions, TrajectorySamples};
 use tandem_topp::{Outcome, Profile};
 
@@ -131,7 +133,7 @@ fn check_trajectory(
     let count = (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES);
     let limits = arm
         .limits
-        .checker_limits(&arm.model, arm.problem.path.clone())
+        .checker_limits(&arm.model, &arm.problem)
         .map_err(|e| CliError::internal(format!("checker limits: {e}")))?;
     let settings = CheckSettings {
         min_samples: count,
@@ -761,23 +763,37 @@ pub fn gridpoint_failure(report: &CheckReport) -> Option<String> {
     if report.ok || report.ok_at_gridpoints == Some(true) {
         return None;
     }
-    let at_grid = report
-        .at_gridpoints
-        .as_ref()
-        .map_or_else(|| report.max_violation.max(), |f| f.max_violation.max());
+    let at_grid = report.at_gridpoints.as_ref().map_or_else(
+        || report.max_violation.max_planned(),
+        |f| f.max_violation.max_planned(),
+    );
     let worst = report
-        .worst
-        .as_ref()
-        .map(|w| match w.extreme.s {
-            Some(s) => format!(" (worst: {}[{}] at s = {s:.6})", w.constraint, w.label),
+        .worst_at_gridpoints_planned()
+        .and_then(|l| l.at_gridpoints.map(|e| (l, e)))
+        .map(|(l, e)| match e.s {
+            Some(s) => format!(" (worst: {}[{}] at s = {s:.6})", l.constraint, l.label),
             None => format!(
                 " (worst: {}[{}] at t = {:.4} s)",
-                w.constraint, w.label, w.extreme.t
+                l.constraint, l.label, e.t
             ),
         })
         .unwrap_or_default();
+    let ends = match &report.boundary {
+        Some(b) if !b.ok => {
+            let e = if b.start.deviation >= b.end.deviation {
+                &b.start
+            } else {
+                &b.end
+            };
+            format!(
+                "; it does not start or end at the boundary's speeds ({} moves at {:.6} instead of {:.6} at t = {:.4} s)",
+                e.label, e.value, e.expected, e.t
+            )
+        }
+        _ => String::new(),
+    };
     Some(format!(
-        "the planner's profile exceeds the limits at its gridpoints by up to {}{worst}: the checker rejects it, so there is no valid plan; the limits may allow almost no motion (a tiny bound), or the grid is too coarse",
+        "the planner's profile exceeds the limits at its gridpoints by up to {}{worst}{ends}: the checker rejects it, so there is no valid plan; the limits may allow almost no motion (a tiny bound), or the grid is too coarse",
         pct(at_grid)
     ))
 }
@@ -907,29 +923,45 @@ pub fn verdict_line(report: &CheckReport) -> String {
         "{} gridpoint states and {} samples between them",
         report.evaluated.gridpoint_states, report.evaluated.between_samples
     );
-    let worst = report
-        .worst
-        .as_ref()
-        .map(|w| format!("{}[{}] at t = {:.4} s", w.constraint, w.label, w.extreme.t))
-        .unwrap_or_default();
+    let place = |l: Option<&tandem_topp::checker::LimitReport>| {
+        l.and_then(|l| {
+            l.worst
+                .map(|e| format!("{}[{}] at t = {:.4} s", l.constraint, l.label, e.t))
+        })
+        .unwrap_or_default()
+    };
+    let worst = place(report.worst_planned());
+    let position = report.max_violation.get(LimitKind::Position);
+    let range = if position > report.tolerance {
+        format!(
+            "; the path leaves a joint's range by up to {} of its half-width ({})",
+            pct(position),
+            place(report.worst_of(LimitKind::Position))
+        )
+    } else {
+        String::new()
+    };
+    let planned = report.max_violation.max_planned();
     if report.ok {
         format!(
             "ok: no limit exceeded on {evaluated} (tolerance {:.0e})",
             report.tolerance
         )
+    } else if report.ok_at_gridpoints == Some(true) && planned <= report.tolerance {
+        format!("every limit the planner imposes holds on {evaluated}{range}")
     } else if report.ok_at_gridpoints == Some(true) {
         format!(
-            "every limit holds at the gridpoints; between them exceeded by up to {} ({worst}; more gridpoints make it smaller)",
-            pct(report.max_violation.max())
+            "every limit holds at the gridpoints; between them exceeded by up to {} ({worst}; more gridpoints make it smaller){range}",
+            pct(planned)
         )
     } else {
         let at_grid = report
             .at_gridpoints
             .as_ref()
-            .map(|f| f.max_violation.max())
-            .unwrap_or_else(|| report.max_violation.max());
+            .map(|f| f.max_violation.max_planned())
+            .unwrap_or(planned);
         format!(
-            "LIMITS EXCEEDED at the gridpoints: by up to {} ({worst})",
+            "LIMITS EXCEEDED at the gridpoints: by up to {} ({worst}){range}",
             pct(at_grid)
         )
     }

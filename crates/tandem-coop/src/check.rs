@@ -108,9 +108,9 @@ pub fn trajectory(sys: &CoopSystem, plan: &CoopPlan) -> Result<Option<Trajectory
 }
 
 /// The limits a trajectory of the system's joints is checked against: every arm's joint
-/// speed and acceleration limits (its model's, where finite) on its joints, then the torques
-/// and internal forces under the grasp forces `engine`'s force model chooses (load shares
-/// or free internal forces).
+/// ranges, speed and acceleration limits (its model's, where finite) on its joints, then the
+/// torques and internal forces under the grasp forces `engine`'s force model chooses (load
+/// shares or free internal forces); the motion is from rest to rest.
 pub fn checker_limits(sys: &CoopSystem, engine: Engine) -> Result<Limits> {
     let shares = check_engine(sys, engine)?;
     let mut limits = Limits::new(joint_names(sys));
@@ -122,6 +122,7 @@ pub fn checker_limits(sys: &CoopSystem, engine: Engine) -> Result<Limits> {
         let speed = of(|l| l.velocity);
         let acceleration = of(|l| l.acceleration);
         let neg = |v: &[Real]| v.iter().map(|x| -x).collect::<Vec<_>>();
+        limits.push_joint_positions(joints.clone(), &arm.model)?;
         if speed.iter().any(|v| v.is_finite()) {
             limits.push_on(
                 joints.clone(),
@@ -147,14 +148,13 @@ pub fn checker_limits(sys: &CoopSystem, engine: Engine) -> Result<Limits> {
         loads: loads.clone(),
         kind: LimitKind::Torque,
     })))?;
-    if loads.force_rows.is_empty() {
-        return Ok(limits);
+    if !loads.force_rows.is_empty() {
+        limits.push(Limit::State(Arc::new(LoadLimit {
+            loads,
+            kind: LimitKind::GraspForce,
+        })))?;
     }
-    limits.push(Limit::State(Arc::new(LoadLimit {
-        loads,
-        kind: LimitKind::GraspForce,
-    })))?;
-    Ok(limits)
+    Ok(limits.rest_to_rest())
 }
 
 /// The plan in time and its check, at and between the gridpoints (None when infeasible).

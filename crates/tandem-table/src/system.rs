@@ -358,14 +358,19 @@ impl RobotTable {
     }
 
     /// The limits a trajectory of the system is checked against (`tandem_topp::checker`):
-    /// each device's joint speeds (when velocity limits are on) and drive torques, recomputed
-    /// with its own model, on its system joints (robot joints first, then the table's axes).
+    /// each device's joint ranges, joint speeds (when velocity limits are on) and drive
+    /// torques, recomputed with its own model, on its system joints (robot joints first, then
+    /// the table's axes); the motion is from rest to rest.
     pub fn checker_limits(&self) -> Result<Limits> {
         let mut constraints = self.device_constraints().to_vec();
         if !self.limits.velocity {
             constraints = vec![constraints[1].clone(), constraints[3].clone()];
         }
-        Ok(Limits::from_constraints(self.joint_names(), &constraints)?)
+        let mut limits = Limits::from_constraints(self.joint_names(), &constraints)?;
+        let nr = self.robot.dof();
+        limits.push_joint_positions(0..nr, &self.robot)?;
+        limits.push_joint_positions(nr..nr + self.table.dof(), &self.table)?;
+        Ok(limits.rest_to_rest())
     }
 
     /// Joint speed limits of the system joints (rad/s or m/s; infinite when none or when

@@ -151,7 +151,7 @@ fn ra_trajectories_respect_the_limits_at_gridpoints_and_converge_between() {
     for name in PROBLEMS {
         let (problem, limits) = fixture_problem(name);
         // between[kind][limit] over N.
-        let mut between: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); 5]; 2];
+        let mut between: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); LimitKind::ALL.len()]; 2];
         for n in [100usize, 1000, 10000] {
             let profile = ra(&problem, n);
             for (ki, kind) in KINDS.iter().enumerate() {
@@ -249,7 +249,7 @@ fn ni_and_dp_plans_respect_the_limits_at_gridpoints() {
 fn random_problems_respect_the_limits_at_gridpoints_and_converge_between() {
     for seed in 0..cases() {
         let (problem, limits) = random_case(seed);
-        let mut between: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); 5]; 2];
+        let mut between: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); LimitKind::ALL.len()]; 2];
         for n in [100usize, 1000, 10000] {
             let profile = ra(&problem, n);
             for (ki, kind) in KINDS.iter().enumerate() {
@@ -616,7 +616,14 @@ fn constraints_checked_through_their_rows_give_the_same_figures() {
     for name in PROBLEMS {
         let loaded = load_problem_file(fixture(&format!("topp/problems/{name}.json"))).unwrap();
         let rows_limits = Limits::rows_only(&loaded.problem).unwrap();
-        assert!(rows_limits.entries().iter().all(|l| !l.is_independent()));
+        // Every constraint through its rows (the joint ranges are no constraint).
+        assert!(
+            rows_limits
+                .entries()
+                .iter()
+                .filter(|l| l.kind() != LimitKind::Position)
+                .all(|l| !l.is_independent())
+        );
         let (problem, typed) = fixture_problem(name);
         let profile = ra(&problem, 300);
         for kind in KINDS {
@@ -628,7 +635,9 @@ fn constraints_checked_through_their_rows_give_the_same_figures() {
             let mut worst: f64 = 0.0;
             for (la, lb) in a.limits.iter().zip(&b.limits) {
                 assert_eq!((la.kind, &la.label), (lb.kind, &lb.label));
-                assert!(la.independent && !lb.independent);
+                // Joint ranges are checked the same way in both (no constraint rows).
+                let range = la.kind == LimitKind::Position;
+                assert!(la.independent && (range || !lb.independent));
                 for (x, y) in [
                     (la.at_gridpoints, lb.at_gridpoints),
                     (la.between_gridpoints, lb.between_gridpoints),
@@ -798,15 +807,16 @@ fn reports_serialize_to_the_cli_json() {
     assert_eq!(v["source"], "trajectory");
     assert_eq!(v["parameterization"], "constant_acceleration");
     assert_eq!(v["derivatives"]["qdot"], "trajectory");
+    // The planned kinds, and the robot's joint ranges.
     assert_eq!(
         v["checked"],
-        serde_json::json!(["velocity", "acceleration", "torque"])
+        serde_json::json!(["velocity", "acceleration", "torque", "position"])
     );
     let worst = &v["worst"];
     assert_eq!(worst["kind"], "torque");
     assert!(worst["t"].is_f64() && worst["s"].is_f64() && worst["label"].is_string());
     assert_eq!(worst["location"], "between_gridpoints");
-    assert_eq!(v["limits"].as_array().unwrap().len(), 3 * 7);
+    assert_eq!(v["limits"].as_array().unwrap().len(), 4 * 7);
     let text = report.summary();
     eprintln!("{text}");
     assert!(
@@ -884,7 +894,10 @@ fn bad_samples_are_errors_that_say_where() {
         &set,
     )
     .unwrap();
-    assert_eq!(r.skipped.len(), 2);
-    assert!(r.checked.is_empty());
+    // The two constraints, and the boundary speeds (no qdot given); the joint ranges need
+    // only q.
+    assert_eq!(r.skipped.len(), 3, "{:?}", r.skipped);
+    assert_eq!(r.skipped[2].constraint, "boundary_speed");
+    assert_eq!(r.checked, [LimitKind::Position]);
     assert!(r.summary().contains("not checked"), "{}", r.summary());
 }

@@ -141,12 +141,14 @@ fn the_check_looks_at_and_between_the_gridpoints() {
     assert_eq!(report.ok_at_gridpoints, Some(true), "{}", report.summary());
     assert!(report.evaluated.gridpoint_states >= 2 * 200);
     assert!(report.evaluated.between_samples >= 9_000);
+    // The planned limits, and the robot's joint ranges (the path's, not imposed by planning).
     assert_eq!(
         report.checked,
         [
             LimitKind::Velocity,
             LimitKind::Acceleration,
-            LimitKind::Torque
+            LimitKind::Torque,
+            LimitKind::Position
         ]
     );
     // Independent recomputation (RNEA for the torques), not the planner's rows.
@@ -360,7 +362,8 @@ fn bad_limits_are_errors_that_name_them() {
             LimitKind::Velocity,
             LimitKind::Acceleration,
             LimitKind::Torque,
-            LimitKind::CartesianSpeed
+            LimitKind::CartesianSpeed,
+            LimitKind::Position
         ]
     );
     // Explicit bounds equal the model's.

@@ -44,14 +44,16 @@ pub struct ResolvedLimits {
 
 impl ResolvedLimits {
     /// The limits as tandem-topp's independent checker takes them (`model` is the robot of
-    /// the torque and Cartesian speed limits).
+    /// the torque and Cartesian speed limits; `problem` gives the path and the boundary path
+    /// speeds), with the robot's joint ranges and the boundary's joint speeds.
     pub fn checker_limits(
         &self,
         model: &Arc<Model>,
-        path: Arc<dyn tandem_path::Path>,
+        problem: &tandem_topp::Problem,
     ) -> tandem_topp::Result<tandem_topp::checker::Limits> {
         use tandem_topp::checker::{Limit, Limits};
-        let mut l = Limits::new(model.joint_names()).with_path(path);
+        let mut l = Limits::new(model.joint_names()).with_path(problem.path.clone());
+        l.push_joint_positions(0..model.dof(), model)?;
         if let Some(b) = &self.velocity {
             l.push(Limit::JointVelocity {
                 lower: b.lower.clone(),
@@ -82,7 +84,9 @@ impl ResolvedLimits {
                 max_speed: *max,
             })?;
         }
-        Ok(l)
+        let boundary =
+            l.boundary_of_path(problem.path.as_ref(), problem.sd_start, problem.sd_end)?;
+        Ok(l.with_boundary(boundary))
     }
 }
 

@@ -4,8 +4,8 @@
 
 use super::limits::{BoundedValue, Limit, LimitKind, Limits, SampledState};
 use super::report::{
-    CheckReport, CheckSource, Derivative, Derivatives, Evaluated, Extreme, Figures, LimitReport,
-    Skipped, Worst,
+    BoundaryReport, CheckReport, CheckSource, Derivative, Derivatives, EndSpeed, Evaluated,
+    Extreme, Figures, LimitReport, Skipped, Worst,
 };
 use super::settings::{CheckSettings, check_settings};
 use crate::Real;
@@ -94,6 +94,10 @@ pub(super) struct Engine<'l> {
     skip_rows: Vec<bool>,
     tau: Vec<Real>,
     fric: Vec<Real>,
+    /// The boundary speeds' deviations at the first and the last state, once visited.
+    ends: [Option<EndSpeed>; 2],
+    /// Why the boundary speeds were not checked.
+    ends_skipped: Option<&'static str>,
 }
 
 impl<'l> Engine<'l> {
@@ -128,6 +132,39 @@ impl<'l> Engine<'l> {
             skip_rows: vec![false; limits.entries.len()],
             tau: vec![0.0; dof],
             fric: vec![0.0; dof],
+            ends: [None, None],
+            ends_skipped: None,
+        }
+    }
+
+    /// Compares the joint speeds at `p`, the first (`end = 0`) or last (`end = 1`) state, with
+    /// those the boundary asks for.
+    pub(super) fn visit_end(&mut self, end: usize, p: &Point) {
+        let Some(b) = &self.limits.boundary else {
+            return;
+        };
+        let expected = if end == 0 { &b.start } else { &b.end };
+        let mut worst: Option<EndSpeed> = None;
+        for (j, (&v, &want)) in p.qdot.iter().zip(expected).enumerate() {
+            let deviation = (v - want).abs() / b.scale[j];
+            if worst.as_ref().is_none_or(|w| deviation > w.deviation) {
+                worst = Some(EndSpeed {
+                    deviation,
+                    joint: j,
+                    label: self.limits.joint_names[j].clone(),
+                    value: v,
+                    expected: want,
+                    t: p.t,
+                });
+            }
+        }
+        self.ends[end] = worst;
+    }
+
+    /// Records that the boundary speeds cannot be checked, and why.
+    pub(super) fn skip_ends(&mut self, reason: &'static str) {
+        if self.limits.boundary.is_some() {
+            self.ends_skipped = Some(reason);
         }
     }
 
@@ -189,6 +226,19 @@ impl<'l> Engine<'l> {
             let on = limits.joints[e].clone();
             let (q, qdot, qddot) = (&p.q[on.clone()], &p.qdot[on.clone()], &p.qddot[on]);
             match limit {
+                Limit::JointPosition { lower, upper } => {
+                    // Scaled by the range's half-width: 1 at either end, 0 at its centre.
+                    for (j, &v) in q.iter().enumerate() {
+                        let half = 0.5 * (upper[j] - lower[j]);
+                        let scale = if half.is_finite() && half > 0.0 {
+                            half
+                        } else {
+                            1.0
+                        };
+                        let u = utilization(v, lower[j], upper[j], scale, scale);
+                        self.record(e, j, class, p, u, v, finite(lower[j]), finite(upper[j]));
+                    }
+                }
                 Limit::JointVelocity { lower, upper } => {
                     self.record_box(e, class, p, qdot, lower, upper);
                 }
@@ -407,11 +457,26 @@ impl<'l> Engine<'l> {
             }
         }
         let tol = settings.tolerance;
+        let boundary = match self.ends {
+            [Some(start), Some(end)] => {
+                let ok = start.deviation <= tol && end.deviation <= tol;
+                Some(BoundaryReport { start, end, ok })
+            }
+            _ => None,
+        };
+        if let Some(reason) = self.ends_skipped {
+            skipped.push(Skipped {
+                constraint: "boundary_speed".into(),
+                reason: reason.into(),
+            });
+        }
+        let ends_ok = boundary.as_ref().is_none_or(|b| b.ok);
         let trajectory = source == CheckSource::Trajectory;
         let at = trajectory.then_some(classes[0]);
         CheckReport {
-            ok: overall.max_violation.max() <= tol,
-            ok_at_gridpoints: at.map(|f| f.max_violation.max() <= tol),
+            ok: overall.max_violation.max() <= tol && ends_ok,
+            // What the planners impose: joint ranges are the path's, not the planner's.
+            ok_at_gridpoints: at.map(|f| f.max_violation.max_planned() <= tol && ends_ok),
             tolerance: tol,
             max_violation: overall.max_violation,
             max_utilization: overall.max_utilization,
@@ -434,6 +499,7 @@ impl<'l> Engine<'l> {
                 })
                 .collect(),
             skipped,
+            boundary,
             limits: rows,
         }
     }
@@ -477,11 +543,17 @@ pub fn check_trajectory(
     for (i, &ti) in times.iter().enumerate() {
         if i < n {
             traj.eval_in_stage(i, ti, &mut st)?;
+            if i == 0 {
+                engine.visit_end(0, &point!(st));
+            }
             engine.visit(&point!(st), |_| Some(Class::Gridpoint))?;
             evaluated.gridpoint_states += 1;
         }
         if i > 0 {
             traj.eval_in_stage(i - 1, ti, &mut st)?;
+            if i == n {
+                engine.visit_end(1, &point!(st));
+            }
             engine.visit(&point!(st), |l| {
                 Some(if l.imposed_at_stage_end() {
                     Class::Gridpoint

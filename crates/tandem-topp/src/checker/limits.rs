@@ -33,21 +33,24 @@ pub enum LimitKind {
     /// A limit on the forces a system applies through its grasps (internal-force limits of
     /// cooperating arms; N or N m).
     GraspForce,
+    /// Joint position (rad or m): the range of the robot description.
+    Position,
 }
 
 impl LimitKind {
     /// Every kind, in report order.
-    pub const ALL: [LimitKind; 6] = [
+    pub const ALL: [LimitKind; 7] = [
         LimitKind::Velocity,
         LimitKind::Acceleration,
         LimitKind::Torque,
         LimitKind::CartesianSpeed,
         LimitKind::Canonical,
         LimitKind::GraspForce,
+        LimitKind::Position,
     ];
 
-    /// `"velocity"`, `"acceleration"`, `"torque"`, `"cartesian_speed"`, `"canonical"` or
-    /// `"grasp_force"`.
+    /// `"velocity"`, `"acceleration"`, `"torque"`, `"cartesian_speed"`, `"canonical"`,
+    /// `"grasp_force"` or `"position"`.
     pub fn name(self) -> &'static str {
         match self {
             LimitKind::Velocity => "velocity",
@@ -56,6 +59,7 @@ impl LimitKind {
             LimitKind::CartesianSpeed => "cartesian_speed",
             LimitKind::Canonical => "canonical",
             LimitKind::GraspForce => "grasp_force",
+            LimitKind::Position => "position",
         }
     }
 
@@ -67,6 +71,7 @@ impl LimitKind {
             "joint_acceleration" => LimitKind::Acceleration,
             "joint_torque" => LimitKind::Torque,
             "cartesian_speed" => LimitKind::CartesianSpeed,
+            "joint_position" => LimitKind::Position,
             _ => LimitKind::Canonical,
         }
     }
@@ -135,6 +140,14 @@ pub trait StateLimit: Send + Sync {
 /// robot's, or a device's with [`Limits::push_on`]).
 #[derive(Clone)]
 pub enum Limit {
+    /// `lower_j <= q_j <= upper_j` (rad or m; infinite entries: no limit). The planners do not
+    /// impose it (the path is given); it catches paths that leave the joints' ranges.
+    JointPosition {
+        /// Lower bounds.
+        lower: Vec<Real>,
+        /// Upper bounds.
+        upper: Vec<Real>,
+    },
     /// `lower_j <= qdot_j <= upper_j` (rad/s or m/s; infinite entries: no limit).
     JointVelocity {
         /// Lower bounds.
@@ -192,6 +205,11 @@ pub enum Limit {
 impl fmt::Debug for Limit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            Limit::JointPosition { lower, upper } => f
+                .debug_struct("JointPosition")
+                .field("lower", lower)
+                .field("upper", upper)
+                .finish(),
             Limit::JointVelocity { lower, upper } => f
                 .debug_struct("JointVelocity")
                 .field("lower", lower)
@@ -271,6 +289,7 @@ impl Limit {
     /// The report kind.
     pub fn kind(&self) -> LimitKind {
         match self {
+            Limit::JointPosition { .. } => LimitKind::Position,
             Limit::JointVelocity { .. } => LimitKind::Velocity,
             Limit::JointAcceleration { .. } => LimitKind::Acceleration,
             Limit::JointTorque { .. } => LimitKind::Torque,
@@ -283,6 +302,7 @@ impl Limit {
     /// The constraint name used in reports (`"joint_torque"`, or the constraint's own name).
     pub fn name(&self) -> String {
         match self {
+            Limit::JointPosition { .. } => "joint_position".into(),
             Limit::JointVelocity { .. } => "joint_velocity".into(),
             Limit::JointAcceleration { .. } => "joint_acceleration".into(),
             Limit::JointTorque { .. } => "joint_torque".into(),
@@ -344,7 +364,9 @@ impl Limit {
     /// limits hold at every gridpoint; second-order limits only with interpolation).
     pub(super) fn imposed_at_stage_end(&self) -> bool {
         match self {
-            Limit::JointVelocity { .. } | Limit::CartesianSpeed { .. } => true,
+            Limit::JointPosition { .. }
+            | Limit::JointVelocity { .. }
+            | Limit::CartesianSpeed { .. } => true,
             Limit::JointAcceleration { discretization, .. }
             | Limit::JointTorque { discretization, .. } => {
                 *discretization == Discretization::Interpolation
@@ -409,6 +431,20 @@ pub struct Limits {
     pub(super) entries: Vec<Limit>,
     /// The system joints each entry applies to.
     pub(super) joints: Vec<Range<usize>>,
+    pub(super) boundary: Option<BoundarySpeeds>,
+}
+
+/// The joint speeds a motion must have at its start and its end (from the boundary path
+/// speeds: `qdot = q'(s) sdot` at both ends of the path), each length dof (rad/s or m/s), and
+/// the per-joint scale of a deviation (the joint's speed limit, 1 where it has none).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundarySpeeds {
+    /// Joint speeds at the start.
+    pub start: Vec<Real>,
+    /// Joint speeds at the end.
+    pub end: Vec<Real>,
+    /// Scale of a deviation per joint (> 0).
+    pub scale: Vec<Real>,
 }
 
 impl fmt::Debug for Limits {
@@ -418,6 +454,7 @@ impl fmt::Debug for Limits {
             .field("path", &self.path.is_some())
             .field("entries", &self.entries)
             .field("joints", &self.joints)
+            .field("boundary", &self.boundary)
             .finish()
     }
 }
@@ -457,6 +494,7 @@ impl Limits {
             path: None,
             entries: Vec::new(),
             joints: Vec::new(),
+            boundary: None,
         }
     }
 
@@ -492,6 +530,9 @@ impl Limits {
         }
         let dof = joints.len();
         match &limit {
+            Limit::JointPosition { lower, upper } => {
+                check_bound_pair("joint_position", lower, upper, dof)?
+            }
             Limit::JointVelocity { lower, upper } => {
                 check_bound_pair("joint_velocity", lower, upper, dof)?
             }
@@ -544,10 +585,101 @@ impl Limits {
 
     /// The limits of `problem`: built-in constraint types get their typed limits (also a
     /// device's within a larger system, [`OnJoints`]), the others are checked through their
-    /// rows. The problem's path is kept for [`Limit::Rows`].
+    /// rows; the robot's joint ranges when the problem has a model; the joint speeds its
+    /// boundary path speeds give at both ends. The problem's path is kept for [`Limit::Rows`].
     pub fn from_problem(problem: &Problem) -> Result<Self> {
-        Self::from_constraints(problem.joint_names.clone(), &problem.constraints)
-            .map(|l| l.with_path(problem.path.clone()))
+        let mut limits = Self::from_constraints(problem.joint_names.clone(), &problem.constraints)?
+            .with_path(problem.path.clone());
+        if let Some(model) = &problem.model {
+            limits.push_joint_positions(0..limits.dof(), model)?;
+        }
+        let boundary =
+            limits.boundary_of_path(problem.path.as_ref(), problem.sd_start, problem.sd_end)?;
+        Ok(limits.with_boundary(boundary))
+    }
+
+    /// Adds the joint ranges of `model` (a device whose joints are the system joints `joints`)
+    /// as a [`Limit::JointPosition`], unless every joint is unbounded.
+    pub fn push_joint_positions(&mut self, joints: Range<usize>, model: &Model) -> Result<()> {
+        let n = model.dof();
+        let lower: Vec<Real> = (0..n).map(|j| model.joint(j).limits.lower).collect();
+        let upper: Vec<Real> = (0..n).map(|j| model.joint(j).limits.upper).collect();
+        if lower.iter().chain(&upper).all(|v| !v.is_finite()) {
+            return Ok(());
+        }
+        self.push_on(joints, Limit::JointPosition { lower, upper })
+    }
+
+    /// Sets the joint speeds required at the start and the end.
+    pub fn with_boundary(mut self, boundary: BoundarySpeeds) -> Self {
+        self.boundary = Some(boundary);
+        self
+    }
+
+    /// The boundary joint speeds of a motion along `path` (all joints of the system) that
+    /// starts at path speed `sd_start` and ends at `sd_end` (1/s), scaled by the typed joint
+    /// velocity limits already added (1 rad/s where there is none).
+    pub fn boundary_of_path(
+        &self,
+        path: &dyn Path,
+        sd_start: Real,
+        sd_end: Real,
+    ) -> Result<BoundarySpeeds> {
+        let dof = self.dof();
+        if path.dof() != dof {
+            return Err(ToppError::Dimension {
+                what: "boundary speeds: path joints".into(),
+                expected: dof,
+                got: path.dof(),
+            });
+        }
+        let (a, b) = path.domain();
+        let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
+        let mut at = |s: Real, sd: Real| -> Vec<Real> {
+            path.eval(s, &mut q, &mut dq, &mut ddq);
+            dq.iter().map(|d| d * sd).collect()
+        };
+        let (start, end) = (at(a, sd_start), at(b, sd_end));
+        Ok(BoundarySpeeds {
+            start,
+            end,
+            scale: self.speed_scales(),
+        })
+    }
+
+    /// The boundary of a motion from rest to rest: every joint speed zero at both ends.
+    pub fn rest_to_rest(self) -> Self {
+        let dof = self.dof();
+        let scale = self.speed_scales();
+        self.with_boundary(BoundarySpeeds {
+            start: vec![0.0; dof],
+            end: vec![0.0; dof],
+            scale,
+        })
+    }
+
+    /// Per system joint, the smallest speed limit of the typed velocity limits (1 where none).
+    fn speed_scales(&self) -> Vec<Real> {
+        let mut scale = vec![Real::INFINITY; self.dof()];
+        for (limit, joints) in self.entries.iter().zip(&self.joints) {
+            if let Limit::JointVelocity { lower, upper } = limit {
+                for (k, j) in joints.clone().enumerate() {
+                    let v = lower[k].abs().min(upper[k].abs());
+                    if v.is_finite() && v > 0.0 {
+                        scale[j] = scale[j].min(v);
+                    }
+                }
+            }
+        }
+        scale
+            .into_iter()
+            .map(|v| if v.is_finite() { v } else { 1.0 })
+            .collect()
+    }
+
+    /// The joint speeds required at both ends, if set.
+    pub fn boundary(&self) -> Option<&BoundarySpeeds> {
+        self.boundary.as_ref()
     }
 
     /// The limits of `constraints` on a system with these joints, as [`Limits::from_problem`]
@@ -564,9 +696,11 @@ impl Limits {
         Ok(out)
     }
 
-    /// The limits of `problem`, every one checked through its canonical rows (to compare the
-    /// independent recomputation with the planners' own formulas).
+    /// The limits of `problem`, every constraint checked through its canonical rows (to
+    /// compare the independent recomputation with the planners' own formulas), with the same
+    /// joint ranges and boundary speeds as [`Limits::from_problem`].
     pub fn rows_only(problem: &Problem) -> Result<Self> {
+        let typed = Self::from_problem(problem)?;
         let mut out = Self::new(problem.joint_names.clone()).with_path(problem.path.clone());
         for c in &problem.constraints {
             out.push(Limit::Rows {
@@ -574,6 +708,12 @@ impl Limits {
                 constraint: c.clone(),
             })?;
         }
+        for (limit, joints) in typed.entries.iter().zip(&typed.joints) {
+            if matches!(limit, Limit::JointPosition { .. }) {
+                out.push_on(joints.clone(), limit.clone())?;
+            }
+        }
+        out.boundary = typed.boundary;
         Ok(out)
     }
 

@@ -27,12 +27,23 @@
 //!   Canonical constraints need `s`, `sdot` and `sddot` columns (and the path); without them
 //!   they are listed as skipped.
 //!
+//! # Positions and boundary speeds
+//!
+//! Joint ranges ([`Limit::JointPosition`]; [`Limits::from_problem`] adds the model's) are
+//! checked like the other limits; the planners do not impose them, so a violation means the
+//! path leaves a range. The joint speeds at the first and the last state are compared with
+//! those the boundary path speeds give ([`BoundarySpeeds`]; the report's `boundary`); a
+//! deviation above the tolerance, as a fraction of the joint's speed limit, fails the check.
+//! External samples need their `qdot` columns for it (one-sided differences at the ends are
+//! off by about `qddot dt / 2`).
+//!
 //! # Normalization
 //!
 //! For a value `v` with bounds `lo <= v <= hi`: utilization
 //! `max(0, 1 + max((v - hi) / |hi|, (lo - v) / |lo|))` (terms of infinite bounds left out; a row
 //! without finite bounds has utilization 0) and violation `max(0, utilization - 1)`. For
-//! symmetric limits this is `|v| / limit` and `max(0, |v| / limit - 1)`; 1 means at the limit. A
+//! symmetric limits this is `|v| / limit` and `max(0, |v| / limit - 1)`; 1 means at the limit.
+//! Joint positions are scaled by the half-width of their range (0 at its centre, 1 at an end). A
 //! zero bound is scaled by the other bound's magnitude (or 1 when both are zero). Torques under a
 //! torque-speed law are scaled by the static (stall) bounds, since the speed-dependent bound
 //! can be zero. Cartesian speed: `|v| / max_speed`. For the rows of a first-order canonical
@@ -69,10 +80,12 @@ mod settings;
 mod text;
 
 pub use engine::check_trajectory;
-pub use limits::{BoundedValue, Limit, LimitKind, Limits, SampledState, StateLimit};
+pub use limits::{
+    BoundarySpeeds, BoundedValue, Limit, LimitKind, Limits, SampledState, StateLimit,
+};
 pub use report::{
-    CheckReport, CheckSource, Derivative, Derivatives, Evaluated, Extreme, Figures, KindFigures,
-    LimitReport, Skipped, Worst,
+    BoundaryReport, CheckReport, CheckSource, Derivative, Derivatives, EndSpeed, Evaluated,
+    Extreme, Figures, KindFigures, LimitReport, Skipped, Worst,
 };
 pub use samples::{ExternalSamples, check_samples};
 pub use settings::{

@@ -95,8 +95,8 @@ pub struct LimitReport {
     pub samples: Option<Extreme>,
 }
 
-/// One number per limit kind (0 for kinds without limits; `canonical` and `grasp_force` only
-/// when present).
+/// One number per limit kind (0 for kinds without limits; `canonical`, `grasp_force` and
+/// `position` only when present).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct KindFigures {
     /// Joint velocity.
@@ -113,6 +113,10 @@ pub struct KindFigures {
     /// Grasp (internal) forces.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub grasp_force: Option<Real>,
+    /// Joint positions (fractions of each range's half-width beyond its centre; 1 = at an end
+    /// of the range).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<Real>,
 }
 
 impl KindFigures {
@@ -125,6 +129,7 @@ impl KindFigures {
             LimitKind::CartesianSpeed => self.cartesian_speed,
             LimitKind::Canonical => self.canonical.unwrap_or(0.0),
             LimitKind::GraspForce => self.grasp_force.unwrap_or(0.0),
+            LimitKind::Position => self.position.unwrap_or(0.0),
         }
     }
 
@@ -136,6 +141,7 @@ impl KindFigures {
             LimitKind::CartesianSpeed => &mut self.cartesian_speed,
             LimitKind::Canonical => self.canonical.get_or_insert(0.0),
             LimitKind::GraspForce => self.grasp_force.get_or_insert(0.0),
+            LimitKind::Position => self.position.get_or_insert(0.0),
         };
         *slot = slot.max(v);
     }
@@ -144,6 +150,16 @@ impl KindFigures {
     pub fn max(&self) -> Real {
         LimitKind::ALL
             .iter()
+            .map(|k| self.get(*k))
+            .fold(0.0, Real::max)
+    }
+
+    /// The largest figure over the kinds the planners impose (all but joint positions, which
+    /// the given path decides).
+    pub fn max_planned(&self) -> Real {
+        LimitKind::ALL
+            .iter()
+            .filter(|k| **k != LimitKind::Position)
             .map(|k| self.get(*k))
             .fold(0.0, Real::max)
     }
@@ -197,6 +213,34 @@ pub struct Skipped {
     pub reason: String,
 }
 
+/// The joint whose speed deviates most from the one the boundary asks for, at one end.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EndSpeed {
+    /// `|qdot_j - expected_j| / scale_j` (scale: the joint's speed limit, or 1 rad/s).
+    pub deviation: Real,
+    /// The joint's system index.
+    pub joint: usize,
+    /// Its name.
+    pub label: String,
+    /// Its speed in the motion (rad/s or m/s).
+    pub value: Real,
+    /// The speed the boundary asks for.
+    pub expected: Real,
+    /// Time of the state checked (s).
+    pub t: Real,
+}
+
+/// The joint speeds at the start and the end against those the boundary asks for.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BoundaryReport {
+    /// At the first state.
+    pub start: EndSpeed,
+    /// At the last state.
+    pub end: EndSpeed,
+    /// Both deviations within the tolerance.
+    pub ok: bool,
+}
+
 /// The checker's verdict; serializes to the JSON the CLI prints:
 /// `{"ok": .., "ok_at_gridpoints": .., "tolerance": .., "max_violation": {"velocity": ..,
 /// "acceleration": .., "torque": .., "cartesian_speed": ..}, "max_utilization": {..},
@@ -205,7 +249,7 @@ pub struct Skipped {
 /// "evaluated": {..}, "checked": [..], "skipped": [..], "limits": [..]}`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CheckReport {
-    /// No limit exceeded by more than `tolerance` anywhere.
+    /// No limit exceeded by more than `tolerance` anywhere, and the boundary speeds met.
     pub ok: bool,
     /// The same at the gridpoints only (trajectories; null for samples).
     pub ok_at_gridpoints: Option<bool>,
@@ -233,6 +277,9 @@ pub struct CheckReport {
     pub checked: Vec<LimitKind>,
     /// Limits that could not be checked.
     pub skipped: Vec<Skipped>,
+    /// The joint speeds at both ends against the boundary's (when the limits have one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<BoundaryReport>,
     /// Per limit row.
     pub limits: Vec<LimitReport>,
 }
@@ -248,6 +295,34 @@ impl CheckReport {
     /// The most utilized row of `kind` over everything evaluated.
     pub fn worst_of(&self, kind: LimitKind) -> Option<&LimitReport> {
         self.worst_by(kind, |l| l.worst)
+    }
+
+    /// The most utilized row over everything evaluated among the kinds the planners impose
+    /// (all but joint positions).
+    pub fn worst_planned(&self) -> Option<&LimitReport> {
+        LimitKind::ALL
+            .into_iter()
+            .filter(|k| *k != LimitKind::Position)
+            .filter_map(|k| self.worst_of(k))
+            .fold(None, |best: Option<&LimitReport>, l| match best {
+                Some(b) if utilization_of(b) >= utilization_of(l) => Some(b),
+                _ => Some(l),
+            })
+    }
+
+    /// The most utilized row at the gridpoints among the kinds the planners impose.
+    pub fn worst_at_gridpoints_planned(&self) -> Option<&LimitReport> {
+        LimitKind::ALL
+            .into_iter()
+            .filter(|k| *k != LimitKind::Position)
+            .filter_map(|k| self.worst_at_gridpoints(k))
+            .fold(None, |best: Option<&LimitReport>, l| {
+                let u = |r: &LimitReport| r.at_gridpoints.map_or(0.0, |e| e.utilization);
+                match best {
+                    Some(b) if u(b) >= u(l) => Some(b),
+                    _ => Some(l),
+                }
+            })
     }
 
     /// The most utilized row of `kind` at the gridpoints.
@@ -278,4 +353,8 @@ impl CheckReport {
             )
             .map(|(l, _)| l)
     }
+}
+
+fn utilization_of(l: &LimitReport) -> Real {
+    l.worst.map_or(0.0, |e| e.utilization)
 }

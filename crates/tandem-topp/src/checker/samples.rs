@@ -351,7 +351,20 @@ pub fn check_samples(
             dq: have_path.then_some(&dq[..]),
             ddq: have_path.then_some(&ddq[..]),
         };
+        if qdot_src == Derivative::Given {
+            if k == 0 {
+                engine.visit_end(0, &point);
+            }
+            if k + 1 == m {
+                engine.visit_end(1, &point);
+            }
+        }
         engine.visit(&point, |_| Some(Class::Sample))?;
+    }
+    if qdot_src != Derivative::Given {
+        // One-sided differences at the ends are off by about qddot dt / 2: no verdict on
+        // rest-to-rest from them.
+        engine.skip_ends("it needs the joint speeds (qdot columns) with the samples");
     }
     Ok(engine.report(
         settings,

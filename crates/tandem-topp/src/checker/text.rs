@@ -59,6 +59,21 @@ impl CheckReport {
             }
             out.push('\n');
         }
+        if let Some(b) = &self.boundary {
+            out.push_str(&format!(
+                "  {:<16} start and end speeds off the boundary's by {:.1e} and {:.1e} of the speed limit",
+                "boundary_speed", b.start.deviation, b.end.deviation
+            ));
+            for e in [&b.start, &b.end] {
+                if e.deviation > self.tolerance {
+                    out.push_str(&format!(
+                        "; {} moves at {:.6} instead of {:.6} at t = {:.4} s",
+                        e.label, e.value, e.expected, e.t
+                    ));
+                }
+            }
+            out.push('\n');
+        }
         for s in &self.skipped {
             out.push_str(&format!("  not checked: {} ({})\n", s.constraint, s.reason));
         }
