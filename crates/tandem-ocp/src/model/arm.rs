@@ -148,8 +148,9 @@ pub struct Arm {
     pub(crate) k: Vec<f64>,
     pub(crate) d: Vec<f64>,
     /// Point masses (hubs at joints 1..n, then the payload) with their masses (kg).
-    pub(crate) hub_mass: Vec<f64>,
     pub(crate) hub_inertia: Vec<f64>,
+    /// Masses (kg) of the points of [`Kinematics::pts`], in their order.
+    pub(crate) point_mass: Vec<f64>,
 }
 
 /// Positions of the mass-carrying points and angles of the rotary inertias at one `q`.
@@ -337,14 +338,16 @@ impl Arm {
         hub_inertia.resize(n, 0.0);
         hub_mass.push(spec.payload.mass);
         hub_inertia.push(spec.payload.inertia);
+        let mut point_mass: Vec<f64> = links.iter().flat_map(|l| l.m.iter().copied()).collect();
+        point_mass.extend_from_slice(&hub_mass);
         Ok(Self {
             spec,
             links,
             n_modes,
             k,
             d,
-            hub_mass,
             hub_inertia,
+            point_mass,
         })
     }
 
@@ -379,19 +382,14 @@ impl Arm {
         (j >= 1 && j <= l.modes).then(|| l.mode_offset + j - 1)
     }
 
-    /// Masses (kg) of the points in [`Kinematics::pts`] and inertias (kg m^2) of the angles.
-    pub(crate) fn point_masses(&self) -> Vec<f64> {
-        let mut m: Vec<f64> = self
-            .links
-            .iter()
-            .flat_map(|l| l.m.iter().copied())
-            .collect();
-        m.extend_from_slice(&self.hub_mass);
-        m
+    /// Masses (kg) of the points in [`Kinematics::pts`].
+    pub(crate) fn point_masses(&self) -> &[f64] {
+        &self.point_mass
     }
 
-    pub(crate) fn angle_inertias(&self) -> Vec<f64> {
-        self.hub_inertia.clone()
+    /// Inertias (kg m^2) turning with [`Kinematics::angles`].
+    pub(crate) fn angle_inertias(&self) -> &[f64] {
+        &self.hub_inertia
     }
 
     /// The positions of every mass-carrying point and the angles of the rotary inertias, at

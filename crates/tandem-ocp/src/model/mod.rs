@@ -44,6 +44,31 @@
 //! centre from the distributed mass alone; the base's own inertia is not modelled (its motion
 //! is prescribed, the base rows of `M` and `h` are the arm's reaction only); deflections are
 //! small but the kinematics keep them exactly as written above (no linearisation).
+//!
+//! # Example
+//!
+//! Korayem et al.'s arm (two 0.5 m, 3 kg links, `EI = 4 N m^2`, one simply supported mode
+//! each, a 1 kg payload) on a base whose point F runs from (1, 1) to (2, 1.5) m in 2 s:
+//!
+//! ```
+//! use tandem_ocp::model::*;
+//! let link = Link::flexible(0.5, 3.0, 4.0, 1, ModeFamily::SimplySupported);
+//! let arm = ArmSpec::new(vec![link.clone(), link]).with_payload(1.0, 0.0).build()?;
+//! let base = BaseMotion::new(BaseSpec::Path {
+//!     path: BasePath::Line { from: [1.0, 1.0], to: [2.0, 1.5] },
+//!     law: TimeLaw::Quintic { t0: 0.0, tf: 2.0 },
+//!     l0: 0.4,
+//!     heading0: 0.0,
+//! })?;
+//! assert!((base.state(2.0)?.position[2] - 0.4348).abs() < 1e-4);
+//! assert!((arm.modal_masses()[0] - 1.5).abs() < 1e-12);
+//! let sys = MobileArm::new(arm, base);
+//! // x = [th1, th2, e1, e2, rates], u = joint torques (N m).
+//! let x = [1.57, 2.09, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+//! let j = sys.state_jacobians(1.0, &x, &[1.0, -0.5])?;
+//! assert_eq!((j.dfdx.nrows(), j.dfdx.ncols(), j.dfdu.ncols()), (8, 8, 2));
+//! # Ok::<(), ModelError>(())
+//! ```
 
 mod arm;
 mod base;
