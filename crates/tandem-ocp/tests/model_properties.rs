@@ -9,8 +9,9 @@ use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tandem_ocp::model::{
-    Arm, ArmSpec, BaseMotion, BasePath, BaseSpec, Damping, JointAngles, Link, MassProfile,
-    MobileArm, ModeFamily, ModelError, PointMass, TimeLaw, cantilever_root, mode_shape,
+    Arm, ArmSpec, BaseMotion, BasePath, BaseSpec, Damping, JointAngles, Link, MassFunction,
+    MassProfile, MobileArm, ModeFamily, ModelError, PointMass, TimeLaw, cantilever_root,
+    mode_shape,
 };
 
 /// The arms the properties are checked on: n = 2 and 3, rigid and flexible, both families
@@ -480,4 +481,51 @@ fn base_heading_satisfies_the_rolling_constraint() {
     let e = (sampled.state(2.0).unwrap().position[2] - 0.434_797_532_386_936_1).abs();
     assert!(e < 1e-6, "sampled base heading at 2 s off by {e:e}");
     assert!(sampled.state(2.5).is_err());
+}
+
+#[test]
+fn mass_function_matches_its_samples() {
+    // A linear taper given as samples and as a function: the same integrals.
+    let l = 0.5;
+    let samples = MassProfile::Samples {
+        x: vec![0.0, 0.25, 0.5],
+        rho: vec![7.0, 5.0, 3.0],
+    };
+    let function = MassProfile::Function {
+        rho: MassFunction(std::sync::Arc::new(|x: f64| 7.0 - 8.0 * x)),
+        segments: 1,
+    };
+    let build = |mass: MassProfile| {
+        ArmSpec::new(vec![
+            Link::flexible(l, 1.0, 4.0, 2, ModeFamily::SimplySupported).with_mass_profile(mass),
+            Link::rigid(0.4, 2.0),
+        ])
+        .with_payload(0.5, 0.0)
+        .build()
+        .unwrap()
+    };
+    let (a, b) = (build(samples), build(function.clone()));
+    let q = [0.1, 0.2, 0.3, 0.7, -1.1, 0.01, -0.02];
+    let e = (a.mass_matrix(&q).unwrap() - b.mass_matrix(&q).unwrap()).amax();
+    assert!(e < 1e-13, "M differs by {e:e}");
+    let link = Link::rigid(l, 1.0).with_mass_profile(function);
+    assert!((link.total_mass() - 2.5).abs() < 1e-14);
+    // A function that goes negative or NaN is refused, naming where.
+    for f in [
+        MassFunction(std::sync::Arc::new(|x: f64| 1.0 - 4.0 * x)),
+        MassFunction(std::sync::Arc::new(
+            |x: f64| if x > 0.3 { f64::NAN } else { 1.0 },
+        )),
+    ] {
+        let e = ArmSpec::new(vec![Link::rigid(l, 1.0).with_mass_profile(
+            MassProfile::Function {
+                rho: f,
+                segments: 2,
+            },
+        )])
+        .build()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("links[1].mass.rho("), "{e}");
+    }
 }

@@ -218,17 +218,22 @@ impl Arm {
         for link in &spec.links {
             let points = spec.quadrature_points.unwrap_or(8 + 4 * link.modes());
             let (gx, gw) = gauss_legendre(points);
-            let breaks: Vec<f64> = match &link.mass {
-                super::link::MassProfile::Uniform { .. } => vec![0.0, link.length],
-                super::link::MassProfile::Samples { x, .. } => x.clone(),
-            };
+            let breaks = link.breaks();
             let (mut xs, mut ms) = (Vec::new(), Vec::new());
             for seg in breaks.windows(2) {
                 let (a, b) = (seg[0], seg[1]);
                 for (&u, &w) in gx.iter().zip(&gw) {
                     let x = 0.5 * (a + b) + 0.5 * (b - a) * u;
+                    let rho = link.rho(x);
+                    if !(rho.is_finite() && rho >= 0.0) {
+                        return Err(ModelError::BadValue {
+                            field: format!("links[{}].mass.rho({x})", links.len() + 1),
+                            value: rho,
+                            reason: "must be a finite mass per length >= 0 (kg/m)".into(),
+                        });
+                    }
                     xs.push(x);
-                    ms.push(0.5 * (b - a) * w * link.rho(x));
+                    ms.push(0.5 * (b - a) * w * rho);
                 }
             }
             let m = link.modes();

@@ -4,6 +4,24 @@
 use super::ModelError;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// A mass per unit length (kg/m) as a function of the abscissa (m).
+#[derive(Clone)]
+pub struct MassFunction(pub Arc<dyn Fn(f64) -> f64 + Send + Sync>);
+
+impl std::fmt::Debug for MassFunction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("MassFunction(..)")
+    }
+}
+
+impl PartialEq for MassFunction {
+    /// The same function object.
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
 
 /// The family of assumed mode shapes of a flexible link, `phi_j(x)` for `x` in `[0, L]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -36,6 +54,16 @@ pub enum MassProfile {
         x: Vec<f64>,
         /// Mass per unit length at each abscissa (kg/m), >= 0 with a positive integral.
         rho: Vec<f64>,
+    },
+    /// Mass per unit length (kg/m) given by a function on `[0, L]`, integrated by the
+    /// quadrature on `segments` equal pieces (>= 1; more where it has kinks). Not
+    /// serializable.
+    #[serde(skip)]
+    Function {
+        /// `rho(x)` (kg/m), finite and >= 0 on `[0, L]`.
+        rho: MassFunction,
+        /// Equal pieces the link is split into for the quadrature.
+        segments: usize,
     },
 }
 
@@ -112,6 +140,30 @@ impl Link {
                 .zip(rho.windows(2))
                 .map(|(x, r)| 0.5 * (x[1] - x[0]) * (r[0] + r[1]))
                 .sum(),
+            MassProfile::Function { rho, segments } => {
+                let (gx, gw) = gauss_legendre(16);
+                let h = self.length / (*segments).max(1) as f64;
+                (0..(*segments).max(1))
+                    .map(|k| {
+                        gx.iter()
+                            .zip(&gw)
+                            .map(|(u, w)| 0.5 * h * w * (rho.0)(h * (k as f64 + 0.5 + 0.5 * u)))
+                            .sum::<f64>()
+                    })
+                    .sum()
+            }
+        }
+    }
+
+    /// Where the quadrature splits the link (m, from 0 to L).
+    pub(crate) fn breaks(&self) -> Vec<f64> {
+        match &self.mass {
+            MassProfile::Uniform { .. } => vec![0.0, self.length],
+            MassProfile::Samples { x, .. } => x.clone(),
+            MassProfile::Function { segments, .. } => {
+                let n = (*segments).max(1);
+                (0..=n).map(|k| self.length * k as f64 / n as f64).collect()
+            }
         }
     }
 
@@ -176,6 +228,28 @@ impl Link {
                     return bad("mass", m, "the profile's total mass must be positive (kg)");
                 }
             }
+            MassProfile::Function { rho, segments } => {
+                if *segments == 0 {
+                    return Err(ModelError::BadInput(format!(
+                        "links[{i}].mass.segments is 0; the quadrature needs at least 1"
+                    )));
+                }
+                for k in 0..=64 {
+                    let x = self.length * k as f64 / 64.0;
+                    let r = (rho.0)(x);
+                    if !(r.is_finite() && r >= 0.0) {
+                        return bad(
+                            &format!("mass.rho({x})"),
+                            r,
+                            "must be a finite mass per length >= 0 (kg/m)",
+                        );
+                    }
+                }
+                let m = self.total_mass();
+                if m.is_nan() || m <= 0.0 {
+                    return bad("mass", m, "the profile's total mass must be positive (kg)");
+                }
+            }
         }
         if let Some(f) = &self.flex {
             if !(f.ei.is_finite() && f.ei > 0.0) {
@@ -215,6 +289,7 @@ impl Link {
                 let t = (x - xs[k]) / (xs[k + 1] - xs[k]);
                 rho[k] + t * (rho[k + 1] - rho[k])
             }
+            MassProfile::Function { rho, .. } => (rho.0)(x),
         }
     }
 

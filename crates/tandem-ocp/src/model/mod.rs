@@ -79,8 +79,8 @@ pub use arm::{Arm, ArmSpec, Damping, JointAngles, PointMass};
 pub use base::{BaseMotion, BasePath, BaseSpec, BaseState, TimeLaw};
 pub use dynamics::{MobileArm, StateJacobians};
 pub use link::{
-    Flexibility, Link, MAX_MODES, MassProfile, ModeFamily, cantilever_root, gauss_legendre,
-    mode_shape,
+    Flexibility, Link, MAX_MODES, MassFunction, MassProfile, ModeFamily, cantilever_root,
+    gauss_legendre, mode_shape,
 };
 
 /// Why a model could not be built or evaluated.
