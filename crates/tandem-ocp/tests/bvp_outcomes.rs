@@ -245,3 +245,33 @@ fn finite_difference_jacobian_agrees_with_exact() {
         assert!((0..size - 1).any(|r| exact[r * size + size - 1] != 0.0));
     }
 }
+
+/// `y' = 0` with the unsatisfiable `y(a)^2 + 1 = 0`.
+struct Unsatisfiable;
+
+impl BvpProblem for Unsatisfiable {
+    fn n(&self) -> usize {
+        1
+    }
+    fn f(&self, _t: f64, _y: &[f64], _p: &[f64], out: &mut [f64]) {
+        out[0] = 0.0;
+    }
+    fn bc(&self, ya: &[f64], _yb: &[f64], _p: &[f64], out: &mut [f64]) {
+        out[0] = ya[0] * ya[0] + 1.0;
+    }
+}
+
+#[test]
+fn unsatisfiable_boundary_condition_is_not_converged() {
+    let x = linspace(0.0, 1.0, 5);
+    let sol = solve_bvp(&Unsatisfiable, &x, &[0.7; 5], &[], &BvpSettings::default()).unwrap();
+    match sol.status {
+        BvpStatus::NotConverged {
+            max_bc_residual, ..
+        } => {
+            assert!(max_bc_residual >= 1.0);
+            assert_eq!(max_bc_residual, sol.max_bc_residual);
+        }
+        other => panic!("expected NotConverged, got {other:?}"),
+    }
+}

@@ -7,7 +7,7 @@
 //! midpoints (3-stage Lobatto IIIA collocation, 4th order); the collocation equations are solved
 //! by damped Newton on their sparse Jacobian (faer's sparse LU); the RMS residual of the
 //! interpolant is estimated on each interval and intervals above tolerance get one or two new
-//! nodes, up to a node limit. Tandem writes its own because no maintained Rust crate solves
+//! nodes, up to a node limit (nodes are never removed). Tandem writes its own because no maintained Rust crate solves
 //! collocation BVPs with unknown parameters; the optimal-control code supplies exact Jacobians
 //! through [`BvpProblem`], otherwise they are taken by finite differences.
 //!

@@ -51,8 +51,8 @@ pub trait BvpProblem {
 
     /// The matrix `S` (`n x n`, row-major) of a singular term `S y / (t - a)`, or `None`
     /// (default). With `S`, the solution must satisfy `S y(a) = 0` (the solver projects `y(a)`
-    /// onto it) and `y'(a) = (I - S)^+ f(a, y(a), p)`, as in Shampine's treatment of singular
-    /// BVPs.
+    /// onto it) and `y'(a) = (I - S)^+ f(a, y(a), p)` (Shampine, "Singular boundary value
+    /// problems for ODEs").
     fn singular_term(&self) -> Option<&[f64]> {
         None
     }
