@@ -5,49 +5,11 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use nalgebra::DMatrix;
+mod common;
+
+use common::DoubleIntegrator;
 use tandem_ocp::ocp::check::{CheckSettings, Samples, check_answer, simulate};
-use tandem_ocp::ocp::{
-    Boundary, ControlBounds, ControlSystem, OptimalControlProblem, QuadraticCost, Saturation,
-};
-
-struct DoubleIntegrator;
-
-impl ControlSystem for DoubleIntegrator {
-    fn state_len(&self) -> usize {
-        2
-    }
-    fn control_len(&self) -> usize {
-        1
-    }
-    fn dynamics(
-        &self,
-        _: f64,
-        x: &[f64],
-        u: &[f64],
-        out: &mut [f64],
-    ) -> tandem_ocp::ocp::Result<()> {
-        out[0] = x[1];
-        out[1] = u[0];
-        Ok(())
-    }
-    fn input_matrix(&self, _: f64, _: &[f64], g: &mut DMatrix<f64>) -> tandem_ocp::ocp::Result<()> {
-        g[(0, 0)] = 0.0;
-        g[(1, 0)] = 1.0;
-        Ok(())
-    }
-    fn state_jacobian(
-        &self,
-        _: f64,
-        _: &[f64],
-        _: &[f64],
-        fx: &mut DMatrix<f64>,
-    ) -> tandem_ocp::ocp::Result<()> {
-        fx.fill(0.0);
-        fx[(0, 1)] = 1.0;
-        Ok(())
-    }
-}
+use tandem_ocp::ocp::{Boundary, ControlBounds, OptimalControlProblem, QuadraticCost, Saturation};
 
 fn problem(bound: f64) -> OptimalControlProblem<DoubleIntegrator> {
     OptimalControlProblem {

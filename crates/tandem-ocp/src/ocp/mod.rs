@@ -23,6 +23,8 @@
 //!   transversality condition `lambda_i = 0` (no terminal cost). The result is a two-point
 //!   boundary value problem in `y = [x; lambda]` (length `2 nx`) with `2 nx` conditions.
 //!
+//! [`tpbvp::solve`] solves the TPBVP with [`crate::bvp`]'s collocation;
+//! [`tpbvp::solve_tightening`] reaches the exact clip through smooth ones.
 //! [`check::check_answer`] checks an answer independently of the solver that found it.
 //!
 //! For continuation, the clip can be replaced by a smooth one of width `epsilon`
@@ -32,6 +34,7 @@
 
 pub mod check;
 pub mod control;
+pub mod tpbvp;
 
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
