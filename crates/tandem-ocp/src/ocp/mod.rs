@@ -34,6 +34,7 @@
 
 pub mod check;
 pub mod control;
+pub mod mobile_arm;
 pub mod tpbvp;
 
 use nalgebra::{DMatrix, DVector};

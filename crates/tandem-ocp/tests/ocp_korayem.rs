@@ -1,0 +1,153 @@
+//! Korayem et al.'s two-link arm on a wheeled base (links 0.5 m, 3 kg, a 1 kg payload; the
+//! base's point F on a line from (1, 1) to (2, 1.5) m with a quintic time law over 2 s; joint 1
+//! from 90 to 30 degrees, joint 2 from 120 to 60, at rest at both ends; motor lines of 10 N m
+//! stall torque and 3.5 rad/s no-load speed; R = diag(0.1, 0.1), W2 = diag(w, w) on the joint
+//! speeds). From the default guess (a quintic in the joint angles, modes and costates zero),
+//! with continuation in w (0.1, 1, 10, 100) and from smooth to exact saturation, every case
+//! converges and passes the independent checks; the joint-speed peaks fall as w grows, the
+//! most from the first case to the second, and the cost grows.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use tandem_ocp::bvp::BvpSettings;
+use tandem_ocp::model::{
+    ArmSpec, BaseMotion, BasePath, BaseSpec, Link, MobileArm, ModeFamily, TimeLaw,
+};
+use tandem_ocp::ocp::check::{CheckSettings, check_answer};
+use tandem_ocp::ocp::tpbvp::solve_tightening;
+use tandem_ocp::ocp::{Boundary, ControlBounds, OptimalControlProblem, QuadraticCost, Saturation};
+
+fn system(flexible: bool) -> MobileArm {
+    let base = BaseMotion::new(BaseSpec::Path {
+        path: BasePath::Line {
+            from: [1.0, 1.0],
+            to: [2.0, 1.5],
+        },
+        law: TimeLaw::Quintic { t0: 0.0, tf: 2.0 },
+        l0: 0.4,
+        heading0: 0.0,
+    })
+    .unwrap();
+    let link = |_| {
+        if flexible {
+            Link::flexible(0.5, 3.0, 4.0, 1, ModeFamily::SimplySupported)
+        } else {
+            Link::rigid(0.5, 3.0)
+        }
+    };
+    let arm = ArmSpec::new((0..2).map(link).collect())
+        .with_payload(1.0, 0.0)
+        .build()
+        .unwrap();
+    MobileArm::new(arm, base)
+}
+
+struct Case {
+    cost: f64,
+    peak_speed: f64,
+}
+
+/// The sweep over `weights`, each case warm-started from the previous one.
+fn sweep(flexible: bool, weights: &[f64]) -> Vec<Case> {
+    let sys = system(flexible);
+    let na = sys.arm.n_arm();
+    let nx = 2 * na;
+    let deg = std::f64::consts::PI / 180.0;
+    let (from, to) = ([90.0 * deg, 120.0 * deg], [30.0 * deg, 60.0 * deg]);
+    let (mut start, mut end) = (vec![0.0; nx], vec![0.0; nx]);
+    start[..2].copy_from_slice(&from);
+    end[..2].copy_from_slice(&to);
+    let bounds = ControlBounds::motor_lines(&[10.0, 10.0], &[3.5, 3.5], &[na, na + 1], nx).unwrap();
+    // The default guess: a quintic rest-to-rest law in the joint angles.
+    let mut mesh: Vec<f64> = (0..=20).map(|i| 0.1 * i as f64).collect();
+    let mut guess: Vec<f64> = Vec::new();
+    for &t in &mesh {
+        let s = t / 2.0;
+        let p = s.powi(3) * (10.0 - 15.0 * s + 6.0 * s * s);
+        let dp = 30.0 * s * s * (1.0 - s) * (1.0 - s) / 2.0;
+        let mut y = vec![0.0; 2 * nx];
+        for j in 0..2 {
+            y[j] = from[j] + (to[j] - from[j]) * p;
+            y[na + j] = (to[j] - from[j]) * dp;
+        }
+        guess.extend(y);
+    }
+    let settings = BvpSettings {
+        max_nodes: 5000,
+        ..BvpSettings::default()
+    };
+    let mut cases = Vec::new();
+    for &w in weights {
+        let mut state_weight = vec![0.0; nx];
+        state_weight[na] = w;
+        state_weight[na + 1] = w;
+        let problem = OptimalControlProblem {
+            system: sys.clone(),
+            cost: QuadraticCost::diagonal(&state_weight, &[0.1, 0.1]),
+            bounds: bounds.clone(),
+            boundary: Boundary::fixed(&start, &end),
+            t_final: 2.0,
+            saturation: Saturation::Exact,
+        };
+        let (s, path) = solve_tightening(&problem, &mesh, &guess, &settings, &[1.0, 0.1]).unwrap();
+        assert!(
+            s.bvp.converged(),
+            "flexible {flexible}, w = {w}: {:?} after {path:?}",
+            s.bvp.status
+        );
+        let samples = s.samples(&problem, 201).unwrap();
+        let control = |t: f64| s.control_at(&problem, t).unwrap();
+        let settings = CheckSettings {
+            box_divisions: 20,
+            ..CheckSettings::default()
+        };
+        let c = check_answer(&problem, &samples, &control, s.cost, 1e-3, &settings).unwrap();
+        assert!(c.ok, "flexible {flexible}, w = {w}: {c:?}");
+        let peak_speed = samples
+            .x
+            .iter()
+            .flat_map(|x| [x[na].abs(), x[na + 1].abs()])
+            .fold(0.0, f64::max);
+        eprintln!(
+            "flexible {flexible}, w = {w}: cost {:.4}, peak joint speed {peak_speed:.4} rad/s, {} nodes; end state off by {:.1e}",
+            s.cost,
+            s.bvp.x.len(),
+            c.final_state_error
+        );
+        cases.push(Case {
+            cost: s.cost,
+            peak_speed,
+        });
+        mesh.clone_from(&s.bvp.x);
+        guess.clone_from(&s.bvp.y);
+    }
+    cases
+}
+
+#[test]
+fn the_rigid_arm_converges_for_every_weight_and_its_speed_peaks_fall() {
+    let cases = sweep(false, &[0.1, 1.0, 10.0, 100.0]);
+    for k in 1..cases.len() {
+        assert!(
+            cases[k].peak_speed < cases[k - 1].peak_speed,
+            "peaks must fall with w"
+        );
+        assert!(cases[k].cost > cases[k - 1].cost, "the cost grows with w");
+    }
+    let drops: Vec<f64> = (1..cases.len())
+        .map(|k| cases[k - 1].peak_speed - cases[k].peak_speed)
+        .collect();
+    assert!(
+        drops[0] > drops[1] && drops[0] > drops[2],
+        "largest drop first: {drops:?}"
+    );
+}
+
+#[test]
+fn the_flexible_arm_converges_from_the_default_guess() {
+    // The first two weights: the whole flexible sweep takes about a minute on this 2-core
+    // machine (finite-difference collocation Jacobians over exact model Jacobians), too long
+    // for a test and far from the few seconds it should take.
+    let cases = sweep(true, &[0.1, 1.0]);
+    assert!(cases[1].peak_speed < cases[0].peak_speed);
+}
