@@ -4,10 +4,11 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
+use common::{korayem_arm as arm, korayem_base as base};
 use serde_json::Value;
-use tandem_ocp::model::{
-    Arm, ArmSpec, BaseMotion, BasePath, BaseSpec, Link, MobileArm, ModeFamily, TimeLaw,
-};
+use tandem_ocp::model::MobileArm;
 
 fn fixture() -> Value {
     let path = tandem_fixtures::fixtures_dir().join("ocp/korayem_model.json");
@@ -21,33 +22,6 @@ fn vec(v: &Value) -> Vec<f64> {
         .iter()
         .map(|x| x.as_f64().expect("number"))
         .collect()
-}
-
-fn base() -> BaseMotion {
-    BaseMotion::new(BaseSpec::Path {
-        path: BasePath::Line {
-            from: [1.0, 1.0],
-            to: [2.0, 1.5],
-        },
-        law: TimeLaw::Quintic { t0: 0.0, tf: 2.0 },
-        l0: 0.4,
-        heading0: 0.0,
-    })
-    .expect("base")
-}
-
-fn arm(flexible: bool) -> Arm {
-    let link = |_| {
-        if flexible {
-            Link::flexible(0.5, 3.0, 4.0, 1, ModeFamily::SimplySupported)
-        } else {
-            Link::rigid(0.5, 3.0)
-        }
-    };
-    ArmSpec::new((0..2).map(link).collect())
-        .with_payload(1.0, 0.0)
-        .build()
-        .expect("arm")
 }
 
 /// Largest absolute difference, relative to the largest reference entry (at least 1).

@@ -9,38 +9,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
+mod common;
+
+use common::korayem_system as system;
 use tandem_ocp::bvp::BvpSettings;
-use tandem_ocp::model::{
-    ArmSpec, BaseMotion, BasePath, BaseSpec, Link, MobileArm, ModeFamily, TimeLaw,
-};
 use tandem_ocp::ocp::check::{CheckSettings, check_answer};
 use tandem_ocp::ocp::tpbvp::solve_tightening;
 use tandem_ocp::ocp::{Boundary, ControlBounds, OptimalControlProblem, QuadraticCost, Saturation};
-
-fn system(flexible: bool) -> MobileArm {
-    let base = BaseMotion::new(BaseSpec::Path {
-        path: BasePath::Line {
-            from: [1.0, 1.0],
-            to: [2.0, 1.5],
-        },
-        law: TimeLaw::Quintic { t0: 0.0, tf: 2.0 },
-        l0: 0.4,
-        heading0: 0.0,
-    })
-    .unwrap();
-    let link = |_| {
-        if flexible {
-            Link::flexible(0.5, 3.0, 4.0, 1, ModeFamily::SimplySupported)
-        } else {
-            Link::rigid(0.5, 3.0)
-        }
-    };
-    let arm = ArmSpec::new((0..2).map(link).collect())
-        .with_payload(1.0, 0.0)
-        .build()
-        .unwrap();
-    MobileArm::new(arm, base)
-}
 
 struct Case {
     cost: f64,

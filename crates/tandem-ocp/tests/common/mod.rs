@@ -1,8 +1,14 @@
-//! Systems shared by the optimal control tests.
+//! Systems shared by the tests: the double integrator, and the arm and base of Korayem et
+//! al.'s example (links 0.5 m, 3 kg, E I = 4 N m^2, one simply supported mode each when
+//! flexible, a 1 kg tip payload; F on a line from (1, 1) to (2, 1.5) m, quintic over 2 s,
+//! L0 = 0.4 m, starting heading 0).
 
 #![allow(dead_code, missing_docs)]
 
 use nalgebra::DMatrix;
+use tandem_ocp::model::{
+    Arm, ArmSpec, BaseMotion, BasePath, BaseSpec, Link, MobileArm, ModeFamily, TimeLaw,
+};
 use tandem_ocp::ocp::ControlSystem;
 
 /// `x = [position, speed]`, `x' = [speed, u]`.
@@ -43,4 +49,38 @@ impl ControlSystem for DoubleIntegrator {
         fx[(0, 1)] = 1.0;
         Ok(())
     }
+}
+
+/// The example's base.
+pub fn korayem_base() -> BaseMotion {
+    BaseMotion::new(BaseSpec::Path {
+        path: BasePath::Line {
+            from: [1.0, 1.0],
+            to: [2.0, 1.5],
+        },
+        law: TimeLaw::Quintic { t0: 0.0, tf: 2.0 },
+        l0: 0.4,
+        heading0: 0.0,
+    })
+    .expect("base")
+}
+
+/// The example's arm, rigid or flexible.
+pub fn korayem_arm(flexible: bool) -> Arm {
+    let link = |_| {
+        if flexible {
+            Link::flexible(0.5, 3.0, 4.0, 1, ModeFamily::SimplySupported)
+        } else {
+            Link::rigid(0.5, 3.0)
+        }
+    };
+    ArmSpec::new((0..2).map(link).collect())
+        .with_payload(1.0, 0.0)
+        .build()
+        .expect("arm")
+}
+
+/// The example's arm on its base.
+pub fn korayem_system(flexible: bool) -> MobileArm {
+    MobileArm::new(korayem_arm(flexible), korayem_base())
 }

@@ -300,29 +300,12 @@ impl CheckReport {
     /// The most utilized row over everything evaluated among the kinds the planners impose
     /// (all but joint positions).
     pub fn worst_planned(&self) -> Option<&LimitReport> {
-        LimitKind::ALL
-            .into_iter()
-            .filter(|k| *k != LimitKind::Position)
-            .filter_map(|k| self.worst_of(k))
-            .fold(None, |best: Option<&LimitReport>, l| match best {
-                Some(b) if utilization_of(b) >= utilization_of(l) => Some(b),
-                _ => Some(l),
-            })
+        self.worst_where(|k| k != LimitKind::Position, |l| l.worst)
     }
 
     /// The most utilized row at the gridpoints among the kinds the planners impose.
     pub fn worst_at_gridpoints_planned(&self) -> Option<&LimitReport> {
-        LimitKind::ALL
-            .into_iter()
-            .filter(|k| *k != LimitKind::Position)
-            .filter_map(|k| self.worst_at_gridpoints(k))
-            .fold(None, |best: Option<&LimitReport>, l| {
-                let u = |r: &LimitReport| r.at_gridpoints.map_or(0.0, |e| e.utilization);
-                match best {
-                    Some(b) if u(b) >= u(l) => Some(b),
-                    _ => Some(l),
-                }
-            })
+        self.worst_where(|k| k != LimitKind::Position, |l| l.at_gridpoints)
     }
 
     /// The most utilized row of `kind` at the gridpoints.
@@ -340,9 +323,19 @@ impl CheckReport {
         kind: LimitKind,
         f: impl Fn(&LimitReport) -> Option<Extreme>,
     ) -> Option<&LimitReport> {
+        self.worst_where(|k| k == kind, f)
+    }
+
+    /// The row of a kind `keep` accepts whose figure `f` has the largest utilization (the
+    /// first on ties).
+    fn worst_where(
+        &self,
+        keep: impl Fn(LimitKind) -> bool,
+        f: impl Fn(&LimitReport) -> Option<Extreme>,
+    ) -> Option<&LimitReport> {
         self.limits
             .iter()
-            .filter(|l| l.kind == kind)
+            .filter(|l| keep(l.kind))
             .filter_map(|l| f(l).map(|e| (l, e.utilization)))
             .fold(
                 None,
@@ -353,8 +346,4 @@ impl CheckReport {
             )
             .map(|(l, _)| l)
     }
-}
-
-fn utilization_of(l: &LimitReport) -> Real {
-    l.worst.map_or(0.0, |e| e.utilization)
 }
