@@ -12,9 +12,8 @@
 mod common;
 
 use common::korayem_system as system;
-use tandem_ocp::bvp::BvpSettings;
 use tandem_ocp::ocp::check::{CheckSettings, check_answer};
-use tandem_ocp::ocp::tpbvp::solve_tightening;
+use tandem_ocp::ocp::sweep::{ContinuationSettings, quintic_guess};
 use tandem_ocp::ocp::{Boundary, ControlBounds, OptimalControlProblem, QuadraticCost, Saturation};
 
 struct Case {
@@ -22,7 +21,7 @@ struct Case {
     peak_speed: f64,
 }
 
-/// The sweep over `weights`, each case warm-started from the previous one.
+/// The sweep over `weights` from the default guess with the library's continuation.
 fn sweep(flexible: bool, weights: &[f64]) -> Vec<Case> {
     let sys = system(flexible);
     let na = sys.arm.n_arm();
@@ -33,43 +32,37 @@ fn sweep(flexible: bool, weights: &[f64]) -> Vec<Case> {
     start[..2].copy_from_slice(&from);
     end[..2].copy_from_slice(&to);
     let bounds = ControlBounds::motor_lines(&[10.0, 10.0], &[3.5, 3.5], &[na, na + 1], nx).unwrap();
-    // The default guess: a quintic rest-to-rest law in the joint angles.
-    let mut mesh: Vec<f64> = (0..=20).map(|i| 0.1 * i as f64).collect();
-    let mut guess: Vec<f64> = Vec::new();
-    for &t in &mesh {
-        let s = t / 2.0;
-        let p = s.powi(3) * (10.0 - 15.0 * s + 6.0 * s * s);
-        let dp = 30.0 * s * s * (1.0 - s) * (1.0 - s) / 2.0;
-        let mut y = vec![0.0; 2 * nx];
-        for j in 0..2 {
-            y[j] = from[j] + (to[j] - from[j]) * p;
-            y[na + j] = (to[j] - from[j]) * dp;
-        }
-        guess.extend(y);
-    }
-    let settings = BvpSettings {
-        max_nodes: 5000,
-        ..BvpSettings::default()
-    };
-    let mut cases = Vec::new();
-    for &w in weights {
+    let make = |w: f64| {
         let mut state_weight = vec![0.0; nx];
         state_weight[na] = w;
         state_weight[na + 1] = w;
-        let problem = OptimalControlProblem {
+        OptimalControlProblem {
             system: sys.clone(),
             cost: QuadraticCost::diagonal(&state_weight, &[0.1, 0.1]),
             bounds: bounds.clone(),
             boundary: Boundary::fixed(&start, &end),
             t_final: 2.0,
             saturation: Saturation::Exact,
-        };
-        let (s, path) = solve_tightening(&problem, &mesh, &guess, &settings, &[1.0, 0.1]).unwrap();
+        }
+    };
+    let (mesh, guess) = quintic_guess(&make(weights[0]), na, 21);
+    let solved = tandem_ocp::ocp::sweep::sweep(
+        make,
+        weights,
+        &mesh,
+        &guess,
+        &ContinuationSettings::default(),
+    )
+    .unwrap();
+    let mut cases = Vec::new();
+    for case in solved {
+        let (w, s) = (case.weight, &case.solution);
         assert!(
-            s.bvp.converged(),
-            "flexible {flexible}, w = {w}: {:?} after {path:?}",
-            s.bvp.status
+            case.converged,
+            "flexible {flexible}, w = {w}: {:?} after {:?}",
+            s.bvp.status, case.path
         );
+        let problem = make(w);
         let samples = s.samples(&problem, 201).unwrap();
         let control = |t: f64| s.control_at(&problem, t).unwrap();
         let settings = CheckSettings {
@@ -84,17 +77,16 @@ fn sweep(flexible: bool, weights: &[f64]) -> Vec<Case> {
             .flat_map(|x| [x[na].abs(), x[na + 1].abs()])
             .fold(0.0, f64::max);
         eprintln!(
-            "flexible {flexible}, w = {w}: cost {:.4}, peak joint speed {peak_speed:.4} rad/s, {} nodes; end state off by {:.1e}",
+            "flexible {flexible}, w = {w}: cost {:.4}, peak joint speed {peak_speed:.4} rad/s, {} nodes, {} weights solved; end state off by {:.1e}",
             s.cost,
             s.bvp.x.len(),
+            case.path.len(),
             c.final_state_error
         );
         cases.push(Case {
             cost: s.cost,
             peak_speed,
         });
-        mesh.clone_from(&s.bvp.x);
-        guess.clone_from(&s.bvp.y);
     }
     cases
 }

@@ -25,6 +25,7 @@
 //!
 //! [`tpbvp::solve`] solves the TPBVP with [`crate::bvp`]'s collocation;
 //! [`tpbvp::solve_tightening`] reaches the exact clip through smooth ones.
+//! [`sweep::sweep`] runs a sweep of weights with the continuation a user needs.
 //! [`check::check_answer`] checks an answer independently of the solver that found it.
 //!
 //! For continuation, the clip can be replaced by a smooth one of width `epsilon`
@@ -35,6 +36,7 @@
 pub mod check;
 pub mod control;
 pub mod mobile_arm;
+pub mod sweep;
 pub mod tpbvp;
 
 use nalgebra::{DMatrix, DVector};
