@@ -27,11 +27,13 @@ mod check_cmd;
 mod coop_json;
 mod dynamics_cmd;
 mod plots;
+mod plots_ocp;
 mod progress;
 mod results;
 mod solve;
 mod solve_cmd;
 mod solve_coop;
+mod solve_ocp;
 mod solve_table;
 
 use clap::{Parser, Subcommand};

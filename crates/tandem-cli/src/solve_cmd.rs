@@ -14,6 +14,7 @@ use tandem_scenario::{Overrides, Scenario};
   tandem solve bench/problems/b2_panda_vat_tight.json --method ra --gridpoints 1000 --repeat 20 --json
   tandem solve scenarios/moon_ahmad_5_1.toml --method old --json     (cooperating arms)
   tandem solve scenarios/jouaneh_line_constant.toml                  (robot and table)
+  tandem solve scenarios/korayem_rigid.toml --json                   (optimal control)
 
 A scenario's results go to its output folder (default tandem-out/<name>/): trajectory.csv,
 profile.json, summary.json and the plots. Benchmark problems write results only with --out.
@@ -65,6 +66,7 @@ pub fn solve_file(
         Scenario::SingleArm(s) => solve_single_arm(s, &opts)?,
         Scenario::Coop(s) => crate::solve_coop::solve(s, &opts)?,
         Scenario::Table(s) => crate::solve_table::solve(s, &opts)?,
+        Scenario::Ocp(s) => crate::solve_ocp::solve(s, &opts)?,
         _ => {
             return Err(CliError::internal(
                 "a kind of scenario this program cannot solve",

@@ -37,7 +37,8 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use tandem_cli::{Exit, ExitKind};
 
-/// Gridpoints forced on every case that accepts `--gridpoints` (all but robot-and-table).
+/// Gridpoints forced on every case that accepts `--gridpoints` (all but robot-and-table and
+/// optimal control).
 const GRIDPOINTS: usize = 24;
 /// One case in this many also draws the plots.
 const PLOTS_EVERY: u64 = 8;
@@ -89,6 +90,35 @@ fn is_model_file(text: &str) -> bool {
         .any(|l| l.trim_start().starts_with("[[joint]]"))
 }
 
+/// An optimal-control scenario with less work per case: its first weight only, no payload
+/// search and a node limit of 400 (its sweep and search take seconds where other kinds of
+/// scenario take milliseconds on few gridpoints); other texts unchanged.
+fn lighter(text: String) -> String {
+    if !text.lines().any(|l| l.trim_start().starts_with("[[link]]")) {
+        return text;
+    }
+    let mut out = Vec::new();
+    let mut in_payload = false;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            in_payload = t.starts_with("[payload]");
+        }
+        if in_payload {
+            continue;
+        }
+        if let Some(rest) = t.strip_prefix("joint_speed_weight = [") {
+            let first = rest.split([',', ']']).next().unwrap_or("1.0").trim();
+            out.push(format!("joint_speed_weight = [{first}]"));
+        } else if t.starts_with("max_nodes = ") {
+            out.push("max_nodes = 400".to_string());
+        } else {
+            out.push(line.to_string());
+        }
+    }
+    out.join("\n") + "\n"
+}
+
 fn corpus() -> Vec<Seed> {
     let read = |rel: &str| std::fs::read_to_string(root().join(rel)).unwrap();
     let scenarios = list("scenarios", ".toml");
@@ -113,7 +143,7 @@ fn corpus() -> Vec<Seed> {
         .chain(&problems)
         .chain(&list("robots", ".urdf"))
     {
-        let text = read(rel);
+        let text = lighter(read(rel));
         let format = if rel.ends_with(".json") {
             Format::Json
         } else if rel.ends_with(".urdf") {
@@ -688,11 +718,11 @@ fn build_case(seeds: &[Seed], campaign: u64, number: u64, work: &Path) -> Case {
         "--out".into(),
         out.display().to_string(),
     ];
-    let table = seeds
-        .iter()
-        .find(|s| s.rel == runner)
-        .is_some_and(|s| s.text.contains("[split]") || s.text.contains("[table]"));
-    if !table {
+    // Robot-and-table and optimal-control scenarios have no grid to coarsen.
+    let gridless = seeds.iter().find(|s| s.rel == runner).is_some_and(|s| {
+        s.text.contains("[split]") || s.text.contains("[table]") || s.text.contains("[[link]]")
+    });
+    if !gridless {
         args.extend(["--gridpoints".into(), GRIDPOINTS.to_string()]);
     }
     if !number.is_multiple_of(PLOTS_EVERY) {

@@ -29,7 +29,9 @@
 //!
 //! A file is told apart by its sections ([`kind_of`]): `[object]`, `[[arm]]` or `[[grasp]]`
 //! make cooperating arms ([`coop::CoopFile`]), `[table]` or `[split]` a robot with a
-//! positioning table ([`table::TableFile`]), anything else one arm ([`arm::ArmFile`]). The
+//! positioning table ([`table::TableFile`]), `[[link]]`, `[base]` or `[motors]` an arm on a
+//! mobile base moved by optimal control ([`ocp::OcpFile`]), anything else one arm
+//! ([`arm::ArmFile`]). The
 //! sections they share are declared once ([`sections`]): `[robot]`, `[path]` (with one blend
 //! schema, [`sections::BlendSpec`]), `[limits]`, `[boundary]`, `[planner]` (generic over the
 //! kind's planner names, [`methods`]) and `[output]`; a section holds the fields of every kind
@@ -54,6 +56,7 @@ pub mod arm;
 pub mod coop;
 mod error;
 pub mod methods;
+pub mod ocp;
 pub mod plan;
 pub mod sections;
 mod source;
@@ -77,22 +80,19 @@ pub enum ScenarioKind {
     Cooperative,
     /// `[table]` / `[split]`: a robot and a positioning table.
     RobotAndTable,
+    /// `[[link]]` / `[base]` / `[motors]`: optimal control of an arm on a mobile base.
+    OptimalControl,
 }
 
 /// The kind of a scenario from its top-level sections (single arm when the text does not
 /// parse: the single-arm reader then reports the error with its position).
 pub fn kind_of(text: &str) -> ScenarioKind {
+    let has = |t: &toml::Table, keys: &[&str]| keys.iter().any(|k| t.contains_key(*k));
     match toml::from_str::<toml::Table>(text) {
-        Ok(t)
-            if ["object", "arm", "grasp"]
-                .iter()
-                .any(|k| t.contains_key(*k)) =>
-        {
-            ScenarioKind::Cooperative
-        }
-        Ok(t) if ["table", "split"].iter().any(|k| t.contains_key(*k)) => {
-            ScenarioKind::RobotAndTable
-        }
+        // First: an arm on a mobile base has an `[arm]` table, as cooperating arms have.
+        Ok(t) if has(&t, &["link", "base", "motors"]) => ScenarioKind::OptimalControl,
+        Ok(t) if has(&t, &["object", "arm", "grasp"]) => ScenarioKind::Cooperative,
+        Ok(t) if has(&t, &["table", "split"]) => ScenarioKind::RobotAndTable,
         _ => ScenarioKind::SingleArm,
     }
 }
@@ -113,6 +113,8 @@ pub enum Spec {
     Coop(Box<coop::CoopFile>),
     /// A robot and a positioning table.
     Table(Box<table::TableFile>),
+    /// Optimal control of an arm on a mobile base.
+    Ocp(Box<ocp::OcpFile>),
 }
 
 /// A scenario file, read and parsed.
@@ -136,6 +138,7 @@ impl ScenarioFile {
         let spec = match kind_of(&source.text) {
             ScenarioKind::Cooperative => Spec::Coop(Box::new(source.parse()?)),
             ScenarioKind::RobotAndTable => Spec::Table(Box::new(source.parse()?)),
+            ScenarioKind::OptimalControl => Spec::Ocp(Box::new(source.parse()?)),
             ScenarioKind::SingleArm => Spec::SingleArm(Box::new(source.parse()?)),
         };
         Ok(Self { source, spec })
@@ -148,6 +151,7 @@ impl ScenarioFile {
             Spec::SingleArm(f) => Scenario::SingleArm(Box::new(f.build(s, over)?)),
             Spec::Coop(f) => Scenario::Coop(Box::new(f.build(s, over)?)),
             Spec::Table(f) => Scenario::Table(Box::new(f.build(s, over)?)),
+            Spec::Ocp(f) => Scenario::Ocp(Box::new(f.build(s, over)?)),
         })
     }
 }
@@ -161,6 +165,8 @@ pub enum Scenario {
     Coop(Box<coop::CoopScenario>),
     /// A robot and a positioning table.
     Table(Box<table::TableScenario>),
+    /// Optimal control of an arm on a mobile base.
+    Ocp(Box<ocp::OcpScenario>),
 }
 
 /// What [`Scenario::plan`] found, per kind.
@@ -172,6 +178,8 @@ pub enum Plan {
     Coop(tandem_coop::CoopPlan),
     /// Every search of the robot-and-table study.
     Table(Box<tandem_table::Report>),
+    /// Every case of the optimal-control sweep.
+    Ocp(Vec<tandem_ocp::ocp::study::CaseReport>),
 }
 
 impl Scenario {
@@ -207,6 +215,7 @@ impl Scenario {
             Scenario::SingleArm(s) => &s.name,
             Scenario::Coop(s) => &s.name,
             Scenario::Table(s) => &s.name,
+            Scenario::Ocp(s) => &s.name,
         }
     }
 
@@ -216,6 +225,7 @@ impl Scenario {
             Scenario::SingleArm(s) => &s.output,
             Scenario::Coop(s) => &s.output,
             Scenario::Table(s) => &s.output,
+            Scenario::Ocp(s) => &s.output,
         }
     }
 
@@ -237,6 +247,11 @@ impl Scenario {
             }
             Scenario::Coop(s) => Plan::Coop(s.plan()?),
             Scenario::Table(s) => Plan::Table(Box::new(s.run(&tandem_table::no_progress)?)),
+            Scenario::Ocp(s) => Plan::Ocp(
+                s.task
+                    .solve(&mut |_, _| {})
+                    .map_err(|e| ScenarioError::input(format!("{}: {e}", s.name)))?,
+            ),
         })
     }
 }

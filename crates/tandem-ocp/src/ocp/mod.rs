@@ -25,7 +25,8 @@
 //!
 //! [`tpbvp::solve`] solves the TPBVP with [`crate::bvp`]'s collocation;
 //! [`tpbvp::solve_tightening`] reaches the exact clip through smooth ones.
-//! [`sweep::sweep`] runs a sweep of weights with the continuation a user needs.
+//! [`sweep::sweep`] runs a sweep of weights with the continuation a user needs; [`study`]
+//! plans an arm on its base that way, checks each case and finds the largest payload.
 //! [`check::check_answer`] checks an answer independently of the solver that found it.
 //!
 //! For continuation, the clip can be replaced by a smooth one of width `epsilon`
@@ -36,6 +37,7 @@
 pub mod check;
 pub mod control;
 pub mod mobile_arm;
+pub mod study;
 pub mod sweep;
 pub mod tpbvp;
 

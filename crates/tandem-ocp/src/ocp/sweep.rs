@@ -130,6 +130,23 @@ where
     S: ControlSystem + Clone,
     F: Fn(f64) -> OptimalControlProblem<S>,
 {
+    sweep_with_progress(make, weights, mesh, guess, settings, &mut |_, _| {})
+}
+
+/// [`sweep`], calling `progress(k, case)` as case `k` (from 0) is done (for a progress
+/// display).
+pub fn sweep_with_progress<S, F>(
+    make: F,
+    weights: &[f64],
+    mesh: &[f64],
+    guess: &[f64],
+    settings: &ContinuationSettings,
+    progress: &mut dyn FnMut(usize, &SweepCase),
+) -> Result<Vec<SweepCase>>
+where
+    S: ControlSystem + Clone,
+    F: Fn(f64) -> OptimalControlProblem<S>,
+{
     let (mut mesh, mut guess) = (mesh.to_vec(), guess.to_vec());
     let mut last_weight: Option<f64> = None;
     let mut cases = Vec::with_capacity(weights.len());
@@ -169,12 +186,14 @@ where
             inserted += 1;
             targets.push(intermediate(last_weight, target));
         };
-        cases.push(SweepCase {
+        let case = SweepCase {
             weight,
             converged,
             solution,
             path,
-        });
+        };
+        progress(cases.len(), &case);
+        cases.push(case);
     }
     Ok(cases)
 }
