@@ -104,6 +104,15 @@ impl SystemLimits {
                     path: None,
                 }
             }
+            Scenario::Ocp(o) => {
+                return Err(CliError::input(format!(
+                    "tandem check: {} is an optimal-control scenario, whose answers `tandem \
+                     solve` checks itself (simulation, bounds, minimum condition, cost: the \
+                     `check` of its JSON); tandem check reads joint trajectories of the \
+                     path-following kinds",
+                    o.name
+                )));
+            }
             _ => {
                 return Err(CliError::input(
                     "tandem check: a scenario kind it cannot check",

@@ -29,12 +29,11 @@ pub fn solve(scenario: &OcpScenario, opts: &SolveOptions) -> Result<Solved, CliE
     let task = &scenario.task;
     let weights = &task.joint_speed_weights;
     let bar = crate::progress::bar(opts.progress, weights.len() as u64, "cases");
-    let started = Instant::now();
-    let cases = task
-        .solve(&mut |k, _| bar.set_position(k as u64 + 1))
+    let (cases, timing) = task
+        .solve_timed(&mut |k, _| bar.set_position(k as u64 + 1))
         .map_err(|e| CliError::input(format!("{}: {e}", scenario.name)))?;
     bar.finish_and_clear();
-    let sweep_ms = started.elapsed().as_secs_f64() * 1e3;
+    let sweep_ms = timing.sweep_ms;
     let payload_started = Instant::now();
     let payload = match &scenario.payload {
         Some(search) if cases.iter().all(case_ok) => {
@@ -86,7 +85,7 @@ pub fn solve(scenario: &OcpScenario, opts: &SolveOptions) -> Result<Solved, CliE
             "tolerance": task.check_tolerance,
             "cases": cases.iter().map(|c| json!(c.check)).collect::<Vec<_>>(),
         },
-        "timing": { "solve_ms": sweep_ms, "payload_ms": payload_ms },
+        "timing": { "solve_ms": sweep_ms, "check_ms": timing.check_ms, "payload_ms": payload_ms },
     });
     if let Some(p) = &payload {
         value["payload"] = json!(p);
@@ -122,11 +121,12 @@ pub fn solve(scenario: &OcpScenario, opts: &SolveOptions) -> Result<Solved, CliE
     let mut summary = String::new();
     let _ = writeln!(
         summary,
-        "{}: {} cases of the joint-speed weight, t_f = {} s ({:.0} ms)",
+        "{}: {} cases of the joint-speed weight, t_f = {} s (solved in {:.0} ms, checked in {:.0} ms)",
         scenario.name,
         cases.len(),
         task.t_final,
-        sweep_ms
+        sweep_ms,
+        timing.check_ms
     );
     for (k, c) in cases.iter().enumerate() {
         let f = &c.figures;
@@ -137,7 +137,7 @@ pub fn solve(scenario: &OcpScenario, opts: &SolveOptions) -> Result<Solved, CliE
         let _ = writeln!(
             summary,
             "  case {} w = {:<6} cost {:>9.4}  joint speed [{:+.3}, {:+.3}] rad/s  |u| max {}  \
-             nodes {}  {verdict}",
+             nodes {}\n    {verdict}",
             k + 1,
             f.weight,
             f.cost,

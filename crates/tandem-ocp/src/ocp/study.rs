@@ -124,6 +124,15 @@ pub struct CaseReport {
     pub solution: OcpSolution,
 }
 
+/// Wall-clock times of [`ArmTask::solve_timed`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StudyTiming {
+    /// The sweep: every collocation solve of every case (ms).
+    pub sweep_ms: f64,
+    /// Sampling and checking the cases (ms).
+    pub check_ms: f64,
+}
+
 /// One probe of [`ArmTask::max_payload`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PayloadProbe {
@@ -210,7 +219,16 @@ impl ArmTask {
     /// Solves every case of the sweep from the default guess with the continuation, checks
     /// each converged case, and calls `progress(k, weight)` as case `k` is done.
     pub fn solve(&self, progress: &mut dyn FnMut(usize, f64)) -> Result<Vec<CaseReport>> {
+        Ok(self.solve_timed(progress)?.0)
+    }
+
+    /// [`ArmTask::solve`] with the wall-clock time of the sweep and of the checks.
+    pub fn solve_timed(
+        &self,
+        progress: &mut dyn FnMut(usize, f64),
+    ) -> Result<(Vec<CaseReport>, StudyTiming)> {
         self.validate()?;
+        let started = std::time::Instant::now();
         let first = self.joint_speed_weights.first().copied().unwrap_or(0.0);
         let na = self.system.arm.n_arm();
         let (mesh, guess) = quintic_guess(&self.problem(first), na, self.guess_nodes);
@@ -222,7 +240,17 @@ impl ArmTask {
             &self.continuation,
             &mut |k, c: &SweepCase| progress(k, c.weight),
         )?;
-        cases.into_iter().map(|c| self.report(c)).collect()
+        let sweep_ms = started.elapsed().as_secs_f64() * 1e3;
+        let started = std::time::Instant::now();
+        let reports = cases
+            .into_iter()
+            .map(|c| self.report(c))
+            .collect::<Result<Vec<_>>>()?;
+        let timing = StudyTiming {
+            sweep_ms,
+            check_ms: started.elapsed().as_secs_f64() * 1e3,
+        };
+        Ok((reports, timing))
     }
 
     fn report(&self, case: SweepCase) -> Result<CaseReport> {
