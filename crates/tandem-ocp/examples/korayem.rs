@@ -9,7 +9,7 @@ use tandem_ocp::model::{
     ArmSpec, BaseMotion, BasePath, BaseSpec, Link, MobileArm, ModeFamily, TimeLaw,
 };
 use tandem_ocp::ocp::check::CheckSettings;
-use tandem_ocp::ocp::study::ArmTask;
+use tandem_ocp::ocp::study::{ArmTask, RigidStart};
 use tandem_ocp::ocp::sweep::ContinuationSettings;
 use tandem_ocp::ocp::{Boundary, ControlBounds};
 
@@ -47,6 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         joint_speed_weights: vec![0.1, 1.0, 10.0, 100.0],
         continuation: ContinuationSettings::default(),
         guess_nodes: 21,
+        rigid_start: RigidStart::Fallback,
         samples: 401,
         check_tolerance: 1e-3,
         check: CheckSettings {

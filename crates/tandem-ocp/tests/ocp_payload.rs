@@ -8,7 +8,7 @@
 mod common;
 
 use tandem_ocp::ocp::check::CheckSettings;
-use tandem_ocp::ocp::study::{ArmTask, PayloadSearch};
+use tandem_ocp::ocp::study::{ArmTask, PayloadSearch, RigidStart};
 use tandem_ocp::ocp::sweep::ContinuationSettings;
 use tandem_ocp::ocp::{Boundary, ControlBounds};
 
@@ -29,6 +29,7 @@ fn task() -> ArmTask {
         joint_speed_weights: vec![1.0],
         continuation: ContinuationSettings::default(),
         guess_nodes: 21,
+        rigid_start: RigidStart::Fallback,
         samples: 201,
         check_tolerance: 1e-3,
         check: CheckSettings {

@@ -14,7 +14,7 @@ use tandem_ocp::model::{
     PointMass, TimeLaw,
 };
 use tandem_ocp::ocp::check::CheckSettings;
-use tandem_ocp::ocp::study::{ArmTask, PayloadSearch};
+use tandem_ocp::ocp::study::{ArmTask, PayloadSearch, RigidStart};
 use tandem_ocp::ocp::sweep::ContinuationSettings;
 use tandem_ocp::ocp::{Boundary, ControlBounds, EndCondition};
 use toml::Spanned;
@@ -183,6 +183,9 @@ pub struct SolverSection {
     pub samples: Option<usize>,
     /// Tolerance of the independent checks (default 1e-3).
     pub check_tolerance: Option<f64>,
+    /// When flexible links start from the rigid arm's answer: `"fallback"` (default: when the
+    /// first case does not converge from the default guess), `"always"` or `"never"`.
+    pub rigid_start: Option<Spanned<String>>,
 }
 
 /// `[payload]`: the largest payload search.
@@ -311,6 +314,19 @@ impl OcpFile {
         let joint_angle_weight = cost.joint_angle_weight.unwrap_or(0.0);
         non_negative(source, "cost.joint_angle_weight", joint_angle_weight, "")?;
         let (continuation, guess_nodes, samples, check_tolerance) = self.solver(source)?;
+        let rigid_start = match &self.solver.rigid_start {
+            None => RigidStart::Fallback,
+            Some(v) => match keyword(
+                source,
+                "solver.rigid_start",
+                v,
+                &["fallback", "always", "never"],
+            )? {
+                "always" => RigidStart::Always,
+                "never" => RigidStart::Never,
+                _ => RigidStart::Fallback,
+            },
+        };
         let task = ArmTask {
             system: MobileArm::new(arm, base),
             bounds,
@@ -321,6 +337,7 @@ impl OcpFile {
             joint_speed_weights: cost.joint_speed_weight.clone(),
             continuation,
             guess_nodes,
+            rigid_start,
             samples,
             check_tolerance,
             check: CheckSettings {

@@ -41,12 +41,28 @@ pub struct ArmTask {
     pub continuation: ContinuationSettings,
     /// Nodes of the default guess's mesh (at least 2).
     pub guess_nodes: usize,
+    /// When a flexible arm starts from its rigid counterpart's answer.
+    pub rigid_start: RigidStart,
     /// Samples of each case's trajectory (at least 2; uniform in time).
     pub samples: usize,
     /// Tolerance of the independent checks (end-state error, bounds, minimum condition, cost).
     pub check_tolerance: f64,
     /// Settings of the checks.
     pub check: CheckSettings,
+}
+
+/// When the sweep of an arm with flexible links starts from the answer of the same arm with
+/// rigid links (the continuation from rigid to flexible).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RigidStart {
+    /// Only when the first case does not converge from the default guess (default).
+    #[default]
+    Fallback,
+    /// Always.
+    Always,
+    /// Never.
+    Never,
 }
 
 /// How a case's solver run ended.
@@ -231,15 +247,31 @@ impl ArmTask {
         let started = std::time::Instant::now();
         let first = self.joint_speed_weights.first().copied().unwrap_or(0.0);
         let na = self.system.arm.n_arm();
-        let (mesh, guess) = quintic_guess(&self.problem(first), na, self.guess_nodes);
-        let cases = sweep_with_progress(
-            |w| self.problem(w),
-            &self.joint_speed_weights,
-            &mesh,
-            &guess,
-            &self.continuation,
-            &mut |k, c: &SweepCase| progress(k, c.weight),
-        )?;
+        let flexible = self.system.arm.n_modes() > 0;
+        let mut run = |mesh: &[f64], guess: &[f64]| {
+            sweep_with_progress(
+                |w| self.problem(w),
+                &self.joint_speed_weights,
+                mesh,
+                guess,
+                &self.continuation,
+                &mut |k, c: &SweepCase| progress(k, c.weight),
+            )
+        };
+        let cases = if flexible && self.rigid_start == RigidStart::Always {
+            let (mesh, guess) = self.start_from_rigid(first)?;
+            run(&mesh, &guess)?
+        } else {
+            let (mesh, guess) = quintic_guess(&self.problem(first), na, self.guess_nodes);
+            let cases = run(&mesh, &guess)?;
+            let first_failed = cases.first().is_some_and(|c| !c.converged);
+            if flexible && first_failed && self.rigid_start == RigidStart::Fallback {
+                let (mesh, guess) = self.start_from_rigid(first)?;
+                run(&mesh, &guess)?
+            } else {
+                cases
+            }
+        };
         let sweep_ms = started.elapsed().as_secs_f64() * 1e3;
         let started = std::time::Instant::now();
         let reports = cases
@@ -382,6 +414,83 @@ impl ArmTask {
                 max_residual: s.bvp.rms_residuals.iter().copied().fold(0.0, f64::max),
             },
         }
+    }
+
+    /// The same task with every link rigid.
+    fn rigid(&self) -> Result<ArmTask> {
+        let mut spec = self.system.arm.spec().clone();
+        for link in &mut spec.links {
+            link.flex = None;
+        }
+        let arm = spec.build().map_err(model_error)?;
+        let na = arm.n_arm();
+        let mut task = self.clone();
+        let keep = |side: &[super::EndCondition]| {
+            let n = self.system.arm.n_links();
+            let na_old = self.system.arm.n_arm();
+            let mut out = vec![super::EndCondition::Fixed(0.0); 2 * na];
+            out[..n].copy_from_slice(&side[..n]);
+            out[na..na + n].copy_from_slice(&side[na_old..na_old + n]);
+            out
+        };
+        task.boundary = Boundary {
+            start: keep(&self.boundary.start),
+            end: keep(&self.boundary.end),
+        };
+        let index: Vec<usize> = (0..arm.n_links()).map(|j| na + j).collect();
+        task.bounds = self.bounds_on(&index, 2 * na);
+        task.system = MobileArm::new(arm, self.system.base.clone());
+        Ok(task)
+    }
+
+    /// The control bounds with their speed slopes moved to the state columns `speed_index`
+    /// (per joint) of a state of length `nx`.
+    fn bounds_on(&self, speed_index: &[usize], nx: usize) -> ControlBounds {
+        let na = self.system.arm.n_arm();
+        let mut b = self.bounds.clone();
+        let mut slope = nalgebra::DMatrix::zeros(b.lower.len(), nx);
+        for (i, &k) in speed_index.iter().enumerate() {
+            slope[(i, k)] = self.bounds.slope[(i, na + i)];
+        }
+        b.slope = slope;
+        b
+    }
+
+    /// The continuation from rigid to flexible: the rigid arm's answer at weight `w` (from the
+    /// default guess), lifted to this arm with zero modes, modal rates and modal costates (the
+    /// limit of infinite stiffness). Returns the mesh and `y` to start this arm's sweep from.
+    /// (Steps through stiffer links first, tried with `E I` times 100 and 10, reached the same
+    /// answer but refined the mesh to ten times the nodes for the faster modes, and kept
+    /// them.)
+    fn start_from_rigid(&self, w: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+        let rigid = self.rigid()?;
+        let n = self.system.arm.n_links();
+        let (mesh, guess) = quintic_guess(&rigid.problem(w), n, self.guess_nodes);
+        let cases = super::sweep::sweep(
+            |w| rigid.problem(w),
+            &[w],
+            &mesh,
+            &guess,
+            &self.continuation,
+        )?;
+        let solved = cases.into_iter().next().filter(|c| c.converged).ok_or_else(|| {
+            OcpError::BadInput(format!(
+                "the continuation from rigid to flexible: the rigid arm does not converge at w = {w}"
+            ))
+        })?;
+        let na = self.system.arm.n_arm();
+        let (mesh, mut y) = (solved.solution.bvp.x.clone(), Vec::new());
+        for node in solved.solution.bvp.y.chunks(4 * n) {
+            let mut lifted = vec![0.0; 4 * na];
+            for j in 0..n {
+                lifted[j] = node[j];
+                lifted[na + j] = node[n + j];
+                lifted[2 * na + j] = node[2 * n + j];
+                lifted[3 * na + j] = node[3 * n + j];
+            }
+            y.extend(lifted);
+        }
+        Ok((mesh, y))
     }
 
     /// The same task with the payload's mass replaced (kg).
