@@ -76,7 +76,7 @@ pub fn solve(scenario: &OcpScenario, opts: &SolveOptions) -> Result<Solved, CliE
     let mut value = json!({
         "scenario": scenario.name,
         "kind": "optimal_control",
-        "status": if failure.is_none() { "solved" } else { "infeasible" },
+        "status": if failure.is_none() { "optimal" } else { "infeasible" },
         "method": METHOD,
         "t_final": task.t_final,
         "cases": cases.iter().map(case_json).collect::<Vec<_>>(),

@@ -91,7 +91,7 @@ fn is_model_file(text: &str) -> bool {
 }
 
 /// An optimal-control scenario with less work per case: its first weight only, no payload
-/// search and a node limit of 400 (its sweep and search take seconds where other kinds of
+/// search, a node limit of 400 and 41 checked samples (its sweep and search take seconds where other kinds of
 /// scenario take milliseconds on few gridpoints); other texts unchanged.
 fn lighter(text: String) -> String {
     if !text.lines().any(|l| l.trim_start().starts_with("[[link]]")) {
@@ -112,6 +112,7 @@ fn lighter(text: String) -> String {
             out.push(format!("joint_speed_weight = [{first}]"));
         } else if t.starts_with("max_nodes = ") {
             out.push("max_nodes = 400".to_string());
+            out.push("samples = 41".to_string());
         } else {
             out.push(line.to_string());
         }

@@ -34,7 +34,7 @@ fn the_rigid_sweep_solves_every_case_and_shows_the_papers_trends() {
     ]);
     assert_eq!(code, 0, "{stderr}");
     let v = json(&stdout);
-    assert_eq!(v["status"], "solved");
+    assert_eq!(v["status"], "optimal");
     assert_eq!(v["check"]["ok"], true);
     assert!(v["timing"]["solve_ms"].as_f64().unwrap() > 0.0);
     let cases = v["cases"].as_array().unwrap();

@@ -7,36 +7,10 @@
 
 mod common;
 
-use tandem_ocp::ocp::check::CheckSettings;
 use tandem_ocp::ocp::study::{ArmTask, PayloadSearch, RigidStart};
-use tandem_ocp::ocp::sweep::ContinuationSettings;
-use tandem_ocp::ocp::{Boundary, ControlBounds};
 
 fn task() -> ArmTask {
-    let system = common::korayem_system(false);
-    let na = system.arm.n_arm();
-    let (mut start, mut end) = (vec![0.0; 2 * na], vec![0.0; 2 * na]);
-    start[..2].copy_from_slice(&[90f64.to_radians(), 120f64.to_radians()]);
-    end[..2].copy_from_slice(&[30f64.to_radians(), 60f64.to_radians()]);
-    ArmTask {
-        bounds: ControlBounds::motor_lines(&[10.0, 10.0], &[3.5, 3.5], &[na, na + 1], 2 * na)
-            .unwrap(),
-        boundary: Boundary::fixed(&start, &end),
-        system,
-        t_final: 2.0,
-        control_weight: vec![0.1, 0.1],
-        joint_angle_weight: 0.0,
-        joint_speed_weights: vec![1.0],
-        continuation: ContinuationSettings::default(),
-        guess_nodes: 21,
-        rigid_start: RigidStart::Fallback,
-        samples: 201,
-        check_tolerance: 1e-3,
-        check: CheckSettings {
-            box_divisions: 20,
-            ..CheckSettings::default()
-        },
-    }
+    common::korayem_task(false, &[1.0], RigidStart::Fallback)
 }
 
 #[test]

@@ -9,7 +9,10 @@ use nalgebra::DMatrix;
 use tandem_ocp::model::{
     Arm, ArmSpec, BaseMotion, BasePath, BaseSpec, Link, MobileArm, ModeFamily, TimeLaw,
 };
-use tandem_ocp::ocp::ControlSystem;
+use tandem_ocp::ocp::check::CheckSettings;
+use tandem_ocp::ocp::study::{ArmTask, RigidStart};
+use tandem_ocp::ocp::sweep::ContinuationSettings;
+use tandem_ocp::ocp::{Boundary, ControlBounds, ControlSystem};
 
 /// `x = [position, speed]`, `x' = [speed, u]`.
 #[derive(Clone, Copy, Debug)]
@@ -83,4 +86,33 @@ pub fn korayem_arm(flexible: bool) -> Arm {
 /// The example's arm on its base.
 pub fn korayem_system(flexible: bool) -> MobileArm {
     MobileArm::new(korayem_arm(flexible), korayem_base())
+}
+
+/// The example's task (90, 120 -> 30, 60 degrees at rest in 2 s, motor lines of 10 N m and
+/// 3.5 rad/s, R = diag(0.1, 0.1)) at the joint-speed weights `weights`.
+pub fn korayem_task(flexible: bool, weights: &[f64], rigid_start: RigidStart) -> ArmTask {
+    let system = korayem_system(flexible);
+    let na = system.arm.n_arm();
+    let (mut start, mut end) = (vec![0.0; 2 * na], vec![0.0; 2 * na]);
+    start[..2].copy_from_slice(&[90f64.to_radians(), 120f64.to_radians()]);
+    end[..2].copy_from_slice(&[30f64.to_radians(), 60f64.to_radians()]);
+    ArmTask {
+        bounds: ControlBounds::motor_lines(&[10.0, 10.0], &[3.5, 3.5], &[na, na + 1], 2 * na)
+            .expect("bounds"),
+        boundary: Boundary::fixed(&start, &end),
+        system,
+        t_final: 2.0,
+        control_weight: vec![0.1, 0.1],
+        joint_angle_weight: 0.0,
+        joint_speed_weights: weights.to_vec(),
+        continuation: ContinuationSettings::default(),
+        guess_nodes: 21,
+        rigid_start,
+        samples: 201,
+        check_tolerance: 1e-3,
+        check: CheckSettings {
+            box_divisions: 20,
+            ..CheckSettings::default()
+        },
+    }
 }
