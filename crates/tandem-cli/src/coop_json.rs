@@ -70,18 +70,21 @@ struct CheckJson<'a> {
 }
 
 /// How densely a cooperative plan is checked between its gridpoints: every checked state
-/// solves a force distribution, so fewer samples than for one arm.
-pub fn check_settings() -> CheckSettings {
+/// solves a force distribution, so fewer samples than for one arm. `tolerance`: the checker's
+/// (fraction of a limit; None: its default).
+pub fn check_settings(tolerance: Option<f64>) -> CheckSettings {
+    let default = CheckSettings::default();
     CheckSettings {
         min_samples: 2000,
         samples_per_stage: 2,
-        ..CheckSettings::default()
+        tolerance: tolerance.unwrap_or(default.tolerance),
+        ..default
     }
 }
 
 /// The trajectory check of a plan (None when infeasible).
 pub fn check_plan(sys: &CoopSystem, plan: &CoopPlan) -> Result<Option<CheckReport>, CliError> {
-    tandem_coop::check::check_plan(sys, plan, &check_settings())
+    tandem_coop::check::check_plan(sys, plan, &check_settings(None))
         .map(|c| c.map(|(_, r)| r))
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))
 }

@@ -44,6 +44,9 @@ pub struct SolveOptions {
     /// The content hash of the scenario file ([`crate::results::content_hash`]), recorded in
     /// `summary.json` and compared by `resume`; set by `solve_file`.
     pub scenario_hash: Option<String>,
+    /// The checker's tolerance (fraction of a limit; None: its default, 1e-6), as `tandem check
+    /// --tolerance` takes it.
+    pub check_tolerance: Option<f64>,
 }
 
 /// Whether a plan was found.
@@ -128,6 +131,7 @@ fn energy(traj: &Trajectory, count: usize) -> Result<Option<Energy>, CliError> {
 fn check_trajectory(
     arm: &SingleArm,
     traj: &Trajectory,
+    tolerance: Option<f64>,
 ) -> Result<(CheckReport, Option<Energy>), CliError> {
     let stages = traj.stages();
     let count = (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES);
@@ -135,10 +139,12 @@ fn check_trajectory(
         .limits
         .checker_limits(&arm.model, &arm.problem)
         .map_err(|e| CliError::internal(format!("checker limits: {e}")))?;
+    let default = CheckSettings::default();
     let settings = CheckSettings {
         min_samples: count,
         samples_per_stage: CHECK_SAMPLES_PER_STAGE,
-        ..CheckSettings::default()
+        tolerance: tolerance.unwrap_or(default.tolerance),
+        ..default
     };
     let report = check_trajectory_lib(traj, &limits, &settings)
         .map_err(|e| CliError::internal(format!("checking the trajectory: {e}")))?;
@@ -618,7 +624,7 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         },
     )
     .map_err(|e| CliError::internal(format!("building the trajectory: {e}")))?;
-    let (report, en) = check_trajectory(arm, &traj)?;
+    let (report, en) = check_trajectory(arm, &traj, opts.check_tolerance)?;
     let duration = profile.duration();
     let (sw, kinds) = switch_json(profile);
     let binding = profile.binding_names(problem);

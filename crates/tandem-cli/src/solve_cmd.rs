@@ -44,6 +44,11 @@ pub struct SolveArgs {
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// The checker's tolerance: a limit counts as exceeded when a value is beyond it by more
+    /// than this fraction of the limit (default 1e-6; `tandem check --tolerance` takes the
+    /// same, so that a plan solve accepts passes check at the same tolerance).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
 }
 
 /// Solves one file with the given overrides (shared with `tandem batch`): a benchmark problem,
@@ -82,6 +87,13 @@ pub fn run(args: &SolveArgs) -> Result<serde_json::Value, CliError> {
     if args.repeat == 0 {
         return Err(CliError::input("--repeat: must be at least 1"));
     }
+    if let Some(tol) = args.tolerance
+        && !(tol.is_finite() && tol >= 0.0)
+    {
+        return Err(CliError::input(format!(
+            "--tolerance {tol}: needs a non-negative fraction of the limit (default 1e-6)"
+        )));
+    }
     let over = Overrides {
         method: args.method.clone(),
         gridpoints: args.gridpoints,
@@ -91,6 +103,7 @@ pub fn run(args: &SolveArgs) -> Result<serde_json::Value, CliError> {
     let opts = SolveOptions {
         repeats: args.repeat,
         progress: crate::progress::enabled(args.quiet, args.json),
+        check_tolerance: args.tolerance,
         ..Default::default()
     };
     let solved = solve_file(&args.input, &over, &opts)?;

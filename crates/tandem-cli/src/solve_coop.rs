@@ -45,8 +45,12 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         .map(|_| report(sys, last, &report_settings))
         .transpose()
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
-    let checked = tandem_coop::check::check_plan(sys, last, &crate::coop_json::check_settings())
-        .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
+    let checked = tandem_coop::check::check_plan(
+        sys,
+        last,
+        &crate::coop_json::check_settings(opts.check_tolerance),
+    )
+    .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
     let mut value = solve_json(
         name,
         sys,

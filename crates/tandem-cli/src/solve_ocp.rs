@@ -26,6 +26,13 @@ pub fn solve(scenario: &OcpScenario, opts: &SolveOptions) -> Result<Solved, CliE
     {
         return Ok(done);
     }
+    if opts.check_tolerance.is_some() {
+        return Err(CliError::input(format!(
+            "{}: --tolerance does not apply to optimal control (its checks have their own \
+             tolerance, solver.check_tolerance)",
+            scenario.name
+        )));
+    }
     let task = &scenario.task;
     let weights = &task.joint_speed_weights;
     let bar = crate::progress::bar(opts.progress, weights.len() as u64, "cases");

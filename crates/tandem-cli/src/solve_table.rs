@@ -46,7 +46,14 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
             }
         }
     };
-    let report = scenario.run(&progress)?;
+    let report = match opts.check_tolerance {
+        None => scenario.run(&progress)?,
+        Some(tol) => {
+            let mut with_tolerance = scenario.clone();
+            with_tolerance.plan.check_tolerance = Some(tol);
+            with_tolerance.run(&progress)?
+        }
+    };
     if let Ok(mut b) = bar.lock()
         && let Some((_, pb)) = b.take()
     {

@@ -174,3 +174,51 @@ fn a_bad_tolerance_is_bad_input() {
         "{stderr}"
     );
 }
+
+#[test]
+fn solve_and_check_give_the_same_verdict_at_the_same_tolerance() {
+    let dir = temp_dir("check-tolerance");
+    for tolerance in [None, Some("1e-3")] {
+        let o = dir.to_str().unwrap();
+        let mut args = vec!["solve", SCENARIO, "--out", o, "--no-plots", "--json"];
+        let flag;
+        if let Some(t) = tolerance {
+            flag = format!("--tolerance={t}");
+            args.push(&flag);
+        }
+        let (code, stdout, stderr) = tandem(&args);
+        assert_eq!(code, 0, "{stderr}");
+        let solved = json(&stdout);
+        let solve_ok = solved["check"]["ok"].as_bool().unwrap();
+        let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+        let extra: Vec<String> = tolerance
+            .iter()
+            .map(|t| format!("--tolerance={t}"))
+            .collect();
+        let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+        let (check_code, checked) = check(&dir, "plan.csv", &csv, &extra);
+        assert_eq!(
+            solve_ok,
+            check_code == 0,
+            "tolerance {tolerance:?}: solve says ok = {solve_ok}, check exits {check_code}: {}",
+            checked["max_violation"]
+        );
+        if tolerance.is_some() {
+            assert!(
+                solve_ok,
+                "the quickstart plan holds its limits within 0.1 %"
+            );
+            assert_eq!(solved["check"]["tolerance"].as_f64(), Some(1e-3));
+        }
+    }
+}
+
+#[test]
+fn a_bad_solve_tolerance_is_bad_input() {
+    let (code, _, stderr) = tandem(&["solve", SCENARIO, "--tolerance=nan"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("--tolerance NaN: needs a non-negative fraction"),
+        "{stderr}"
+    );
+}

@@ -309,6 +309,7 @@ impl TableFile {
                 sharp_corner,
                 corner_stages,
                 cross_check: !p.compare.is_empty(),
+                check_tolerance: None,
             },
             output,
         })

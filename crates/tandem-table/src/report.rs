@@ -41,6 +41,9 @@ pub struct SearchPlan {
     pub corner_stages: usize,
     /// Compare the DP with the exact time optimum at the best split ([`Study::time_optimum`]).
     pub cross_check: bool,
+    /// The checker's tolerance on the best split's plan (fraction of a limit; None: its
+    /// default).
+    pub check_tolerance: Option<Real>,
 }
 
 /// A split and its result, as `best` reports it.
@@ -332,7 +335,12 @@ pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
     let best_motion = match &best_constant {
         Some(b) => study.plan(&Split::constant(b.a, b.b))?.checked(
             &study.system,
-            &tandem_topp::checker::CheckSettings::default(),
+            &tandem_topp::checker::CheckSettings {
+                tolerance: plan
+                    .check_tolerance
+                    .unwrap_or(tandem_topp::checker::CheckSettings::default().tolerance),
+                ..tandem_topp::checker::CheckSettings::default()
+            },
         )?,
         None => None,
     };
