@@ -120,6 +120,7 @@ pub fn check_answer<S: ControlSystem>(
     let mut gap: f64 = 0.0;
     let nu = sys.control_len();
     let mut trial = vec![0.0; nu];
+    let mut g = nalgebra::DMatrix::zeros(sys.state_len(), nu);
     for k in 0..samples.t.len() {
         let (t, x, lambda, u) = (
             samples.t[k],
@@ -132,6 +133,28 @@ pub fn check_answer<S: ControlSystem>(
             bound_violation = bound_violation.max(u[i] - hi).max(lo - u[i]);
         }
         let h_returned = problem.hamiltonian(t, x, lambda, u, &mut ws)?;
+        // The system is affine in the control, so over the box H is
+        // h0 + (G' lambda)' u + 1/2 u' R u with h0 = H at u = 0: one evaluation of the system
+        // per sample instead of one per grid point. The form is checked at the returned
+        // control against the full evaluation; a difference counts as a gap.
+        let zero = vec![0.0; nu];
+        let h0 = problem.hamiltonian(t, x, lambda, &zero, &mut ws)?;
+        sys.input_matrix(t, x, &mut g)?;
+        let c: Vec<f64> = (0..nu)
+            .map(|j| (0..lambda.len()).map(|k| g[(k, j)] * lambda[k]).sum())
+            .collect();
+        let r = &problem.cost.control_weight;
+        let h_of = |v: &[f64]| {
+            let mut h = h0;
+            for i in 0..nu {
+                h += c[i] * v[i];
+                for j in 0..nu {
+                    h += 0.5 * v[i] * r[(i, j)] * v[j];
+                }
+            }
+            h
+        };
+        gap = gap.max((h_of(u) - h_returned).abs() / (1.0 + h_returned.abs()));
         let d = settings.box_divisions.max(1);
         let mut index = vec![0usize; nu];
         loop {
@@ -140,7 +163,7 @@ pub fn check_answer<S: ControlSystem>(
                 let (lo, hi) = (finite_or(lo, u[i] - 1e3), finite_or(hi, u[i] + 1e3));
                 trial[i] = lo + (hi - lo) * index[i] as f64 / d as f64;
             }
-            let h = problem.hamiltonian(t, x, lambda, &trial, &mut ws)?;
+            let h = h_of(&trial);
             gap = gap.max((h_returned - h) / (1.0 + h_returned.abs()));
             // Next grid point (odometer order).
             let mut i = 0;
