@@ -259,6 +259,86 @@ fn state_jacobians_match_finite_differences() {
     println!("Jacobians vs finite differences: worst {worst:.2e}");
 }
 
+/// `linearize` and `costate_flow` (the virtual power with closed-form link sums) against
+/// `state_jacobians` (point by point, through `M` and `h`), and their second derivatives
+/// against finite differences of `f_x' lambda`.
+#[test]
+fn second_derivatives_match_finite_differences() {
+    let mut r = ChaCha8Rng::seed_from_u64(11);
+    let mut worst = [0.0f64; 3];
+    for (name, arm) in arms() {
+        let mut spec = arm.spec().clone();
+        if spec.links.iter().any(|l| l.flex.is_some()) {
+            spec.damping = Damping::ModalRatio(0.02);
+        }
+        let arm = spec.build().unwrap();
+        let sys = MobileArm::new(arm.clone(), moving_base());
+        let (na, n) = (arm.n_arm(), arm.n_links());
+        for _ in 0..3 {
+            let (q, qd) = random_state(&arm, &mut r);
+            let mut x = q[3..].to_vec();
+            x.extend_from_slice(&qd[3..]);
+            let u: Vec<f64> = (0..n).map(|_| r.random_range(-5.0..5.0)).collect();
+            let lambda: Vec<f64> = (0..2 * na).map(|_| r.random_range(-3.0..3.0)).collect();
+            let t = r.random_range(0.1..2.9);
+            let lin = sys.linearize(t, &x, &u, &lambda).unwrap();
+            let jac = sys.state_jacobians(t, &x, &u).unwrap();
+            let rel = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() / b.amax().max(1.0);
+            assert_eq!(lin.f, jac.f, "{name}: f");
+            let e = rel(&lin.dfdx, &jac.dfdx).max(rel(&lin.dfdu, &jac.dfdu));
+            worst[0] = worst[0].max(e);
+            assert!(e < 1e-11, "{name}: first derivatives differ by {e:e}");
+            let flow = |y: &[f64], v: &[f64]| {
+                DMatrix::from_column_slice(2 * na, 1, &sys.costate_flow(t, y, v, &lambda).unwrap())
+            };
+            let lam = nalgebra::DVector::from_column_slice(&lambda);
+            let direct = jac.dfdx.transpose() * &lam;
+            let e = rel(
+                &flow(&x, &u),
+                &DMatrix::from_column_slice(2 * na, 1, direct.as_slice()),
+            );
+            worst[1] = worst[1].max(e);
+            assert!(e < 1e-11, "{name}: f_x' lambda differs by {e:e}");
+            for k in 0..2 * na {
+                // The columns reach 1e3, so rounding and truncation balance at different steps
+                // for different arms: the best of three.
+                let steps = if k < n || (k >= na && k < na + n) {
+                    [1e-2, 3e-3, 1e-3]
+                } else {
+                    [1e-3, 1e-4, 1e-5]
+                };
+                let e = steps
+                    .iter()
+                    .map(|&h| {
+                        let col = diff(|y| flow(y, &u), &x, k, h);
+                        (col.column(0) - lin.lambda_fxx.column(k)).amax() / col.amax().max(1.0)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                worst[2] = worst[2].max(e);
+                assert!(
+                    e < 1e-6,
+                    "{name}: d(f_x' lambda)/dx column {k} differs by {e:e}"
+                );
+            }
+            for k in 0..n {
+                let col = diff(|v| flow(&x, v), &u, k, 1e-2);
+                let e = (col.column(0) - lin.lambda_fxu.column(k)).amax() / col.amax().max(1.0);
+                worst[2] = worst[2].max(e);
+                assert!(
+                    e < 1e-8,
+                    "{name}: d(f_x' lambda)/du column {k} differs by {e:e}"
+                );
+            }
+            let sym = (&lin.lambda_fxx - lin.lambda_fxx.transpose()).amax();
+            assert!(sym == 0.0, "{name}: the Hessian is not symmetric");
+        }
+    }
+    println!(
+        "linearize vs state_jacobians {:.1e}, costate_flow {:.1e}, second derivatives vs finite differences {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
+}
+
 #[test]
 fn cantilever_modes() {
     let roots = [

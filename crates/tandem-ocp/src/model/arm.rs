@@ -131,6 +131,52 @@ pub(crate) struct LinkData {
     /// `phi_j(L)` and `phi_j'(L)` (1/m).
     pub(crate) phi_tip: Vec<f64>,
     pub(crate) dphi_tip: Vec<f64>,
+    /// Moments of the quadrature masses, for sums over the link's points in closed form.
+    pub(crate) moments: LinkMoments,
+}
+
+/// Moments of a link's quadrature masses `m_p` at abscissae `x_p` with mode values
+/// `phi_pj`: any sum over the points of a product of at most two of `1, x, w = sum e_j
+/// phi_j` (and of `w`'s rates) is a combination of these.
+#[derive(Clone, Debug)]
+pub(crate) struct LinkMoments {
+    /// `sum m` (kg), `sum m x` (kg m), `sum m x^2` (kg m^2).
+    pub(crate) m0: f64,
+    pub(crate) m1: f64,
+    pub(crate) m2: f64,
+    /// `sum m phi_j` (kg) and `sum m x phi_j` (kg m), per mode.
+    pub(crate) f: Vec<f64>,
+    pub(crate) xf: Vec<f64>,
+    /// `sum m phi_j phi_k` (kg), row-major `modes x modes`.
+    pub(crate) ff: Vec<f64>,
+}
+
+impl LinkMoments {
+    fn new(x: &[f64], m: &[f64], phi: &[f64], modes: usize) -> Self {
+        let mut out = Self {
+            m0: 0.0,
+            m1: 0.0,
+            m2: 0.0,
+            f: vec![0.0; modes],
+            xf: vec![0.0; modes],
+            ff: vec![0.0; modes * modes],
+        };
+        for p in 0..x.len() {
+            let (xp, mp) = (x[p], m[p]);
+            out.m0 += mp;
+            out.m1 += mp * xp;
+            out.m2 += mp * xp * xp;
+            for j in 0..modes {
+                let pj = phi[p * modes + j];
+                out.f[j] += mp * pj;
+                out.xf[j] += mp * xp * pj;
+                for k in 0..modes {
+                    out.ff[j * modes + k] += mp * pj * phi[p * modes + k];
+                }
+            }
+        }
+        out
+    }
 }
 
 /// A planar serial arm ready to evaluate: built from an [`ArmSpec`] by [`ArmSpec::build`].
@@ -244,6 +290,7 @@ impl Arm {
                 }
             }
             let tip: Vec<(f64, f64, f64)> = (1..=m).map(|j| link.mode(j, link.length)).collect();
+            let moments = LinkMoments::new(&xs, &ms, &phi, m);
             links.push(LinkData {
                 length: link.length,
                 modes: m,
@@ -253,6 +300,7 @@ impl Arm {
                 phi,
                 phi_tip: tip.iter().map(|t| t.0).collect(),
                 dphi_tip: tip.iter().map(|t| t.1).collect(),
+                moments,
             });
             offset += m;
         }

@@ -9,10 +9,10 @@
 //! pass per coordinate, `Jdot qd` from one second-order dual pass along `qd`.
 
 use super::ModelError;
-use super::arm::Arm;
+use super::arm::{Arm, JointAngles};
 use super::base::{BaseMotion, BaseState};
 use nalgebra::{DMatrix, DVector};
-use num_dual::{Dual, Dual2, Dual64, DualNum};
+use num_dual::{Dual, Dual2, Dual64, DualNum, HyperDual64};
 
 /// `M` (row-major, `nq x nq`) and, when asked, `h` (length `nq`) at `q`, `qd`, in any number
 /// type.
@@ -230,6 +230,17 @@ impl Arm {
         qda: &[T],
         u: &[T],
     ) -> Option<Vec<T>> {
+        self.arm_accel_parts(base, qa, qda, u).map(|(_, qdd)| qdd)
+    }
+
+    /// `(M_aa, qdd_a)` (row-major `n_a x n_a`, length `n_a`) as [`Self::arm_accel_generic`].
+    fn arm_accel_parts<T: DualNum<f64> + Copy>(
+        &self,
+        base: &BaseState,
+        qa: &[T],
+        qda: &[T],
+        u: &[T],
+    ) -> Option<(Vec<T>, Vec<T>)> {
         let na = self.n_arm();
         let nq = na + 3;
         let mut q: Vec<T> = base.position.iter().map(|&v| T::from(v)).collect();
@@ -254,7 +265,147 @@ impl Arm {
             }
             rhs[i] = v;
         }
-        cholesky_solve(&maa, &rhs)
+        let qdd = cholesky_solve(&maa, &rhs)?;
+        Some((maa, qdd))
+    }
+
+    /// The virtual power of the inertia forces, `mu' [M(q) qdd + h(q, qd)]` over the arm
+    /// rows, for the base's state `base` and the arm's coordinates, rates and accelerations
+    /// `qa`, `qda`, `qdda` and a virtual displacement `mu` of the arm coordinates (each length
+    /// `n_a`), in any number type. It is `sum_p m_p (J_p mu) . (J_p qdd + Jdot_p qd)` plus the
+    /// rotary inertias' terms, with `J_p mu` from a dual pass along `mu` and the accelerations
+    /// from a second-order pass along `(qd, qdd)`, both through the frames of the chain only
+    /// (the operations of [`Arm::chain`], frame by frame, without allocating): the sum over a
+    /// link's quadrature points is a combination of the link's mass moments
+    /// ([`LinkMoments`](super::arm::LinkMoments)), so the cost does not grow with the points.
+    /// Linear in `mu` and `qdd`, quadratic in `qd`: the derivatives of the equations of motion
+    /// follow from its derivatives (see [`MobileArm::linearize`]).
+    pub(crate) fn virtual_power<T: DualNum<f64> + Copy>(
+        &self,
+        base: &BaseState,
+        qa: &[T],
+        qda: &[T],
+        qdda: &[T],
+        mu: &[T],
+    ) -> T {
+        let n = self.links.len();
+        let (bp, bv, ba) = (&base.position, &base.velocity, &base.acceleration);
+        let dual = |v: f64| Dual::<T, f64>::from_re(T::from(v));
+        let taylor =
+            |k: usize| Dual2::<T, f64>::new(T::from(bp[k]), T::from(bv[k]), T::from(ba[k]));
+        // The frame's origin and the reference angle along mu (ov, rv) and in time (ot, rt).
+        let mut ov = [dual(bp[0]), dual(bp[1])];
+        let mut ot = [taylor(0), taylor(1)];
+        let (mut rv, mut rt) = (dual(bp[2]), taylor(2));
+        let n_link_points = self.point_mass.len() - (n + 1);
+        let point = |j: usize, v: &[Dual<T, f64>; 2], a: &[Dual2<T, f64>; 2]| {
+            let mj = self.point_mass[n_link_points + j];
+            if mj == 0.0 {
+                T::zero()
+            } else {
+                (v[0].eps * a[0].v2 + v[1].eps * a[1].v2) * mj
+            }
+        };
+        let mut total = T::zero();
+        for (i, l) in self.links.iter().enumerate() {
+            let o = l.mode_offset;
+            let m = l.modes;
+            let psi_v = rv + Dual::new(qa[i], mu[i]);
+            let psi_t = rt + Dual2::new(qa[i], qda[i], qdda[i]);
+            total += point(i, &ov, &ot);
+            if self.hub_inertia[i] != 0.0 {
+                total += psi_v.eps * psi_t.v2 * self.hub_inertia[i];
+            }
+            let (sv, cv) = psi_v.sin_cos();
+            let (st, ct) = psi_t.sin_cos();
+            // In the link's frame: A = R' delta o, B = R' o'', rho_p = (x_p, w_p).
+            let (s, c) = (st.re, ct.re);
+            let (dox, doy) = (ov[0].eps, ov[1].eps);
+            let (ax, ay) = (ot[0].v2, ot[1].v2);
+            let a0 = c * dox + s * doy;
+            let a1 = c * doy - s * dox;
+            let b0 = c * ax + s * ay;
+            let b1 = c * ay - s * ax;
+            let dpsi = psi_v.eps;
+            let (w1, w2) = (psi_t.v1, psi_t.v2);
+            let mo = &l.moments;
+            let mut t = (a0 * b0 + a1 * b1) * mo.m0 + (a1 * w2 + dpsi * b1) * mo.m1
+                - a0 * w1 * w1 * mo.m1
+                + dpsi * w2 * mo.m2;
+            let mut w_tip_v = Dual::from_re(T::zero());
+            let mut w_tip_t = Dual2::from_re(T::zero());
+            let mut slope_v = Dual::from_re(T::zero());
+            let mut slope_t = Dual2::from_re(T::zero());
+            if m > 0 {
+                let (e, ed, edd) = (&qa[o..o + m], &qda[o..o + m], &qdda[o..o + m]);
+                let de = &mu[o..o + m];
+                let dot = |v: &[T], wts: &[f64]| {
+                    v.iter()
+                        .zip(wts)
+                        .fold(T::zero(), |acc, (&a, &b)| acc + a * b)
+                };
+                let quad = |v: &[T], z: &[T]| {
+                    let mut acc = T::zero();
+                    for (&vj, row) in v.iter().zip(mo.ff.chunks_exact(m)) {
+                        for (&zk, &f) in z.iter().zip(row) {
+                            acc += vj * zk * f;
+                        }
+                    }
+                    acc
+                };
+                let (w, wd, wdd, wv) = (
+                    dot(e, &mo.f),
+                    dot(ed, &mo.f),
+                    dot(edd, &mo.f),
+                    dot(de, &mo.f),
+                );
+                let (xwdd, xwv) = (dot(edd, &mo.xf), dot(de, &mo.xf));
+                t += -a0 * w2 * w - a0 * w1 * wd * 2.0 - dpsi * b0 * w
+                    + dpsi * w2 * quad(e, e)
+                    + dpsi * w1 * quad(e, ed) * 2.0
+                    - a1 * w1 * w1 * w
+                    + a1 * wdd
+                    + dpsi * xwdd
+                    + b1 * wv
+                    + w2 * xwv
+                    - w1 * w1 * quad(de, e)
+                    + quad(de, edd);
+                for j in 0..m {
+                    let ev = Dual::new(e[j], de[j]);
+                    let et = Dual2::new(e[j], ed[j], edd[j]);
+                    w_tip_v += ev * l.phi_tip[j];
+                    w_tip_t += et * l.phi_tip[j];
+                    slope_v += ev * l.dphi_tip[j];
+                    slope_t += et * l.dphi_tip[j];
+                }
+            }
+            total += t;
+            ov = [
+                ov[0] + cv * l.length - sv * w_tip_v,
+                ov[1] + sv * l.length + cv * w_tip_v,
+            ];
+            ot = [
+                ot[0] + ct * l.length - st * w_tip_t,
+                ot[1] + st * l.length + ct * w_tip_t,
+            ];
+            let tangent = self.spec.joint_angles == JointAngles::TipTangent || i + 1 == n;
+            let (tv, tt) = if tangent && m > 0 {
+                (psi_v + slope_v.atan(), psi_t + slope_t.atan())
+            } else {
+                (psi_v, psi_t)
+            };
+            if i + 1 == n {
+                total += point(n, &ov, &ot);
+                if self.hub_inertia[n] != 0.0 {
+                    total += tv.eps * tt.v2 * self.hub_inertia[n];
+                }
+            }
+            (rv, rt) = match self.spec.joint_angles {
+                JointAngles::Chord => (psi_v, psi_t),
+                JointAngles::TipTangent => (tv, tt),
+            };
+        }
+        total
     }
 }
 
@@ -276,6 +427,25 @@ pub struct StateJacobians {
     pub dfdx: DMatrix<f64>,
     /// `df/du` (`2 n_a x n`).
     pub dfdu: DMatrix<f64>,
+}
+
+/// `f(t, x, u)`, its Jacobians, and the second derivatives of `lambda' f` for a costate
+/// `lambda`: what the exact Jacobian of the minimum principle's equations needs
+/// ([`MobileArm::linearize`]).
+#[derive(Clone, Debug)]
+pub struct CostateJacobians {
+    /// `f = [qd_a; qdd_a]` (length `2 n_a`).
+    pub f: DVector<f64>,
+    /// `df/dx` (`2 n_a x 2 n_a`).
+    pub dfdx: DMatrix<f64>,
+    /// `df/du` (`2 n_a x n`).
+    pub dfdu: DMatrix<f64>,
+    /// `d^2 (lambda' f) / dx^2` (`2 n_a x 2 n_a`, symmetric): the derivative of the costate
+    /// term `f_x' lambda` with respect to `x`.
+    pub lambda_fxx: DMatrix<f64>,
+    /// `d^2 (lambda' f) / dx du` (`2 n_a x n`): the derivative of `f_x' lambda` with respect
+    /// to `u`, and the transpose of `d (G' lambda) / dx`.
+    pub lambda_fxu: DMatrix<f64>,
 }
 
 impl MobileArm {
@@ -377,6 +547,189 @@ impl MobileArm {
         let mut dfdu = DMatrix::zeros(2 * na, n);
         dfdu.view_mut((na, 0), (na, n)).copy_from(&mb);
         Ok(StateJacobians { f, dfdx, dfdu })
+    }
+
+    /// `mu' ID(q_a, qd_a, qdd_a)`: the virtual power of the inverse dynamics
+    /// `ID = [M qdd + h]_arm + K q_a + D qd_a` on the arm rows, the base following its state
+    /// `b`, in any number type (each argument length `n_a`).
+    fn id_power<T: DualNum<f64> + Copy>(
+        &self,
+        b: &BaseState,
+        qa: &[T],
+        qda: &[T],
+        qdda: &[T],
+        mu: &[T],
+    ) -> T {
+        let na = self.arm.n_arm();
+        let mut p = self.arm.virtual_power(b, qa, qda, qdda, mu);
+        for (i, &mi) in mu.iter().enumerate() {
+            for j in 0..na {
+                p += mi * (qa[j] * self.arm.k[i * na + j] + qda[j] * self.arm.d[i * na + j]);
+            }
+        }
+        p
+    }
+
+    /// `d (mu' ID) / dx_j` at fixed `qdd_a` and `mu` (length `n_a` each), `x = [q_a; qd_a]`.
+    fn id_power_gradient(
+        &self,
+        b: &BaseState,
+        x: &[f64],
+        qdd: &[f64],
+        mu: &[f64],
+        j: usize,
+    ) -> f64 {
+        let na = self.arm.n_arm();
+        let xd: Vec<Dual64> = (0..2 * na)
+            .map(|k| Dual64::new(x[k], if k == j { 1.0 } else { 0.0 }))
+            .collect();
+        let qdd: Vec<Dual64> = qdd.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mu: Vec<Dual64> = mu.iter().map(|&v| Dual64::from_re(v)).collect();
+        self.id_power(b, &xd[..na], &xd[na..], &qdd, &mu).eps
+    }
+
+    fn check_point(&self, x: &[f64], u: &[f64], lambda: &[f64]) -> Result<(), ModelError> {
+        let (na, n) = (self.arm.n_arm(), self.arm.n_links());
+        self.arm.check_len("x", x, 2 * na)?;
+        self.arm.check_len("u", u, n)?;
+        self.arm.check_len("lambda", lambda, 2 * na)
+    }
+
+    /// The costate term `f_x(t, x, u)' lambda` (length `2 n_a`) for a costate `lambda` (length
+    /// `2 n_a`), without forming `f_x`: with `M_aa mu = lambda_v` (the costate of the rates),
+    /// `lambda_v' qdd_x = -mu' ID_x` at fixed accelerations (the adjoint of the equations of
+    /// motion), one dual pass of the virtual power per state.
+    pub fn costate_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        lambda: &[f64],
+    ) -> Result<Vec<f64>, ModelError> {
+        self.check_point(x, u, lambda)?;
+        let na = self.arm.n_arm();
+        let b = self.base.state(t)?;
+        let (maa, qdd) = self
+            .arm
+            .arm_accel_parts(&b, &x[..na], &x[na..], u)
+            .ok_or_else(|| not_pd(t))?;
+        let mu = cholesky_solve(&maa, &lambda[na..]).ok_or_else(|| not_pd(t))?;
+        let mut out = vec![0.0; 2 * na];
+        for j in 0..2 * na {
+            let g = self.id_power_gradient(&b, x, &qdd, &mu, j);
+            out[j] = if j < na { -g } else { lambda[j - na] - g };
+        }
+        Ok(out)
+    }
+
+    /// `f`, `df/dx`, `df/du` and the second derivatives of `lambda' f` at `(t, x, u)` for a
+    /// costate `lambda` (length `2 n_a`), exactly.
+    ///
+    /// The accelerations solve `ID(x, qdd) = B u`, with `ID` the inverse dynamics on the arm
+    /// rows, so `qdd_z = M_aa^-1 (B u_z - ID_z)` for `z = (x, u)`; and with `M_aa mu = lambda_v`,
+    /// `s = lambda_v' qdd` has the Hessian `-P' H P`, where `H` is the Hessian of `mu' ID` in
+    /// `(q_a, qd_a, qdd_a)` at fixed `mu` and `P = [I; qdd_z]` (the implicit function's second
+    /// derivatives; `mu' ID` is linear in `qdd` and `B u` is linear in `u`). `mu' ID` is the
+    /// virtual power of the chain's frames with closed-form link sums; its first derivatives
+    /// come from dual numbers, its second from hyper-dual numbers along the columns of `P`, one
+    /// pass per pair (pairs that vanish by its structure are skipped: a rate with a control,
+    /// two controls).
+    pub fn linearize(
+        &self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        lambda: &[f64],
+    ) -> Result<CostateJacobians, ModelError> {
+        self.check_point(x, u, lambda)?;
+        let (na, n) = (self.arm.n_arm(), self.arm.n_links());
+        let nx = 2 * na;
+        let b = self.base.state(t)?;
+        let (qa, qda) = x.split_at(na);
+        let (maa, qdd) = self
+            .arm
+            .arm_accel_parts(&b, qa, qda, u)
+            .ok_or_else(|| not_pd(t))?;
+        let solve = |rhs: &[f64]| cholesky_solve(&maa, rhs).ok_or_else(|| not_pd(t));
+        let mu = solve(&lambda[na..])?;
+        let mut f = DVector::zeros(nx);
+        let mut dfdx = DMatrix::zeros(nx, nx);
+        let mut dfdu = DMatrix::zeros(nx, n);
+        for i in 0..na {
+            f[i] = qda[i];
+            f[na + i] = qdd[i];
+            dfdx[(i, na + i)] = 1.0;
+        }
+        // Columns of P below the identity: qdd_x (n_a x 2 n_a), then qdd_u = M_aa^-1 B.
+        let mut qdd_z = DMatrix::zeros(na, nx + n);
+        let mut e_k = vec![0.0; na];
+        let mut id_x = vec![0.0; na];
+        for j in 0..nx {
+            for (k, v) in id_x.iter_mut().enumerate() {
+                e_k[k] = 1.0;
+                *v = self.id_power_gradient(&b, x, &qdd, &e_k, j);
+                e_k[k] = 0.0;
+            }
+            let col = solve(&id_x)?;
+            for i in 0..na {
+                qdd_z[(i, j)] = -col[i];
+                dfdx[(na + i, j)] = -col[i];
+            }
+        }
+        for c in 0..n {
+            e_k[c] = 1.0;
+            let col = solve(&e_k)?;
+            e_k[c] = 0.0;
+            for i in 0..na {
+                qdd_z[(i, nx + c)] = col[i];
+                dfdu[(na + i, c)] = col[i];
+            }
+        }
+        // Direction d of column z in (q_a, qd_a, qdd_a).
+        let direction = |z: usize| -> [Vec<f64>; 3] {
+            let mut dq = vec![0.0; na];
+            let mut dqd = vec![0.0; na];
+            if z < na {
+                dq[z] = 1.0;
+            } else if z < nx {
+                dqd[z - na] = 1.0;
+            }
+            [dq, dqd, (0..na).map(|i| qdd_z[(i, z)]).collect()]
+        };
+        let dirs: Vec<[Vec<f64>; 3]> = (0..nx + n).map(direction).collect();
+        let base = [qa, qda, &qdd[..]];
+        let mu_h: Vec<HyperDual64> = mu.iter().map(|&v| HyperDual64::from_re(v)).collect();
+        let second = |i: usize, j: usize| -> f64 {
+            let seed = |s: usize| -> Vec<HyperDual64> {
+                (0..na)
+                    .map(|k| HyperDual64::new(base[s][k], dirs[i][s][k], dirs[j][s][k], 0.0))
+                    .collect()
+            };
+            let (q, qd, qdd) = (seed(0), seed(1), seed(2));
+            self.id_power(&b, &q, &qd, &qdd, &mu_h).eps1eps2
+        };
+        let mut lambda_fxx = DMatrix::zeros(nx, nx);
+        let mut lambda_fxu = DMatrix::zeros(nx, n);
+        for i in 0..nx {
+            for j in i..nx {
+                let h = -second(i, j);
+                lambda_fxx[(i, j)] = h;
+                lambda_fxx[(j, i)] = h;
+            }
+            // A rate with a control: mu' ID is linear in qdd and has no qd-qdd term.
+            if i < na {
+                for c in 0..n {
+                    lambda_fxu[(i, c)] = -second(i, nx + c);
+                }
+            }
+        }
+        Ok(CostateJacobians {
+            f,
+            dfdx,
+            dfdu,
+            lambda_fxx,
+            lambda_fxu,
+        })
     }
 
     /// End-effector position `[x, y]` (m) at time `t` (s) and arm coordinates `q_a` (length

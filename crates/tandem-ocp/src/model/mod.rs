@@ -77,7 +77,7 @@ mod link;
 
 pub use arm::{Arm, ArmSpec, Damping, JointAngles, PointMass};
 pub use base::{BaseMotion, BasePath, BaseSpec, BaseState, TimeLaw};
-pub use dynamics::{MobileArm, StateJacobians};
+pub use dynamics::{CostateJacobians, MobileArm, StateJacobians};
 pub use link::{
     Flexibility, Link, MAX_MODES, MassFunction, MassProfile, ModeFamily, cantilever_root,
     gauss_legendre, mode_shape,

@@ -157,3 +157,18 @@ pub fn smooth_clip(v: f64, lo: f64, hi: f64, epsilon: f64) -> (f64, f64, f64) {
     }
     (u, d_lo, d_hi)
 }
+
+/// The curvatures of [`smooth_clip`]'s two roundings, `(p''(lo - v), p''(v - hi))` with
+/// `p''(z) = epsilon^2 / (2 (z^2 + epsilon^2)^(3/2))` (1 / units of the control), 0 for an
+/// infinite bound: the derivatives of its `d_lo` with respect to `lo - v` and of its `d_hi`
+/// with respect to `v - hi`.
+pub fn smooth_clip_curvature(v: f64, lo: f64, hi: f64, epsilon: f64) -> (f64, f64) {
+    let pp = |z: f64| {
+        let r2 = z * z + epsilon * epsilon;
+        0.5 * epsilon * epsilon / (r2 * r2.sqrt())
+    };
+    (
+        if lo.is_finite() { pp(lo - v) } else { 0.0 },
+        if hi.is_finite() { pp(v - hi) } else { 0.0 },
+    )
+}

@@ -2,7 +2,7 @@
 //! `x = [q_a; qd_a]` (joint angles and modal coordinates, then their rates; length `2 n_a`),
 //! the control the joint torques (N m, one per link).
 
-use super::{ControlSystem, OcpError, Result};
+use super::{ControlSystem, Linearization, OcpError, Result};
 use crate::model::{MobileArm, ModelError};
 use nalgebra::DMatrix;
 
@@ -53,5 +53,36 @@ impl ControlSystem for MobileArm {
             .map_err(|e| evaluation(t, e))?;
         fx.copy_from(&j.dfdx);
         Ok(())
+    }
+
+    fn costate_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        lambda: &[f64],
+        _fx: &mut DMatrix<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let flow = MobileArm::costate_flow(self, t, x, u, lambda).map_err(|e| evaluation(t, e))?;
+        out.copy_from_slice(&flow);
+        Ok(())
+    }
+
+    fn linearize(
+        &self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        lambda: &[f64],
+        lin: &mut Linearization,
+    ) -> Result<bool> {
+        let j = MobileArm::linearize(self, t, x, u, lambda).map_err(|e| evaluation(t, e))?;
+        lin.f.copy_from_slice(j.f.as_slice());
+        lin.fx.copy_from(&j.dfdx);
+        lin.fu.copy_from(&j.dfdu);
+        lin.lambda_fxx.copy_from(&j.lambda_fxx);
+        lin.lambda_fxu.copy_from(&j.lambda_fxu);
+        Ok(true)
     }
 }

@@ -75,6 +75,72 @@ pub trait ControlSystem {
     fn input_matrix(&self, t: f64, x: &[f64], g: &mut DMatrix<f64>) -> Result<()>;
     /// `df/dx` at `(t, x, u)` into `fx` (`nx x nx`).
     fn state_jacobian(&self, t: f64, x: &[f64], u: &[f64], fx: &mut DMatrix<f64>) -> Result<()>;
+
+    /// The costate term `f_x(t, x, u)' lambda` into `out` (length `nx`) for a costate `lambda`
+    /// (length `nx`); `fx` (`nx x nx`) is scratch. The default forms `f_x` by
+    /// [`Self::state_jacobian`]; a system may do without it (the arm does, by the adjoint of its
+    /// equations of motion).
+    fn costate_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        lambda: &[f64],
+        fx: &mut DMatrix<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.state_jacobian(t, x, u, fx)?;
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = (0..lambda.len()).map(|j| fx[(j, k)] * lambda[j]).sum();
+        }
+        Ok(())
+    }
+
+    /// The system linearized at `(t, x, u)` with the second derivatives of `lambda' f` for a
+    /// costate `lambda` (length `nx`), into `lin`, returning `true`; or `false` (the default)
+    /// when the system does not provide them: the TPBVP's Jacobian is then taken by finite
+    /// differences of its right-hand side ([`OptimalControlProblem::tpbvp_jacobian`]).
+    fn linearize(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        _u: &[f64],
+        _lambda: &[f64],
+        _lin: &mut Linearization,
+    ) -> Result<bool> {
+        Ok(false)
+    }
+}
+
+/// A system linearized at one point, with what the costate equations' derivatives need
+/// ([`ControlSystem::linearize`]). Since `f` is affine in `u`, `d^2 (lambda' f) / du^2 = 0`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linearization {
+    /// `f(t, x, u)` (length `nx`).
+    pub f: Vec<f64>,
+    /// `df/dx` (`nx x nx`).
+    pub fx: DMatrix<f64>,
+    /// `df/du = G` (`nx x nu`).
+    pub fu: DMatrix<f64>,
+    /// `d^2 (lambda' f) / dx^2` (`nx x nx`, symmetric): the derivative of `f_x' lambda` with
+    /// respect to `x` at fixed `u` and `lambda`.
+    pub lambda_fxx: DMatrix<f64>,
+    /// `d^2 (lambda' f) / dx du` (`nx x nu`): the derivative of `f_x' lambda` with respect to
+    /// `u`; its transpose is `d (G' lambda) / dx`.
+    pub lambda_fxu: DMatrix<f64>,
+}
+
+impl Linearization {
+    /// All zero, for a state of length `nx` and a control of length `nu`.
+    pub fn zeros(nx: usize, nu: usize) -> Self {
+        Self {
+            f: vec![0.0; nx],
+            fx: DMatrix::zeros(nx, nx),
+            fu: DMatrix::zeros(nx, nu),
+            lambda_fxx: DMatrix::zeros(nx, nx),
+            lambda_fxu: DMatrix::zeros(nx, nu),
+        }
+    }
 }
 
 /// The weights of `J = integral of 1/2 (x' W x + u' R u) dt`.
@@ -353,6 +419,14 @@ pub struct Workspace {
     hi: Vec<f64>,
     f: Vec<f64>,
     qp: control::BoxQp,
+    /// `f_x' lambda` (length `nx`).
+    flow: Vec<f64>,
+    lin: Linearization,
+    /// `du*/dx`, `du*/dlambda`, and those of each control's multiplier weight (`nu x nx`).
+    ux: DMatrix<f64>,
+    ul: DMatrix<f64>,
+    ax: DMatrix<f64>,
+    al: DMatrix<f64>,
 }
 
 /// The control at one point with what the costate needs.
@@ -407,6 +481,12 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
             hi: vec![0.0; nu],
             f: vec![0.0; nx],
             qp: control::BoxQp::new(&self.cost.control_weight),
+            flow: vec![0.0; nx],
+            lin: Linearization::zeros(nx, nu),
+            ux: DMatrix::zeros(nu, nx),
+            ul: DMatrix::zeros(nu, nx),
+            ax: DMatrix::zeros(nu, nx),
+            al: DMatrix::zeros(nu, nx),
         }
     }
 
@@ -485,14 +565,13 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
         self.control_in(t, x, lambda, ws)?;
         let (state_rate, costate_rate) = out.split_at_mut(nx);
         self.system.dynamics(t, x, &ws.u, state_rate)?;
-        self.system.state_jacobian(t, x, &ws.u, &mut ws.fx)?;
+        self.system
+            .costate_flow(t, x, &ws.u, lambda, &mut ws.fx, &mut ws.flow)?;
         let w = &self.cost.state_weight;
         let r = &self.cost.control_weight;
         let nu = self.system.control_len();
         for k in 0..nx {
-            let mut h_x: f64 = (0..nx)
-                .map(|j| w[(k, j)] * x[j] + ws.fx[(j, k)] * lambda[j])
-                .sum();
+            let mut h_x: f64 = (0..nx).map(|j| w[(k, j)] * x[j]).sum::<f64>() + ws.flow[k];
             for i in 0..nu {
                 if ws.active[i] != 0.0 {
                     let h_u: f64 = ws.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
@@ -502,6 +581,135 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
             costate_rate[k] = -h_x;
         }
         Ok(())
+    }
+
+    /// The Jacobian of [`Self::tpbvp_rhs`] with respect to `y = [x; lambda]` into `jac`
+    /// (row-major `2 nx x 2 nx`), exactly, returning `true`; or `false`, `jac` untouched, when
+    /// the system does not provide [`ControlSystem::linearize`].
+    ///
+    /// By the chain rule through the control: `du*/dx` and `du*/dlambda` follow from
+    /// `c = G' lambda` (`dc/dx = lambda_fxu'`, `dc/dlambda = G'`). With the exact clip a
+    /// control on a bound follows the bound (`du_i/dx = S_i`, nothing from `lambda`) and the
+    /// free ones solve `R_FF du_F = -(dc_F + R_FA du_A)`, the box QP's optimality on its active
+    /// set (with a diagonal `R`, the clip's slope); with the smooth clip, its derivatives with
+    /// respect to `v = -c_i / R_ii` and to the bounds. The multiplier term
+    /// `a_i (c_i + (R u)_i) S_i` is differentiated through all three factors (`a_i` constant
+    /// with the exact clip, from the clip's curvature with the smooth one).
+    pub fn tpbvp_jacobian(
+        &self,
+        t: f64,
+        y: &[f64],
+        jac: &mut [f64],
+        ws: &mut Workspace,
+    ) -> Result<bool> {
+        let nx = self.system.state_len();
+        let nu = self.system.control_len();
+        let n = 2 * nx;
+        let (x, lambda) = y.split_at(nx);
+        self.control_in(t, x, lambda, ws)?;
+        if !self.system.linearize(t, x, &ws.u, lambda, &mut ws.lin)? {
+            return Ok(false);
+        }
+        let r = &self.cost.control_weight;
+        let w = &self.cost.state_weight;
+        let s = &self.bounds.slope;
+        let lin = &ws.lin;
+        match self.saturation {
+            Saturation::Smooth { epsilon } => {
+                for i in 0..nu {
+                    let rii = r[(i, i)];
+                    let v = -ws.c[i] / rii;
+                    let (_, d_lo, d_hi) = control::smooth_clip(v, ws.lo[i], ws.hi[i], epsilon);
+                    let (k_lo, k_hi) =
+                        control::smooth_clip_curvature(v, ws.lo[i], ws.hi[i], epsilon);
+                    let sv = 1.0 - d_lo - d_hi;
+                    for k in 0..nx {
+                        let dvx = -lin.lambda_fxu[(k, i)] / rii;
+                        let dvl = -lin.fu[(k, i)] / rii;
+                        ws.ux[(i, k)] = sv * dvx + (d_lo + d_hi) * s[(i, k)];
+                        ws.ul[(i, k)] = sv * dvl;
+                        // d_lo = p'(lo - v), d_hi = p'(v - hi), both bounds moving with S_i.
+                        ws.ax[(i, k)] = (k_lo - k_hi) * (s[(i, k)] - dvx);
+                        ws.al[(i, k)] = -(k_lo - k_hi) * dvl;
+                    }
+                }
+            }
+            Saturation::Exact => {
+                ws.ax.fill(0.0);
+                ws.al.fill(0.0);
+                let free: Vec<usize> = (0..nu).filter(|&i| ws.active[i] == 0.0).collect();
+                for i in (0..nu).filter(|&i| ws.active[i] != 0.0) {
+                    for k in 0..nx {
+                        ws.ux[(i, k)] = s[(i, k)];
+                        ws.ul[(i, k)] = 0.0;
+                    }
+                }
+                if !free.is_empty() {
+                    let rff =
+                        DMatrix::from_fn(free.len(), free.len(), |a, b| r[(free[a], free[b])]);
+                    let chol = rff.cholesky().ok_or_else(|| {
+                        OcpError::BadInput("the control weight R is not positive definite".into())
+                    })?;
+                    let mut rhs = DMatrix::zeros(free.len(), n);
+                    for (a, &i) in free.iter().enumerate() {
+                        for k in 0..nx {
+                            let (mut bx, mut bl) = (lin.lambda_fxu[(k, i)], lin.fu[(k, i)]);
+                            for j in (0..nu).filter(|&j| ws.active[j] != 0.0) {
+                                bx += r[(i, j)] * ws.ux[(j, k)];
+                                bl += r[(i, j)] * ws.ul[(j, k)];
+                            }
+                            rhs[(a, k)] = -bx;
+                            rhs[(a, nx + k)] = -bl;
+                        }
+                    }
+                    let sol = chol.solve(&rhs);
+                    for (a, &i) in free.iter().enumerate() {
+                        for k in 0..nx {
+                            ws.ux[(i, k)] = sol[(a, k)];
+                            ws.ul[(i, k)] = sol[(a, nx + k)];
+                        }
+                    }
+                }
+            }
+        }
+        for row in 0..nx {
+            for k in 0..nx {
+                let (mut dx, mut dl) = (lin.fx[(row, k)], 0.0);
+                for j in 0..nu {
+                    dx += lin.fu[(row, j)] * ws.ux[(j, k)];
+                    dl += lin.fu[(row, j)] * ws.ul[(j, k)];
+                }
+                jac[row * n + k] = dx;
+                jac[row * n + nx + k] = dl;
+            }
+        }
+        for row in 0..nx {
+            for k in 0..nx {
+                let mut dx = w[(row, k)] + lin.lambda_fxx[(row, k)];
+                let mut dl = lin.fx[(k, row)];
+                for j in 0..nu {
+                    dx += lin.lambda_fxu[(row, j)] * ws.ux[(j, k)];
+                    dl += lin.lambda_fxu[(row, j)] * ws.ul[(j, k)];
+                }
+                for i in 0..nu {
+                    if ws.active[i] == 0.0 && ws.ax[(i, k)] == 0.0 && ws.al[(i, k)] == 0.0 {
+                        continue;
+                    }
+                    let h_u = ws.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
+                    let mut dhx = lin.lambda_fxu[(k, i)];
+                    let mut dhl = lin.fu[(k, i)];
+                    for j in 0..nu {
+                        dhx += r[(i, j)] * ws.ux[(j, k)];
+                        dhl += r[(i, j)] * ws.ul[(j, k)];
+                    }
+                    dx += s[(i, row)] * (ws.ax[(i, k)] * h_u + ws.active[i] * dhx);
+                    dl += s[(i, row)] * (ws.al[(i, k)] * h_u + ws.active[i] * dhl);
+                }
+                jac[(nx + row) * n + k] = -dx;
+                jac[(nx + row) * n + nx + k] = -dl;
+            }
+        }
+        Ok(true)
     }
 
     /// The boundary conditions' residuals (length `2 nx`, start first) at `y(0)` and

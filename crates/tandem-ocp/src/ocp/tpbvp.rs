@@ -4,16 +4,20 @@
 use super::check::Samples;
 use super::{ControlSystem, OcpError, OptimalControlProblem, Result, Workspace};
 use crate::bvp::{BvpProblem, BvpSettings, BvpSolution, solve_bvp};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 /// `y = [x; lambda]` (length `2 nx`), `y' = [f(t, x, u*); -dH/dx]`, the end conditions of the
-/// problem; no unknown parameters. A system that cannot be evaluated at a state makes the
+/// problem; no unknown parameters. The Jacobian of `y'` is exact when the system provides
+/// [`ControlSystem::linearize`] ([`OptimalControlProblem::tpbvp_jacobian`]), by finite
+/// differences otherwise. A system that cannot be evaluated at a state makes the
 /// right-hand side NaN there (the solver then stops with its reason) and keeps the first error
 /// for [`Tpbvp::take_error`].
 pub struct Tpbvp<'a, S> {
     problem: &'a OptimalControlProblem<S>,
     ws: RefCell<Workspace>,
     error: RefCell<Option<OcpError>>,
+    /// Whether the system gives exact Jacobians (until it first says it does not).
+    exact: Cell<bool>,
 }
 
 impl<'a, S: ControlSystem> Tpbvp<'a, S> {
@@ -23,6 +27,7 @@ impl<'a, S: ControlSystem> Tpbvp<'a, S> {
             problem,
             ws: RefCell::new(problem.workspace()),
             error: RefCell::new(None),
+            exact: Cell::new(true),
         }
     }
 
@@ -42,6 +47,31 @@ impl<S: ControlSystem> BvpProblem for Tpbvp<'_, S> {
         if let Err(e) = self.problem.tpbvp_rhs(t, y, out, &mut ws) {
             out.fill(f64::NAN);
             self.error.borrow_mut().get_or_insert(e);
+        }
+    }
+
+    fn jacobian_f(
+        &self,
+        t: f64,
+        y: &[f64],
+        _p: &[f64],
+        df_dy: &mut [f64],
+        _df_dp: &mut [f64],
+    ) -> bool {
+        if !self.exact.get() {
+            return false;
+        }
+        let mut ws = self.ws.borrow_mut();
+        match self.problem.tpbvp_jacobian(t, y, df_dy, &mut ws) {
+            Ok(exact) => {
+                self.exact.set(exact);
+                exact
+            }
+            Err(e) => {
+                df_dy.fill(f64::NAN);
+                self.error.borrow_mut().get_or_insert(e);
+                true
+            }
         }
     }
 
