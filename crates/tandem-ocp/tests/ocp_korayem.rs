@@ -91,30 +91,38 @@ fn sweep(flexible: bool, weights: &[f64]) -> Vec<Case> {
     cases
 }
 
-#[test]
-fn the_rigid_arm_converges_for_every_weight_and_its_speed_peaks_fall() {
-    let cases = sweep(false, &[0.1, 1.0, 10.0, 100.0]);
+/// The paper's trends: the joint-speed peaks fall as w grows, the most from the first case to
+/// the second, and the cost grows.
+fn assert_trends(flexible: bool, cases: &[Case]) {
     for k in 1..cases.len() {
         assert!(
             cases[k].peak_speed < cases[k - 1].peak_speed,
-            "peaks must fall with w"
+            "flexible {flexible}: peaks must fall with w"
         );
-        assert!(cases[k].cost > cases[k - 1].cost, "the cost grows with w");
+        assert!(
+            cases[k].cost > cases[k - 1].cost,
+            "flexible {flexible}: the cost grows with w"
+        );
     }
     let drops: Vec<f64> = (1..cases.len())
         .map(|k| cases[k - 1].peak_speed - cases[k].peak_speed)
         .collect();
     assert!(
         drops[0] > drops[1] && drops[0] > drops[2],
-        "largest drop first: {drops:?}"
+        "flexible {flexible}: largest drop first: {drops:?}"
     );
 }
 
 #[test]
-fn the_flexible_arm_converges_from_the_default_guess() {
-    // The first two weights: the whole flexible sweep takes about a minute on this 2-core
-    // machine (finite-difference collocation Jacobians over exact model Jacobians), too long
-    // for a test and far from the few seconds it should take.
-    let cases = sweep(true, &[0.1, 1.0]);
-    assert!(cases[1].peak_speed < cases[0].peak_speed);
+fn the_rigid_arm_converges_for_every_weight_and_its_speed_peaks_fall() {
+    let cases = sweep(false, &[0.1, 1.0, 10.0, 100.0]);
+    assert_trends(false, &cases);
+}
+
+#[test]
+fn the_flexible_arm_converges_for_every_weight_and_its_speed_peaks_fall() {
+    // The whole sweep, a few seconds on a 2-core machine with the exact collocation
+    // Jacobians (benches/korayem.rs times it).
+    let cases = sweep(true, &[0.1, 1.0, 10.0, 100.0]);
+    assert_trends(true, &cases);
 }

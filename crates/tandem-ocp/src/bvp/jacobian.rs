@@ -3,7 +3,7 @@
 //! values (node-major) followed by `p`.
 
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
-use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 
 use super::collocation::{BcScratch, Collocation, JacScratch, Rhs, mat_mat};
 use super::problem::BvpProblem;
@@ -15,7 +15,10 @@ pub(crate) struct SystemJacobian {
     k: usize,
     m: usize,
     pattern: SymbolicSparseColMat<usize>,
-    argsort: faer::sparse::Argsort<usize>,
+    /// For each stored entry of `pattern`, its index in `values`.
+    place: Vec<usize>,
+    /// The values in `pattern`'s order.
+    csc: Vec<f64>,
     symbolic_lu: Option<SymbolicLu<usize>>,
     /// Values in row order: each row has `2 n + k` entries.
     pub values: Vec<f64>,
@@ -39,41 +42,55 @@ impl SystemJacobian {
     pub fn new(n: usize, k: usize, m: usize) -> Result<Self, BvpError> {
         let size = m * n + k;
         let w = 2 * n + k;
-        let mut idx = Vec::with_capacity(size * w);
-        for i in 0..m - 1 {
-            for r in 0..n {
-                let row = i * n + r;
-                idx.extend((0..2 * n).map(|c| Pair {
-                    row,
-                    col: i * n + c,
-                }));
-                idx.extend((0..k).map(|c| Pair {
-                    row,
-                    col: m * n + c,
-                }));
+        // The pattern column by column, rows ascending, with each entry's place in `values`
+        // (row-major, `w` per row): a node's columns meet the interval before it (as its right
+        // end), the interval after it (as its left end) and, for the end nodes, the boundary
+        // rows; the parameters' columns meet every row. Built in order, so nothing is sorted.
+        let bc_row = (m - 1) * n;
+        let mut col_ptr = Vec::with_capacity(size + 1);
+        let mut row_idx = Vec::with_capacity(size * w);
+        let mut place = Vec::with_capacity(size * w);
+        col_ptr.push(0);
+        for j in 0..m {
+            for cc in 0..n {
+                if j >= 1 {
+                    for r in (j - 1) * n..j * n {
+                        row_idx.push(r);
+                        place.push(r * w + n + cc);
+                    }
+                }
+                if j + 1 < m {
+                    for r in j * n..(j + 1) * n {
+                        row_idx.push(r);
+                        place.push(r * w + cc);
+                    }
+                }
+                if j == 0 || j == m - 1 {
+                    let offset = if j == 0 { cc } else { n + cc };
+                    for r in bc_row..size {
+                        row_idx.push(r);
+                        place.push(r * w + offset);
+                    }
+                }
+                col_ptr.push(row_idx.len());
             }
         }
-        for r in 0..n + k {
-            let row = (m - 1) * n + r;
-            idx.extend((0..n).map(|c| Pair { row, col: c }));
-            idx.extend((0..n).map(|c| Pair {
-                row,
-                col: (m - 1) * n + c,
-            }));
-            idx.extend((0..k).map(|c| Pair {
-                row,
-                col: m * n + c,
-            }));
+        for c in 0..k {
+            for r in 0..size {
+                row_idx.push(r);
+                place.push(r * w + 2 * n + c);
+            }
+            col_ptr.push(row_idx.len());
         }
-        // The indices are in range and distinct, so only running out of memory can fail here.
-        let (pattern, argsort) = SymbolicSparseColMat::try_new_from_indices(size, size, &idx)
-            .map_err(|_| BvpError::OutOfMemory)?;
+        let nnz = row_idx.len();
+        let pattern = SymbolicSparseColMat::new_checked(size, size, col_ptr, None, row_idx);
         Ok(Self {
             n,
             k,
             m,
             pattern,
-            argsort,
+            place,
+            csc: vec![0.0; nnz],
             symbolic_lu: None,
             values: vec![0.0; size * w],
             jf: vec![0.0; m * n * n],
@@ -192,13 +209,15 @@ impl SystemJacobian {
         if self.values.iter().any(|v| !v.is_finite()) {
             return Err(Singular);
         }
-        let mat = SparseColMat::new_from_argsort(self.pattern.clone(), &self.argsort, &self.values)
-            .map_err(|_| Singular)?;
+        for (dst, &i) in self.csc.iter_mut().zip(&self.place) {
+            *dst = self.values[i];
+        }
+        let mat = SparseColMatRef::new(self.pattern.as_ref(), &self.csc);
         if self.symbolic_lu.is_none() {
             self.symbolic_lu = Some(SymbolicLu::try_new(mat.symbolic()).map_err(|_| Singular)?);
         }
         let symbolic = self.symbolic_lu.clone().ok_or(Singular)?;
-        Lu::try_new_with_symbolic(symbolic, mat.as_ref()).map_err(|_| Singular)
+        Lu::try_new_with_symbolic(symbolic, mat).map_err(|_| Singular)
     }
 
     /// The assembled matrix as a dense row-major array (`(m n + k)^2`).

@@ -241,13 +241,36 @@ impl Arm {
         qda: &[T],
         u: &[T],
     ) -> Option<(Vec<T>, Vec<T>)> {
-        let na = self.n_arm();
-        let nq = na + 3;
+        let (m, h) = self.full_mass_and_bias(base, qa, qda);
+        self.accel_from(base, qa, qda, u, &m, &h)
+    }
+
+    /// `M` and `h` (full, row-major `nq x nq` and length `nq`) with the base in its state.
+    fn full_mass_and_bias<T: DualNum<f64> + Copy>(
+        &self,
+        base: &BaseState,
+        qa: &[T],
+        qda: &[T],
+    ) -> (Vec<T>, Vec<T>) {
         let mut q: Vec<T> = base.position.iter().map(|&v| T::from(v)).collect();
         q.extend_from_slice(qa);
         let mut qd: Vec<T> = base.velocity.iter().map(|&v| T::from(v)).collect();
         qd.extend_from_slice(qda);
-        let (m, h) = mass_and_bias(self, &q, Some(&qd));
+        mass_and_bias(self, &q, Some(&qd))
+    }
+
+    /// `(M_aa, qdd_a)` from the full `M` and `h`.
+    fn accel_from<T: DualNum<f64> + Copy>(
+        &self,
+        base: &BaseState,
+        qa: &[T],
+        qda: &[T],
+        u: &[T],
+        m: &[T],
+        h: &[T],
+    ) -> Option<(Vec<T>, Vec<T>)> {
+        let na = self.n_arm();
+        let nq = na + 3;
         let mut maa = vec![T::zero(); na * na];
         let mut rhs = vec![T::zero(); na];
         for i in 0..na {
@@ -570,22 +593,25 @@ impl MobileArm {
         p
     }
 
-    /// `d (mu' ID) / dx_j` at fixed `qdd_a` and `mu` (length `n_a` each), `x = [q_a; qd_a]`.
+    /// `d (mu' ID) / dx_j` for every state `j` (into `out`, length `2 n_a`) at fixed `qdd_a`
+    /// and `mu` (length `n_a` each), `x = [q_a; qd_a]`: one dual pass each.
     fn id_power_gradient(
         &self,
         b: &BaseState,
         x: &[f64],
         qdd: &[f64],
         mu: &[f64],
-        j: usize,
-    ) -> f64 {
+        out: &mut [f64],
+    ) {
         let na = self.arm.n_arm();
-        let xd: Vec<Dual64> = (0..2 * na)
-            .map(|k| Dual64::new(x[k], if k == j { 1.0 } else { 0.0 }))
-            .collect();
+        let mut xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
         let qdd: Vec<Dual64> = qdd.iter().map(|&v| Dual64::from_re(v)).collect();
         let mu: Vec<Dual64> = mu.iter().map(|&v| Dual64::from_re(v)).collect();
-        self.id_power(b, &xd[..na], &xd[na..], &qdd, &mu).eps
+        for (j, o) in out.iter_mut().enumerate() {
+            xd[j].eps = 1.0;
+            *o = self.id_power(b, &xd[..na], &xd[na..], &qdd, &mu).eps;
+            xd[j].eps = 0.0;
+        }
     }
 
     fn check_point(&self, x: &[f64], u: &[f64], lambda: &[f64]) -> Result<(), ModelError> {
@@ -613,13 +639,70 @@ impl MobileArm {
             .arm
             .arm_accel_parts(&b, &x[..na], &x[na..], u)
             .ok_or_else(|| not_pd(t))?;
-        let mu = cholesky_solve(&maa, &lambda[na..]).ok_or_else(|| not_pd(t))?;
         let mut out = vec![0.0; 2 * na];
-        for j in 0..2 * na {
-            let g = self.id_power_gradient(&b, x, &qdd, &mu, j);
-            out[j] = if j < na { -g } else { lambda[j - na] - g };
-        }
+        self.flow_from(t, &b, x, lambda, &maa, &qdd, &mut out)?;
         Ok(out)
+    }
+
+    /// `f_x' lambda` into `flow` from `M_aa`, the accelerations and the costate.
+    #[allow(clippy::too_many_arguments)]
+    fn flow_from(
+        &self,
+        t: f64,
+        b: &BaseState,
+        x: &[f64],
+        lambda: &[f64],
+        maa: &[f64],
+        qdd: &[f64],
+        flow: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let na = self.arm.n_arm();
+        let mu = cholesky_solve(maa, &lambda[na..]).ok_or_else(|| not_pd(t))?;
+        self.id_power_gradient(b, x, qdd, &mu, flow);
+        for (j, out) in flow.iter_mut().enumerate() {
+            *out = if j < na { -*out } else { lambda[j - na] - *out };
+        }
+        Ok(())
+    }
+
+    /// For a costate `lambda` (length `2 n_a`): the input matrix `G = df/du` into `g`
+    /// (`2 n_a x n`), then the torques `control(G)` into `u` (length `n`), then `f` and the
+    /// costate term `f_x' lambda` at them into `f` and `flow` (each length `2 n_a`), from one
+    /// build of `M` and `h`; the same numbers as [`Self::state_derivative`] and
+    /// [`Self::costate_flow`] at the torques chosen.
+    #[allow(clippy::too_many_arguments)]
+    pub fn controlled_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        lambda: &[f64],
+        g: &mut DMatrix<f64>,
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
+        f: &mut [f64],
+        flow: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.check_point(x, u, lambda)?;
+        let (na, n) = (self.arm.n_arm(), self.arm.n_links());
+        self.arm.check_len("f", f, 2 * na)?;
+        self.arm.check_len("flow", flow, 2 * na)?;
+        let b = self.base.state(t)?;
+        let (qa, qda) = x.split_at(na);
+        let (m, h) = self.arm.full_mass_and_bias(&b, qa, qda);
+        let nq = na + 3;
+        let maa = DMatrix::from_fn(na, na, |i, j| m[(3 + i) * nq + 3 + j]);
+        let chol = maa.cholesky().ok_or_else(|| not_pd(t))?;
+        let mb = chol.solve(&self.arm.input_matrix());
+        g.fill(0.0);
+        g.view_mut((na, 0), (na, n)).copy_from(&mb);
+        control(g, u);
+        let (maa, qdd) = self
+            .arm
+            .accel_from(&b, qa, qda, u, &m, &h)
+            .ok_or_else(|| not_pd(t))?;
+        f[..na].copy_from_slice(qda);
+        f[na..].copy_from_slice(&qdd);
+        self.flow_from(t, &b, x, lambda, &maa, &qdd, flow)
     }
 
     /// `f`, `df/dx`, `df/du` and the second derivatives of `lambda' f` at `(t, x, u)` for a
@@ -662,15 +745,20 @@ impl MobileArm {
         }
         // Columns of P below the identity: qdd_x (n_a x 2 n_a), then qdd_u = M_aa^-1 B.
         let mut qdd_z = DMatrix::zeros(na, nx + n);
+        // ID_x (n_a x 2 n_a), row k the gradient of e_k' ID.
         let mut e_k = vec![0.0; na];
-        let mut id_x = vec![0.0; na];
+        let mut id_x = vec![0.0; na * nx];
+        for (k, row) in id_x.chunks_exact_mut(nx).enumerate() {
+            e_k[k] = 1.0;
+            self.id_power_gradient(&b, x, &qdd, &e_k, row);
+            e_k[k] = 0.0;
+        }
+        let mut id_col = vec![0.0; na];
         for j in 0..nx {
-            for (k, v) in id_x.iter_mut().enumerate() {
-                e_k[k] = 1.0;
-                *v = self.id_power_gradient(&b, x, &qdd, &e_k, j);
-                e_k[k] = 0.0;
+            for (k, v) in id_col.iter_mut().enumerate() {
+                *v = id_x[k * nx + j];
             }
-            let col = solve(&id_x)?;
+            let col = solve(&id_col)?;
             for i in 0..na {
                 qdd_z[(i, j)] = -col[i];
                 dfdx[(na + i, j)] = -col[i];
@@ -699,14 +787,17 @@ impl MobileArm {
         let dirs: Vec<[Vec<f64>; 3]> = (0..nx + n).map(direction).collect();
         let base = [qa, qda, &qdd[..]];
         let mu_h: Vec<HyperDual64> = mu.iter().map(|&v| HyperDual64::from_re(v)).collect();
-        let second = |i: usize, j: usize| -> f64 {
-            let seed = |s: usize| -> Vec<HyperDual64> {
-                (0..na)
-                    .map(|k| HyperDual64::new(base[s][k], dirs[i][s][k], dirs[j][s][k], 0.0))
-                    .collect()
-            };
-            let (q, qd, qdd) = (seed(0), seed(1), seed(2));
-            self.id_power(&b, &q, &qd, &qdd, &mu_h).eps1eps2
+        let mut seeds = vec![HyperDual64::from_re(0.0); 3 * na];
+        let mut second = |i: usize, j: usize| -> f64 {
+            for s in 0..3 {
+                for k in 0..na {
+                    seeds[s * na + k] =
+                        HyperDual64::new(base[s][k], dirs[i][s][k], dirs[j][s][k], 0.0);
+                }
+            }
+            let (q, rest) = seeds.split_at(na);
+            let (qd, qdd) = rest.split_at(na);
+            self.id_power(&b, q, qd, qdd, &mu_h).eps1eps2
         };
         let mut lambda_fxx = DMatrix::zeros(nx, nx);
         let mut lambda_fxu = DMatrix::zeros(nx, n);

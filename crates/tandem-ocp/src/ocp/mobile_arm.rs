@@ -69,6 +69,22 @@ impl ControlSystem for MobileArm {
         Ok(())
     }
 
+    fn controlled_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        lambda: &[f64],
+        g: &mut DMatrix<f64>,
+        _fx: &mut DMatrix<f64>,
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
+        f: &mut [f64],
+        flow: &mut [f64],
+    ) -> Result<()> {
+        MobileArm::controlled_flow(self, t, x, lambda, g, control, u, f, flow)
+            .map_err(|e| evaluation(t, e))
+    }
+
     fn linearize(
         &self,
         t: f64,

@@ -96,6 +96,31 @@ pub trait ControlSystem {
         Ok(())
     }
 
+    /// Everything the TPBVP's right-hand side needs at `(t, x)` for a costate `lambda` (length
+    /// `nx`), from one evaluation where the system can share its parts: `G(t, x)` into `g`,
+    /// then the control that `control` chooses for that `G` into `u` (length `nu`), then
+    /// `f(t, x, u)` into `f` and `f_x' lambda` into `flow` (each length `nx`); `fx` is
+    /// scratch. The default calls [`Self::input_matrix`], `control`, [`Self::dynamics`] and
+    /// [`Self::costate_flow`]; the arm builds its mass matrix once for all of them.
+    #[allow(clippy::too_many_arguments)]
+    fn controlled_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        lambda: &[f64],
+        g: &mut DMatrix<f64>,
+        fx: &mut DMatrix<f64>,
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
+        f: &mut [f64],
+        flow: &mut [f64],
+    ) -> Result<()> {
+        self.input_matrix(t, x, g)?;
+        control(g, u);
+        self.dynamics(t, x, u, f)?;
+        self.costate_flow(t, x, u, lambda, fx, flow)
+    }
+
     /// The system linearized at `(t, x, u)` with the second derivatives of `lambda' f` for a
     /// costate `lambda` (length `nx`), into `lin`, returning `true`; or `false` (the default)
     /// when the system does not provide them: the TPBVP's Jacobian is then taken by finite
@@ -409,16 +434,9 @@ pub struct OptimalControlProblem<S> {
 pub struct Workspace {
     g: DMatrix<f64>,
     fx: DMatrix<f64>,
-    /// `G' lambda` (length `nu`).
-    c: Vec<f64>,
     u: Vec<f64>,
-    /// Weight of each control's multiplier term (1 on a bound, 0 inside; smooth in between).
-    active: Vec<f64>,
-    /// `U-(x)` and `U+(x)` (length `nu`).
-    lo: Vec<f64>,
-    hi: Vec<f64>,
+    ctl: ControlScratch,
     f: Vec<f64>,
-    qp: control::BoxQp,
     /// `f_x' lambda` (length `nx`).
     flow: Vec<f64>,
     lin: Linearization,
@@ -427,6 +445,19 @@ pub struct Workspace {
     ul: DMatrix<f64>,
     ax: DMatrix<f64>,
     al: DMatrix<f64>,
+}
+
+/// What choosing the control leaves for the costate.
+#[derive(Clone, Debug)]
+struct ControlScratch {
+    /// `G' lambda` (length `nu`).
+    c: Vec<f64>,
+    /// Weight of each control's multiplier term (1 on a bound, 0 inside; smooth in between).
+    active: Vec<f64>,
+    /// `U-(x)` and `U+(x)` (length `nu`).
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    qp: control::BoxQp,
 }
 
 /// The control at one point with what the costate needs.
@@ -474,13 +505,15 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
         Workspace {
             g: DMatrix::zeros(nx, nu),
             fx: DMatrix::zeros(nx, nx),
-            c: vec![0.0; nu],
             u: vec![0.0; nu],
-            active: vec![0.0; nu],
-            lo: vec![0.0; nu],
-            hi: vec![0.0; nu],
+            ctl: ControlScratch {
+                c: vec![0.0; nu],
+                active: vec![0.0; nu],
+                lo: vec![0.0; nu],
+                hi: vec![0.0; nu],
+                qp: control::BoxQp::new(&self.cost.control_weight),
+            },
             f: vec![0.0; nx],
-            qp: control::BoxQp::new(&self.cost.control_weight),
             flow: vec![0.0; nx],
             lin: Linearization::zeros(nx, nu),
             ux: DMatrix::zeros(nu, nx),
@@ -496,35 +529,48 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
     }
 
     /// The control `u*(t, x, lambda)` minimizing the Hamiltonian, into `ws.u`, with each
-    /// control's multiplier weight into `ws.active`.
+    /// control's multiplier weight into `ws.ctl.active`.
     fn control_in(&self, t: f64, x: &[f64], lambda: &[f64], ws: &mut Workspace) -> Result<()> {
-        let nu = self.system.control_len();
         self.system.input_matrix(t, x, &mut ws.g)?;
+        self.choose_control(x, lambda, &ws.g, &mut ws.u, &mut ws.ctl);
+        Ok(())
+    }
+
+    /// The control minimizing the Hamiltonian for the input matrix `g` into `u`, with `G'
+    /// lambda`, the bounds and each control's multiplier weight into `ctl`.
+    fn choose_control(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        g: &DMatrix<f64>,
+        u: &mut [f64],
+        ctl: &mut ControlScratch,
+    ) {
+        let nu = self.system.control_len();
         for j in 0..nu {
-            ws.c[j] = (0..lambda.len()).map(|k| ws.g[(k, j)] * lambda[k]).sum();
+            ctl.c[j] = (0..lambda.len()).map(|k| g[(k, j)] * lambda[k]).sum();
         }
         for i in 0..nu {
-            (ws.lo[i], ws.hi[i]) = self.bounds.at(i, x);
+            (ctl.lo[i], ctl.hi[i]) = self.bounds.at(i, x);
         }
         let r = &self.cost.control_weight;
         match self.saturation {
             Saturation::Smooth { epsilon } => {
                 for i in 0..nu {
-                    let v = -ws.c[i] / r[(i, i)];
-                    let (u, d_lo, d_hi) = control::smooth_clip(v, ws.lo[i], ws.hi[i], epsilon);
-                    ws.u[i] = u;
-                    ws.active[i] = d_lo + d_hi;
+                    let v = -ctl.c[i] / r[(i, i)];
+                    let (ui, d_lo, d_hi) = control::smooth_clip(v, ctl.lo[i], ctl.hi[i], epsilon);
+                    u[i] = ui;
+                    ctl.active[i] = d_lo + d_hi;
                 }
             }
             Saturation::Exact => {
-                ws.qp.solve(&ws.c, &ws.lo, &ws.hi, &mut ws.u);
-                for i in 0..nu {
-                    let on_bound = ws.u[i] <= ws.lo[i] || ws.u[i] >= ws.hi[i];
-                    ws.active[i] = if on_bound { 1.0 } else { 0.0 };
+                ctl.qp.solve(&ctl.c, &ctl.lo, &ctl.hi, u);
+                for (i, &ui) in u.iter().enumerate() {
+                    let on_bound = ui <= ctl.lo[i] || ui >= ctl.hi[i];
+                    ctl.active[i] = if on_bound { 1.0 } else { 0.0 };
                 }
             }
         }
-        Ok(())
     }
 
     /// The control at `(t, x, lambda)` and its bounds there.
@@ -538,8 +584,8 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
         self.control_in(t, x, lambda, ws)?;
         Ok(PointControl {
             u: ws.u.clone(),
-            lower: ws.lo.clone(),
-            upper: ws.hi.clone(),
+            lower: ws.ctl.lo.clone(),
+            upper: ws.ctl.hi.clone(),
         })
     }
 
@@ -562,20 +608,31 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
     pub fn tpbvp_rhs(&self, t: f64, y: &[f64], out: &mut [f64], ws: &mut Workspace) -> Result<()> {
         let nx = self.system.state_len();
         let (x, lambda) = y.split_at(nx);
-        self.control_in(t, x, lambda, ws)?;
         let (state_rate, costate_rate) = out.split_at_mut(nx);
-        self.system.dynamics(t, x, &ws.u, state_rate)?;
-        self.system
-            .costate_flow(t, x, &ws.u, lambda, &mut ws.fx, &mut ws.flow)?;
+        {
+            let Workspace {
+                g,
+                fx,
+                u,
+                ctl,
+                flow,
+                ..
+            } = &mut *ws;
+            let mut choose = |g: &DMatrix<f64>, u: &mut [f64]| {
+                self.choose_control(x, lambda, g, u, ctl);
+            };
+            self.system
+                .controlled_flow(t, x, lambda, g, fx, &mut choose, u, state_rate, flow)?;
+        }
         let w = &self.cost.state_weight;
         let r = &self.cost.control_weight;
         let nu = self.system.control_len();
         for k in 0..nx {
             let mut h_x: f64 = (0..nx).map(|j| w[(k, j)] * x[j]).sum::<f64>() + ws.flow[k];
             for i in 0..nu {
-                if ws.active[i] != 0.0 {
-                    let h_u: f64 = ws.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
-                    h_x += ws.active[i] * h_u * self.bounds.slope[(i, k)];
+                if ws.ctl.active[i] != 0.0 {
+                    let h_u: f64 = ws.ctl.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
+                    h_x += ws.ctl.active[i] * h_u * self.bounds.slope[(i, k)];
                 }
             }
             costate_rate[k] = -h_x;
@@ -618,10 +675,11 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
             Saturation::Smooth { epsilon } => {
                 for i in 0..nu {
                     let rii = r[(i, i)];
-                    let v = -ws.c[i] / rii;
-                    let (_, d_lo, d_hi) = control::smooth_clip(v, ws.lo[i], ws.hi[i], epsilon);
+                    let v = -ws.ctl.c[i] / rii;
+                    let (_, d_lo, d_hi) =
+                        control::smooth_clip(v, ws.ctl.lo[i], ws.ctl.hi[i], epsilon);
                     let (k_lo, k_hi) =
-                        control::smooth_clip_curvature(v, ws.lo[i], ws.hi[i], epsilon);
+                        control::smooth_clip_curvature(v, ws.ctl.lo[i], ws.ctl.hi[i], epsilon);
                     let sv = 1.0 - d_lo - d_hi;
                     for k in 0..nx {
                         let dvx = -lin.lambda_fxu[(k, i)] / rii;
@@ -637,8 +695,8 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
             Saturation::Exact => {
                 ws.ax.fill(0.0);
                 ws.al.fill(0.0);
-                let free: Vec<usize> = (0..nu).filter(|&i| ws.active[i] == 0.0).collect();
-                for i in (0..nu).filter(|&i| ws.active[i] != 0.0) {
+                let free: Vec<usize> = (0..nu).filter(|&i| ws.ctl.active[i] == 0.0).collect();
+                for i in (0..nu).filter(|&i| ws.ctl.active[i] != 0.0) {
                     for k in 0..nx {
                         ws.ux[(i, k)] = s[(i, k)];
                         ws.ul[(i, k)] = 0.0;
@@ -654,7 +712,7 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
                     for (a, &i) in free.iter().enumerate() {
                         for k in 0..nx {
                             let (mut bx, mut bl) = (lin.lambda_fxu[(k, i)], lin.fu[(k, i)]);
-                            for j in (0..nu).filter(|&j| ws.active[j] != 0.0) {
+                            for j in (0..nu).filter(|&j| ws.ctl.active[j] != 0.0) {
                                 bx += r[(i, j)] * ws.ux[(j, k)];
                                 bl += r[(i, j)] * ws.ul[(j, k)];
                             }
@@ -692,18 +750,18 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
                     dl += lin.lambda_fxu[(row, j)] * ws.ul[(j, k)];
                 }
                 for i in 0..nu {
-                    if ws.active[i] == 0.0 && ws.ax[(i, k)] == 0.0 && ws.al[(i, k)] == 0.0 {
+                    if ws.ctl.active[i] == 0.0 && ws.ax[(i, k)] == 0.0 && ws.al[(i, k)] == 0.0 {
                         continue;
                     }
-                    let h_u = ws.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
+                    let h_u = ws.ctl.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
                     let mut dhx = lin.lambda_fxu[(k, i)];
                     let mut dhl = lin.fu[(k, i)];
                     for j in 0..nu {
                         dhx += r[(i, j)] * ws.ux[(j, k)];
                         dhl += r[(i, j)] * ws.ul[(j, k)];
                     }
-                    dx += s[(i, row)] * (ws.ax[(i, k)] * h_u + ws.active[i] * dhx);
-                    dl += s[(i, row)] * (ws.al[(i, k)] * h_u + ws.active[i] * dhl);
+                    dx += s[(i, row)] * (ws.ax[(i, k)] * h_u + ws.ctl.active[i] * dhx);
+                    dl += s[(i, row)] * (ws.al[(i, k)] * h_u + ws.ctl.active[i] * dhl);
                 }
                 jac[(nx + row) * n + k] = -dx;
                 jac[(nx + row) * n + nx + k] = -dl;
