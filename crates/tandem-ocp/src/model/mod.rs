@@ -37,6 +37,21 @@
 //! ([`MobileArm::state_jacobians`]). Tests compare with an independent symbolic model of the
 //! two-link example, with tandem-model's RNEA for rigid links, and with finite differences.
 //!
+//! The minimum principle needs more, at every collocation point: `f_x' lambda` for the
+//! costate, and for the collocation Jacobian `f_x` and the second derivatives of `lambda' f`
+//! ([`MobileArm::costate_flow`], [`MobileArm::linearize`]). Nesting dual numbers once more
+//! around the passes that build `M` and `h` would cost, per state, as many passes over every
+//! quadrature point as there are coordinates (and per pair of states for the second
+//! derivatives), so these come from one scalar instead, the virtual power of the inertia forces
+//! `mu' [M qdd + h]`: linear in `mu` and `qdd`, quadratic in `qd`, evaluated through the
+//! frames of the chain only, the sum over a link's quadrature points being a combination of
+//! the link's mass moments (`sum m`, `sum m x`, `sum m x^2`, `sum m phi_j`, `sum m x phi_j`,
+//! `sum m phi_j phi_k`: the same rule, summed in closed form). With `M_aa mu = lambda_v` (the
+//! adjoint of the equations of motion), `lambda_v' qdd_x = -mu' ID_x` at fixed accelerations
+//! (`ID` the inverse dynamics), one dual pass per state; and the Hessian of `lambda_v' qdd` is
+//! that of `mu' ID` along the implicit function's directions `[I; qdd_z]`, one hyper-dual pass
+//! per pair. The tests check both against `state_jacobians` and finite differences.
+//!
 //! # Where the paper is silent
 //!
 //! No hub masses, payload rotary inertia or damping unless given; the beams have no rotary

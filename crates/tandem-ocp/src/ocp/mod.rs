@@ -32,6 +32,26 @@
 //! ([`Saturation::Smooth`]); the costate then uses the same multiplier term with the smooth
 //! clip's derivatives with respect to the bounds, and reduces to the exact one as `epsilon`
 //! goes to 0.
+//!
+//! # The Jacobian of the TPBVP
+//!
+//! Collocation needs `d y'/dy` at every mesh node and interval midpoint, and a Newton solve
+//! of a sweep forms it tens of thousands of times. It is exact when the system provides
+//! [`ControlSystem::linearize`]: `f`, `f_x`, `f_u = G` and the second derivatives of
+//! `lambda' f` (`d/dx` and `d/du` of the costate term `f_x' lambda`; none in `u` alone, `f`
+//! being affine in `u`). [`OptimalControlProblem::tpbvp_jacobian`] assembles `d y'/dy` from
+//! them by the chain rule through `u*(x, lambda)`: a control on a bound of the exact clip
+//! follows the bound (slope `S`, nothing from `lambda`), the free ones the box QP's optimality
+//! on its active set (the clip's slope when `R` is diagonal), the smooth clip its derivatives;
+//! and the multiplier term through its weight, `dH/du_i` and `S`. Why: by forward
+//! differences, every point costs `2 nx + 1` evaluations of the right-hand side, each of which
+//! differentiates the model once more for `f_x`; in Korayem et al.'s flexible sweep those were
+//! three quarters of its 465,000 evaluations, and the exact Jacobian takes the same Newton
+//! steps (the same meshes and iterations) for a fraction of the cost. A system without `linearize` keeps working through
+//! forward differences (the default). [`ControlSystem::controlled_flow`] lets a system
+//! evaluate `G`, `f` and `f_x' lambda` for the right-hand side from shared parts; the arm
+//! ([`mobile_arm`]) builds its mass matrix once for them and never forms `f_x` there (see
+//! [`crate::model::MobileArm::linearize`] for how its derivatives are obtained).
 
 pub mod check;
 pub mod control;
