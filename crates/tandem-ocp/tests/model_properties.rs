@@ -284,8 +284,11 @@ fn second_derivatives_match_finite_differences() {
             let lin = sys.linearize(t, &x, &u, &lambda).unwrap();
             let jac = sys.state_jacobians(t, &x, &u).unwrap();
             let rel = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() / b.amax().max(1.0);
-            assert_eq!(lin.f, jac.f, "{name}: f");
-            let e = rel(&lin.dfdx, &jac.dfdx).max(rel(&lin.dfdu, &jac.dfdu));
+            let f =
+                |v: &nalgebra::DVector<f64>| DMatrix::from_column_slice(2 * na, 1, v.as_slice());
+            let e = rel(&f(&lin.f), &f(&jac.f))
+                .max(rel(&lin.dfdx, &jac.dfdx))
+                .max(rel(&lin.dfdu, &jac.dfdu));
             worst[0] = worst[0].max(e);
             assert!(e < 1e-11, "{name}: first derivatives differ by {e:e}");
             let flow = |y: &[f64], v: &[f64]| {

@@ -44,13 +44,15 @@ impl ControlSystem for LinearizedDoubleIntegrator {
         &self,
         t: f64,
         x: &[f64],
-        u: &[f64],
         _lambda: &[f64],
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
         lin: &mut Linearization,
     ) -> Result<bool> {
+        self.input_matrix(t, x, &mut lin.fu)?;
+        control(&lin.fu, u);
         self.dynamics(t, x, u, &mut lin.f)?;
         self.state_jacobian(t, x, u, &mut lin.fx)?;
-        self.input_matrix(t, x, &mut lin.fu)?;
         lin.lambda_fxx.fill(0.0);
         lin.lambda_fxu.fill(0.0);
         Ok(true)
@@ -94,14 +96,16 @@ impl ControlSystem for Nonlinear {
         &self,
         t: f64,
         x: &[f64],
-        u: &[f64],
         l: &[f64],
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
         lin: &mut Linearization,
     ) -> Result<bool> {
         let (p, v) = (x[0], x[1]);
+        self.input_matrix(t, x, &mut lin.fu)?;
+        control(&lin.fu, u);
         self.dynamics(t, x, u, &mut lin.f)?;
         self.state_jacobian(t, x, u, &mut lin.fx)?;
-        self.input_matrix(t, x, &mut lin.fu)?;
         lin.lambda_fxx[(0, 0)] =
             -0.2 * l[0] * u[1] * p.sin() + l[1] * (p.sin() - 0.3 * p.cos() * u[0]);
         lin.lambda_fxx[(0, 1)] = 0.0;

@@ -65,7 +65,7 @@ pub fn solve_bvp<P: BvpProblem + ?Sized>(
             settings.max_jacobian_evaluations,
         );
         iterations += 1;
-        col.eval(&rhs, &x, &y, &p);
+        // Newton leaves `col` evaluated at the final iterate, whatever ended it.
         rms_residuals(&rhs, &x, &y, &p, &col, &mut scratch, &mut rms);
         let max_residual = rms.iter().copied().fold(0.0, f64::max);
         let max_bc_residual = col.res[(m - 1) * n..]

@@ -614,6 +614,72 @@ impl MobileArm {
         }
     }
 
+    /// `M_aa` (row-major `n_a x n_a`) and the bias `[h + M_ab qdd_b]_arm` (length `n_a`) from
+    /// the virtual power: `e_j' M_aa e_k` at rest with `qdd_a = e_k`, the bias with
+    /// `qdd_a = 0`; the same as from `M` and `h` to round-off, at a fraction of the cost.
+    fn arm_mass_and_bias(&self, b: &BaseState, qa: &[f64], qda: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let na = self.arm.n_arm();
+        let still = BaseState {
+            position: b.position,
+            velocity: [0.0; 3],
+            acceleration: [0.0; 3],
+        };
+        let zeros = vec![0.0; na];
+        let (mut e_j, mut e_k) = (zeros.clone(), zeros.clone());
+        let mut maa = vec![0.0; na * na];
+        let mut bias = vec![0.0; na];
+        for j in 0..na {
+            e_j[j] = 1.0;
+            for k in j..na {
+                e_k[k] = 1.0;
+                let v = self.arm.virtual_power(&still, qa, &zeros, &e_k, &e_j);
+                maa[j * na + k] = v;
+                maa[k * na + j] = v;
+                e_k[k] = 0.0;
+            }
+            bias[j] = self.arm.virtual_power(b, qa, qda, &zeros, &e_j);
+            e_j[j] = 0.0;
+        }
+        (maa, bias)
+    }
+
+    /// `qdd_a = M_aa^-1 (B u - bias - K q_a - D qd_a)`.
+    fn accel_with(
+        &self,
+        maa: &[f64],
+        bias: &[f64],
+        qa: &[f64],
+        qda: &[f64],
+        u: &[f64],
+    ) -> Option<Vec<f64>> {
+        let na = self.arm.n_arm();
+        let rhs: Vec<f64> = (0..na)
+            .map(|i| {
+                let mut v = -bias[i];
+                if i < u.len() {
+                    v += u[i];
+                }
+                for j in 0..na {
+                    v -= qa[j] * self.arm.k[i * na + j] + qda[j] * self.arm.d[i * na + j];
+                }
+                v
+            })
+            .collect();
+        cholesky_solve(maa, &rhs)
+    }
+
+    /// `M_aa^-1 B` (`n_a x n`) into the rate rows of `g` (`2 n_a x n`, the rest zero).
+    fn input_from(&self, t: f64, maa: &[f64], g: &mut DMatrix<f64>) -> Result<(), ModelError> {
+        let (na, n) = (self.arm.n_arm(), self.arm.n_links());
+        let chol = DMatrix::from_row_slice(na, na, maa)
+            .cholesky()
+            .ok_or_else(|| not_pd(t))?;
+        let mb = chol.solve(&self.arm.input_matrix());
+        g.fill(0.0);
+        g.view_mut((na, 0), (na, n)).copy_from(&mb);
+        Ok(())
+    }
+
     fn check_point(&self, x: &[f64], u: &[f64], lambda: &[f64]) -> Result<(), ModelError> {
         let (na, n) = (self.arm.n_arm(), self.arm.n_links());
         self.arm.check_len("x", x, 2 * na)?;
@@ -635,9 +701,9 @@ impl MobileArm {
         self.check_point(x, u, lambda)?;
         let na = self.arm.n_arm();
         let b = self.base.state(t)?;
-        let (maa, qdd) = self
-            .arm
-            .arm_accel_parts(&b, &x[..na], &x[na..], u)
+        let (maa, bias) = self.arm_mass_and_bias(&b, &x[..na], &x[na..]);
+        let qdd = self
+            .accel_with(&maa, &bias, &x[..na], &x[na..], u)
             .ok_or_else(|| not_pd(t))?;
         let mut out = vec![0.0; 2 * na];
         self.flow_from(t, &b, x, lambda, &maa, &qdd, &mut out)?;
@@ -668,8 +734,9 @@ impl MobileArm {
     /// For a costate `lambda` (length `2 n_a`): the input matrix `G = df/du` into `g`
     /// (`2 n_a x n`), then the torques `control(G)` into `u` (length `n`), then `f` and the
     /// costate term `f_x' lambda` at them into `f` and `flow` (each length `2 n_a`), from one
-    /// build of `M` and `h`; the same numbers as [`Self::state_derivative`] and
-    /// [`Self::costate_flow`] at the torques chosen.
+    /// evaluation of `M_aa` and the bias (by the virtual power, see [`Self::linearize`]); the
+    /// same as [`Self::state_derivative`] and [`Self::costate_flow`] at the torques chosen, to
+    /// round-off.
     #[allow(clippy::too_many_arguments)]
     pub fn controlled_flow(
         &self,
@@ -686,19 +753,14 @@ impl MobileArm {
         let (na, n) = (self.arm.n_arm(), self.arm.n_links());
         self.arm.check_len("f", f, 2 * na)?;
         self.arm.check_len("flow", flow, 2 * na)?;
+        self.arm.check_len("g", g.as_slice(), 2 * na * n)?;
         let b = self.base.state(t)?;
         let (qa, qda) = x.split_at(na);
-        let (m, h) = self.arm.full_mass_and_bias(&b, qa, qda);
-        let nq = na + 3;
-        let maa = DMatrix::from_fn(na, na, |i, j| m[(3 + i) * nq + 3 + j]);
-        let chol = maa.cholesky().ok_or_else(|| not_pd(t))?;
-        let mb = chol.solve(&self.arm.input_matrix());
-        g.fill(0.0);
-        g.view_mut((na, 0), (na, n)).copy_from(&mb);
+        let (maa, bias) = self.arm_mass_and_bias(&b, qa, qda);
+        self.input_from(t, &maa, g)?;
         control(g, u);
-        let (maa, qdd) = self
-            .arm
-            .accel_from(&b, qa, qda, u, &m, &h)
+        let qdd = self
+            .accel_with(&maa, &bias, qa, qda, u)
             .ok_or_else(|| not_pd(t))?;
         f[..na].copy_from_slice(qda);
         f[na..].copy_from_slice(&qdd);
@@ -724,20 +786,37 @@ impl MobileArm {
         u: &[f64],
         lambda: &[f64],
     ) -> Result<CostateJacobians, ModelError> {
+        let mut given = u.to_vec();
+        self.linearize_with_control(t, x, lambda, &mut |_, v| v.copy_from_slice(u), &mut given)
+    }
+
+    /// [`Self::linearize`] at the torques `control` chooses for the input matrix `G = df/du`
+    /// (`2 n_a x n`; into `u`, length `n`), from one evaluation of `M_aa`.
+    pub fn linearize_with_control(
+        &self,
+        t: f64,
+        x: &[f64],
+        lambda: &[f64],
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
+    ) -> Result<CostateJacobians, ModelError> {
         self.check_point(x, u, lambda)?;
         let (na, n) = (self.arm.n_arm(), self.arm.n_links());
         let nx = 2 * na;
         let b = self.base.state(t)?;
         let (qa, qda) = x.split_at(na);
-        let (maa, qdd) = self
-            .arm
-            .arm_accel_parts(&b, qa, qda, u)
+        let (maa, bias) = self.arm_mass_and_bias(&b, qa, qda);
+        let mut dfdu = DMatrix::zeros(nx, n);
+        self.input_from(t, &maa, &mut dfdu)?;
+        control(&dfdu, u);
+        let u = &*u;
+        let qdd = self
+            .accel_with(&maa, &bias, qa, qda, u)
             .ok_or_else(|| not_pd(t))?;
         let solve = |rhs: &[f64]| cholesky_solve(&maa, rhs).ok_or_else(|| not_pd(t));
         let mu = solve(&lambda[na..])?;
         let mut f = DVector::zeros(nx);
         let mut dfdx = DMatrix::zeros(nx, nx);
-        let mut dfdu = DMatrix::zeros(nx, n);
         for i in 0..na {
             f[i] = qda[i];
             f[na + i] = qdd[i];
@@ -765,12 +844,8 @@ impl MobileArm {
             }
         }
         for c in 0..n {
-            e_k[c] = 1.0;
-            let col = solve(&e_k)?;
-            e_k[c] = 0.0;
             for i in 0..na {
-                qdd_z[(i, nx + c)] = col[i];
-                dfdu[(na + i, c)] = col[i];
+                qdd_z[(i, nx + c)] = dfdu[(na + i, c)];
             }
         }
         // Direction d of column z in (q_a, qd_a, qdd_a).

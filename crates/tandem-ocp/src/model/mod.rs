@@ -50,7 +50,9 @@
 //! adjoint of the equations of motion), `lambda_v' qdd_x = -mu' ID_x` at fixed accelerations
 //! (`ID` the inverse dynamics), one dual pass per state; and the Hessian of `lambda_v' qdd` is
 //! that of `mu' ID` along the implicit function's directions `[I; qdd_z]`, one hyper-dual pass
-//! per pair. The tests check both against `state_jacobians` and finite differences.
+//! per pair. `M_aa` and the bias `[h + M_ab qdd_b]` these paths need come from the same
+//! scalar (`e_j' M_aa e_k` at rest), equal to those of `M` and `h` to round-off. The tests
+//! check all of it against `state_jacobians` and finite differences.
 //!
 //! # Where the paper is silent
 //!

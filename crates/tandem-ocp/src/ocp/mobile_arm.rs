@@ -89,11 +89,13 @@ impl ControlSystem for MobileArm {
         &self,
         t: f64,
         x: &[f64],
-        u: &[f64],
         lambda: &[f64],
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
         lin: &mut Linearization,
     ) -> Result<bool> {
-        let j = MobileArm::linearize(self, t, x, u, lambda).map_err(|e| evaluation(t, e))?;
+        let j = MobileArm::linearize_with_control(self, t, x, lambda, control, u)
+            .map_err(|e| evaluation(t, e))?;
         lin.f.copy_from_slice(j.f.as_slice());
         lin.fx.copy_from(&j.dfdx);
         lin.fu.copy_from(&j.dfdu);

@@ -49,8 +49,9 @@
 //! three quarters of its 465,000 evaluations, and the exact Jacobian takes the same Newton
 //! steps (the same meshes and iterations) for a fraction of the cost. A system without `linearize` keeps working through
 //! forward differences (the default). [`ControlSystem::controlled_flow`] lets a system
-//! evaluate `G`, `f` and `f_x' lambda` for the right-hand side from shared parts; the arm
-//! ([`mobile_arm`]) builds its mass matrix once for them and never forms `f_x` there (see
+//! evaluate `G`, `f` and `f_x' lambda` for the right-hand side from shared parts, and
+//! `linearize` likewise hands the system the control law; the arm ([`mobile_arm`]) evaluates
+//! its mass matrix once for each and never forms `f_x` for the right-hand side (see
 //! [`crate::model::MobileArm::linearize`] for how its derivatives are obtained).
 
 pub mod check;
@@ -142,15 +143,19 @@ pub trait ControlSystem {
     }
 
     /// The system linearized at `(t, x, u)` with the second derivatives of `lambda' f` for a
-    /// costate `lambda` (length `nx`), into `lin`, returning `true`; or `false` (the default)
-    /// when the system does not provide them: the TPBVP's Jacobian is then taken by finite
-    /// differences of its right-hand side ([`OptimalControlProblem::tpbvp_jacobian`]).
+    /// costate `lambda` (length `nx`), where `u` (length `nu`) is the control that `control`
+    /// chooses for the input matrix `G(t, x)`: `G` into `lin.fu`, then `control(&lin.fu, u)`,
+    /// then the rest of `lin` at that `u`; returns `true`. Or returns `false` (the default),
+    /// calling nothing, when the system does not provide them: the TPBVP's Jacobian is then
+    /// taken by finite differences of its right-hand side
+    /// ([`OptimalControlProblem::tpbvp_jacobian`]).
     fn linearize(
         &self,
         _t: f64,
         _x: &[f64],
-        _u: &[f64],
         _lambda: &[f64],
+        _control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        _u: &mut [f64],
         _lin: &mut Linearization,
     ) -> Result<bool> {
         Ok(false)
@@ -683,9 +688,14 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
         let nu = self.system.control_len();
         let n = 2 * nx;
         let (x, lambda) = y.split_at(nx);
-        self.control_in(t, x, lambda, ws)?;
-        if !self.system.linearize(t, x, &ws.u, lambda, &mut ws.lin)? {
-            return Ok(false);
+        {
+            let Workspace { u, ctl, lin, .. } = &mut *ws;
+            let mut choose = |g: &DMatrix<f64>, u: &mut [f64]| {
+                self.choose_control(x, lambda, g, u, ctl);
+            };
+            if !self.system.linearize(t, x, lambda, &mut choose, u, lin)? {
+                return Ok(false);
+            }
         }
         let r = &self.cost.control_weight;
         let w = &self.cost.state_weight;
