@@ -1,6 +1,8 @@
 //! Timings of the flexible-arm model on Korayem et al.'s arm (two links, one simply supported
-//! mode each, on the quintic straight-line base): M, h, the arm's accelerations and the
-//! state equation's exact Jacobians. Run: `cargo bench -p tandem-ocp --bench model`.
+//! mode each, on the quintic straight-line base): M, h, the arm's accelerations, the state
+//! equation's exact Jacobians, and what the minimum principle needs: the costate term
+//! `f_x' lambda` and the linearization with the second derivatives of `lambda' f`.
+//! Run: `cargo bench -p tandem-ocp --bench model`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -43,6 +45,19 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("korayem/state_jacobians", |b| {
         b.iter(|| black_box(sys.state_jacobians(0.7, black_box(&x), &u).unwrap().dfdx[(4, 0)]))
+    });
+    let lambda = [0.3, -0.2, 1.5, -0.7, 0.1, 0.05, -0.4, 0.2];
+    c.bench_function("korayem/costate_flow", |b| {
+        b.iter(|| black_box(sys.costate_flow(0.7, black_box(&x), &u, &lambda).unwrap()[4]))
+    });
+    c.bench_function("korayem/linearize", |b| {
+        b.iter(|| {
+            black_box(
+                sys.linearize(0.7, black_box(&x), &u, &lambda)
+                    .unwrap()
+                    .lambda_fxx[(4, 0)],
+            )
+        })
     });
 }
 
