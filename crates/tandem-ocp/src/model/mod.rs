@@ -37,6 +37,23 @@
 //! ([`MobileArm::state_jacobians`]). Tests compare with an independent symbolic model of the
 //! two-link example, with tandem-model's RNEA for rigid links, and with finite differences.
 //!
+//! The minimum principle needs more, at every collocation point: `f_x' lambda` for the
+//! costate, and for the collocation Jacobian `f_x` and the second derivatives of `lambda' f`
+//! ([`MobileArm::costate_flow`], [`MobileArm::linearize`]). Nesting dual numbers once more
+//! around the passes that build `M` and `h` would cost, per state, as many passes over every
+//! quadrature point as there are coordinates (and per pair of states for the second
+//! derivatives), so these come from one scalar instead, the virtual power of the inertia forces
+//! `mu' [M qdd + h]`: linear in `mu` and `qdd`, quadratic in `qd`, evaluated through the
+//! frames of the chain only, the sum over a link's quadrature points being a combination of
+//! the link's mass moments (`sum m`, `sum m x`, `sum m x^2`, `sum m phi_j`, `sum m x phi_j`,
+//! `sum m phi_j phi_k`: the same rule, summed in closed form). With `M_aa mu = lambda_v` (the
+//! adjoint of the equations of motion), `lambda_v' qdd_x = -mu' ID_x` at fixed accelerations
+//! (`ID` the inverse dynamics), one dual pass per state; and the Hessian of `lambda_v' qdd` is
+//! that of `mu' ID` along the implicit function's directions `[I; qdd_z]`, one hyper-dual pass
+//! per pair. `M_aa` and the bias `[h + M_ab qdd_b]` these paths need come from the same
+//! scalar (`e_j' M_aa e_k` at rest), equal to those of `M` and `h` to round-off. The tests
+//! check all of it against `state_jacobians` and finite differences.
+//!
 //! # Where the paper is silent
 //!
 //! No hub masses, payload rotary inertia or damping unless given; the beams have no rotary
@@ -77,7 +94,7 @@ mod link;
 
 pub use arm::{Arm, ArmSpec, Damping, JointAngles, PointMass};
 pub use base::{BaseMotion, BasePath, BaseSpec, BaseState, TimeLaw};
-pub use dynamics::{MobileArm, StateJacobians};
+pub use dynamics::{CostateJacobians, MobileArm, StateJacobians};
 pub use link::{
     Flexibility, Link, MAX_MODES, MassFunction, MassProfile, ModeFamily, cantilever_root,
     gauss_legendre, mode_shape,

@@ -33,6 +33,27 @@
 //! ([`Saturation::Smooth`]); the costate then uses the same multiplier term with the smooth
 //! clip's derivatives with respect to the bounds, and reduces to the exact one as `epsilon`
 //! goes to 0.
+//!
+//! # The Jacobian of the TPBVP
+//!
+//! Collocation needs `d y'/dy` at every mesh node and interval midpoint, and a Newton solve
+//! of a sweep forms it tens of thousands of times. It is exact when the system provides
+//! [`ControlSystem::linearize`]: `f`, `f_x`, `f_u = G` and the second derivatives of
+//! `lambda' f` (`d/dx` and `d/du` of the costate term `f_x' lambda`; none in `u` alone, `f`
+//! being affine in `u`). [`OptimalControlProblem::tpbvp_jacobian`] assembles `d y'/dy` from
+//! them by the chain rule through `u*(x, lambda)`: a control on a bound of the exact clip
+//! follows the bound (slope `S`, nothing from `lambda`), the free ones the box QP's optimality
+//! on its active set (the clip's slope when `R` is diagonal), the smooth clip its derivatives;
+//! and the multiplier term through its weight, `dH/du_i` and `S`. Why: by forward
+//! differences, every point costs `2 nx + 1` evaluations of the right-hand side, each of which
+//! differentiates the model once more for `f_x`; in Korayem et al.'s flexible sweep those were
+//! three quarters of its 465,000 evaluations, and the exact Jacobian takes the same Newton
+//! steps (the same meshes and iterations) for a fraction of the cost. A system without `linearize` keeps working through
+//! forward differences (the default). [`ControlSystem::controlled_flow`] lets a system
+//! evaluate `G`, `f` and `f_x' lambda` for the right-hand side from shared parts, and
+//! `linearize` likewise hands the system the control law; the arm ([`mobile_arm`]) evaluates
+//! its mass matrix once for each and never forms `f_x` for the right-hand side (see
+//! [`crate::model::MobileArm::linearize`] for how its derivatives are obtained).
 
 pub mod check;
 pub mod control;
@@ -77,6 +98,101 @@ pub trait ControlSystem {
     fn input_matrix(&self, t: f64, x: &[f64], g: &mut DMatrix<f64>) -> Result<()>;
     /// `df/dx` at `(t, x, u)` into `fx` (`nx x nx`).
     fn state_jacobian(&self, t: f64, x: &[f64], u: &[f64], fx: &mut DMatrix<f64>) -> Result<()>;
+
+    /// The costate term `f_x(t, x, u)' lambda` into `out` (length `nx`) for a costate `lambda`
+    /// (length `nx`); `fx` (`nx x nx`) is scratch. The default forms `f_x` by
+    /// [`Self::state_jacobian`]; a system may do without it (the arm does, by the adjoint of its
+    /// equations of motion).
+    fn costate_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        u: &[f64],
+        lambda: &[f64],
+        fx: &mut DMatrix<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.state_jacobian(t, x, u, fx)?;
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = (0..lambda.len()).map(|j| fx[(j, k)] * lambda[j]).sum();
+        }
+        Ok(())
+    }
+
+    /// Everything the TPBVP's right-hand side needs at `(t, x)` for a costate `lambda` (length
+    /// `nx`), from one evaluation where the system can share its parts: `G(t, x)` into `g`,
+    /// then the control that `control` chooses for that `G` into `u` (length `nu`), then
+    /// `f(t, x, u)` into `f` and `f_x' lambda` into `flow` (each length `nx`); `fx` is
+    /// scratch. The default calls [`Self::input_matrix`], `control`, [`Self::dynamics`] and
+    /// [`Self::costate_flow`]; the arm builds its mass matrix once for all of them.
+    #[allow(clippy::too_many_arguments)]
+    fn controlled_flow(
+        &self,
+        t: f64,
+        x: &[f64],
+        lambda: &[f64],
+        g: &mut DMatrix<f64>,
+        fx: &mut DMatrix<f64>,
+        control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        u: &mut [f64],
+        f: &mut [f64],
+        flow: &mut [f64],
+    ) -> Result<()> {
+        self.input_matrix(t, x, g)?;
+        control(g, u);
+        self.dynamics(t, x, u, f)?;
+        self.costate_flow(t, x, u, lambda, fx, flow)
+    }
+
+    /// The system linearized at `(t, x, u)` with the second derivatives of `lambda' f` for a
+    /// costate `lambda` (length `nx`), where `u` (length `nu`) is the control that `control`
+    /// chooses for the input matrix `G(t, x)`: `G` into `lin.fu`, then `control(&lin.fu, u)`,
+    /// then the rest of `lin` at that `u`; returns `true`. Or returns `false` (the default),
+    /// calling nothing, when the system does not provide them: the TPBVP's Jacobian is then
+    /// taken by finite differences of its right-hand side
+    /// ([`OptimalControlProblem::tpbvp_jacobian`]).
+    fn linearize(
+        &self,
+        _t: f64,
+        _x: &[f64],
+        _lambda: &[f64],
+        _control: &mut dyn FnMut(&DMatrix<f64>, &mut [f64]),
+        _u: &mut [f64],
+        _lin: &mut Linearization,
+    ) -> Result<bool> {
+        Ok(false)
+    }
+}
+
+/// A system linearized at one point, with what the costate equations' derivatives need
+/// ([`ControlSystem::linearize`]). Since `f` is affine in `u`, `d^2 (lambda' f) / du^2 = 0`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linearization {
+    /// `f(t, x, u)` (length `nx`).
+    pub f: Vec<f64>,
+    /// `df/dx` (`nx x nx`).
+    pub fx: DMatrix<f64>,
+    /// `df/du = G` (`nx x nu`).
+    pub fu: DMatrix<f64>,
+    /// `d^2 (lambda' f) / dx^2` (`nx x nx`, symmetric): the derivative of `f_x' lambda` with
+    /// respect to `x` at fixed `u` and `lambda`.
+    pub lambda_fxx: DMatrix<f64>,
+    /// `d^2 (lambda' f) / dx du` (`nx x nu`): the derivative of `f_x' lambda` with respect to
+    /// `u`; its transpose is `d (G' lambda) / dx`.
+    pub lambda_fxu: DMatrix<f64>,
+}
+
+impl Linearization {
+    /// All zero, for a state of length `nx` and a control of length `nu`.
+    pub fn zeros(nx: usize, nu: usize) -> Self {
+        Self {
+            f: vec![0.0; nx],
+            fx: DMatrix::zeros(nx, nx),
+            fu: DMatrix::zeros(nx, nu),
+            lambda_fxx: DMatrix::zeros(nx, nx),
+            lambda_fxu: DMatrix::zeros(nx, nu),
+        }
+    }
 }
 
 /// The weights of `J = integral of 1/2 (x' W x + u' R u) dt`.
@@ -345,15 +461,29 @@ pub struct OptimalControlProblem<S> {
 pub struct Workspace {
     g: DMatrix<f64>,
     fx: DMatrix<f64>,
+    u: Vec<f64>,
+    ctl: ControlScratch,
+    f: Vec<f64>,
+    /// `f_x' lambda` (length `nx`).
+    flow: Vec<f64>,
+    lin: Linearization,
+    /// `du*/dx`, `du*/dlambda`, and those of each control's multiplier weight (`nu x nx`).
+    ux: DMatrix<f64>,
+    ul: DMatrix<f64>,
+    ax: DMatrix<f64>,
+    al: DMatrix<f64>,
+}
+
+/// What choosing the control leaves for the costate.
+#[derive(Clone, Debug)]
+struct ControlScratch {
     /// `G' lambda` (length `nu`).
     c: Vec<f64>,
-    u: Vec<f64>,
     /// Weight of each control's multiplier term (1 on a bound, 0 inside; smooth in between).
     active: Vec<f64>,
     /// `U-(x)` and `U+(x)` (length `nu`).
     lo: Vec<f64>,
     hi: Vec<f64>,
-    f: Vec<f64>,
     qp: control::BoxQp,
 }
 
@@ -402,13 +532,21 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
         Workspace {
             g: DMatrix::zeros(nx, nu),
             fx: DMatrix::zeros(nx, nx),
-            c: vec![0.0; nu],
             u: vec![0.0; nu],
-            active: vec![0.0; nu],
-            lo: vec![0.0; nu],
-            hi: vec![0.0; nu],
+            ctl: ControlScratch {
+                c: vec![0.0; nu],
+                active: vec![0.0; nu],
+                lo: vec![0.0; nu],
+                hi: vec![0.0; nu],
+                qp: control::BoxQp::new(&self.cost.control_weight),
+            },
             f: vec![0.0; nx],
-            qp: control::BoxQp::new(&self.cost.control_weight),
+            flow: vec![0.0; nx],
+            lin: Linearization::zeros(nx, nu),
+            ux: DMatrix::zeros(nu, nx),
+            ul: DMatrix::zeros(nu, nx),
+            ax: DMatrix::zeros(nu, nx),
+            al: DMatrix::zeros(nu, nx),
         }
     }
 
@@ -418,35 +556,48 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
     }
 
     /// The control `u*(t, x, lambda)` minimizing the Hamiltonian, into `ws.u`, with each
-    /// control's multiplier weight into `ws.active`.
+    /// control's multiplier weight into `ws.ctl.active`.
     fn control_in(&self, t: f64, x: &[f64], lambda: &[f64], ws: &mut Workspace) -> Result<()> {
-        let nu = self.system.control_len();
         self.system.input_matrix(t, x, &mut ws.g)?;
+        self.choose_control(x, lambda, &ws.g, &mut ws.u, &mut ws.ctl);
+        Ok(())
+    }
+
+    /// The control minimizing the Hamiltonian for the input matrix `g` into `u`, with `G'
+    /// lambda`, the bounds and each control's multiplier weight into `ctl`.
+    fn choose_control(
+        &self,
+        x: &[f64],
+        lambda: &[f64],
+        g: &DMatrix<f64>,
+        u: &mut [f64],
+        ctl: &mut ControlScratch,
+    ) {
+        let nu = self.system.control_len();
         for j in 0..nu {
-            ws.c[j] = (0..lambda.len()).map(|k| ws.g[(k, j)] * lambda[k]).sum();
+            ctl.c[j] = (0..lambda.len()).map(|k| g[(k, j)] * lambda[k]).sum();
         }
         for i in 0..nu {
-            (ws.lo[i], ws.hi[i]) = self.bounds.at(i, x);
+            (ctl.lo[i], ctl.hi[i]) = self.bounds.at(i, x);
         }
         let r = &self.cost.control_weight;
         match self.saturation {
             Saturation::Smooth { epsilon } => {
                 for i in 0..nu {
-                    let v = -ws.c[i] / r[(i, i)];
-                    let (u, d_lo, d_hi) = control::smooth_clip(v, ws.lo[i], ws.hi[i], epsilon);
-                    ws.u[i] = u;
-                    ws.active[i] = d_lo + d_hi;
+                    let v = -ctl.c[i] / r[(i, i)];
+                    let (ui, d_lo, d_hi) = control::smooth_clip(v, ctl.lo[i], ctl.hi[i], epsilon);
+                    u[i] = ui;
+                    ctl.active[i] = d_lo + d_hi;
                 }
             }
             Saturation::Exact => {
-                ws.qp.solve(&ws.c, &ws.lo, &ws.hi, &mut ws.u);
-                for i in 0..nu {
-                    let on_bound = ws.u[i] <= ws.lo[i] || ws.u[i] >= ws.hi[i];
-                    ws.active[i] = if on_bound { 1.0 } else { 0.0 };
+                ctl.qp.solve(&ctl.c, &ctl.lo, &ctl.hi, u);
+                for (i, &ui) in u.iter().enumerate() {
+                    let on_bound = ui <= ctl.lo[i] || ui >= ctl.hi[i];
+                    ctl.active[i] = if on_bound { 1.0 } else { 0.0 };
                 }
             }
         }
-        Ok(())
     }
 
     /// The control at `(t, x, lambda)` and its bounds there.
@@ -460,8 +611,8 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
         self.control_in(t, x, lambda, ws)?;
         Ok(PointControl {
             u: ws.u.clone(),
-            lower: ws.lo.clone(),
-            upper: ws.hi.clone(),
+            lower: ws.ctl.lo.clone(),
+            upper: ws.ctl.hi.clone(),
         })
     }
 
@@ -484,26 +635,171 @@ impl<S: ControlSystem> OptimalControlProblem<S> {
     pub fn tpbvp_rhs(&self, t: f64, y: &[f64], out: &mut [f64], ws: &mut Workspace) -> Result<()> {
         let nx = self.system.state_len();
         let (x, lambda) = y.split_at(nx);
-        self.control_in(t, x, lambda, ws)?;
         let (state_rate, costate_rate) = out.split_at_mut(nx);
-        self.system.dynamics(t, x, &ws.u, state_rate)?;
-        self.system.state_jacobian(t, x, &ws.u, &mut ws.fx)?;
+        {
+            let Workspace {
+                g,
+                fx,
+                u,
+                ctl,
+                flow,
+                ..
+            } = &mut *ws;
+            let mut choose = |g: &DMatrix<f64>, u: &mut [f64]| {
+                self.choose_control(x, lambda, g, u, ctl);
+            };
+            self.system
+                .controlled_flow(t, x, lambda, g, fx, &mut choose, u, state_rate, flow)?;
+        }
         let w = &self.cost.state_weight;
         let r = &self.cost.control_weight;
         let nu = self.system.control_len();
         for k in 0..nx {
-            let mut h_x: f64 = (0..nx)
-                .map(|j| w[(k, j)] * x[j] + ws.fx[(j, k)] * lambda[j])
-                .sum();
+            let mut h_x: f64 = (0..nx).map(|j| w[(k, j)] * x[j]).sum::<f64>() + ws.flow[k];
             for i in 0..nu {
-                if ws.active[i] != 0.0 {
-                    let h_u: f64 = ws.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
-                    h_x += ws.active[i] * h_u * self.bounds.slope[(i, k)];
+                if ws.ctl.active[i] != 0.0 {
+                    let h_u: f64 = ws.ctl.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
+                    h_x += ws.ctl.active[i] * h_u * self.bounds.slope[(i, k)];
                 }
             }
             costate_rate[k] = -h_x;
         }
         Ok(())
+    }
+
+    /// The Jacobian of [`Self::tpbvp_rhs`] with respect to `y = [x; lambda]` into `jac`
+    /// (row-major `2 nx x 2 nx`), exactly, returning `true`; or `false`, `jac` untouched, when
+    /// the system does not provide [`ControlSystem::linearize`].
+    ///
+    /// By the chain rule through the control: `du*/dx` and `du*/dlambda` follow from
+    /// `c = G' lambda` (`dc/dx = lambda_fxu'`, `dc/dlambda = G'`). With the exact clip a
+    /// control on a bound follows the bound (`du_i/dx = S_i`, nothing from `lambda`) and the
+    /// free ones solve `R_FF du_F = -(dc_F + R_FA du_A)`, the box QP's optimality on its active
+    /// set (with a diagonal `R`, the clip's slope); with the smooth clip, its derivatives with
+    /// respect to `v = -c_i / R_ii` and to the bounds. The multiplier term
+    /// `a_i (c_i + (R u)_i) S_i` is differentiated through all three factors (`a_i` constant
+    /// with the exact clip, from the clip's curvature with the smooth one).
+    pub fn tpbvp_jacobian(
+        &self,
+        t: f64,
+        y: &[f64],
+        jac: &mut [f64],
+        ws: &mut Workspace,
+    ) -> Result<bool> {
+        let nx = self.system.state_len();
+        let nu = self.system.control_len();
+        let n = 2 * nx;
+        let (x, lambda) = y.split_at(nx);
+        {
+            let Workspace { u, ctl, lin, .. } = &mut *ws;
+            let mut choose = |g: &DMatrix<f64>, u: &mut [f64]| {
+                self.choose_control(x, lambda, g, u, ctl);
+            };
+            if !self.system.linearize(t, x, lambda, &mut choose, u, lin)? {
+                return Ok(false);
+            }
+        }
+        let r = &self.cost.control_weight;
+        let w = &self.cost.state_weight;
+        let s = &self.bounds.slope;
+        let lin = &ws.lin;
+        match self.saturation {
+            Saturation::Smooth { epsilon } => {
+                for i in 0..nu {
+                    let rii = r[(i, i)];
+                    let v = -ws.ctl.c[i] / rii;
+                    let (_, d_lo, d_hi) =
+                        control::smooth_clip(v, ws.ctl.lo[i], ws.ctl.hi[i], epsilon);
+                    let (k_lo, k_hi) =
+                        control::smooth_clip_curvature(v, ws.ctl.lo[i], ws.ctl.hi[i], epsilon);
+                    let sv = 1.0 - d_lo - d_hi;
+                    for k in 0..nx {
+                        let dvx = -lin.lambda_fxu[(k, i)] / rii;
+                        let dvl = -lin.fu[(k, i)] / rii;
+                        ws.ux[(i, k)] = sv * dvx + (d_lo + d_hi) * s[(i, k)];
+                        ws.ul[(i, k)] = sv * dvl;
+                        // d_lo = p'(lo - v), d_hi = p'(v - hi), both bounds moving with S_i.
+                        ws.ax[(i, k)] = (k_lo - k_hi) * (s[(i, k)] - dvx);
+                        ws.al[(i, k)] = -(k_lo - k_hi) * dvl;
+                    }
+                }
+            }
+            Saturation::Exact => {
+                ws.ax.fill(0.0);
+                ws.al.fill(0.0);
+                let free: Vec<usize> = (0..nu).filter(|&i| ws.ctl.active[i] == 0.0).collect();
+                for i in (0..nu).filter(|&i| ws.ctl.active[i] != 0.0) {
+                    for k in 0..nx {
+                        ws.ux[(i, k)] = s[(i, k)];
+                        ws.ul[(i, k)] = 0.0;
+                    }
+                }
+                if !free.is_empty() {
+                    let rff =
+                        DMatrix::from_fn(free.len(), free.len(), |a, b| r[(free[a], free[b])]);
+                    let chol = rff.cholesky().ok_or_else(|| {
+                        OcpError::BadInput("the control weight R is not positive definite".into())
+                    })?;
+                    let mut rhs = DMatrix::zeros(free.len(), n);
+                    for (a, &i) in free.iter().enumerate() {
+                        for k in 0..nx {
+                            let (mut bx, mut bl) = (lin.lambda_fxu[(k, i)], lin.fu[(k, i)]);
+                            for j in (0..nu).filter(|&j| ws.ctl.active[j] != 0.0) {
+                                bx += r[(i, j)] * ws.ux[(j, k)];
+                                bl += r[(i, j)] * ws.ul[(j, k)];
+                            }
+                            rhs[(a, k)] = -bx;
+                            rhs[(a, nx + k)] = -bl;
+                        }
+                    }
+                    let sol = chol.solve(&rhs);
+                    for (a, &i) in free.iter().enumerate() {
+                        for k in 0..nx {
+                            ws.ux[(i, k)] = sol[(a, k)];
+                            ws.ul[(i, k)] = sol[(a, nx + k)];
+                        }
+                    }
+                }
+            }
+        }
+        for row in 0..nx {
+            for k in 0..nx {
+                let (mut dx, mut dl) = (lin.fx[(row, k)], 0.0);
+                for j in 0..nu {
+                    dx += lin.fu[(row, j)] * ws.ux[(j, k)];
+                    dl += lin.fu[(row, j)] * ws.ul[(j, k)];
+                }
+                jac[row * n + k] = dx;
+                jac[row * n + nx + k] = dl;
+            }
+        }
+        for row in 0..nx {
+            for k in 0..nx {
+                let mut dx = w[(row, k)] + lin.lambda_fxx[(row, k)];
+                let mut dl = lin.fx[(k, row)];
+                for j in 0..nu {
+                    dx += lin.lambda_fxu[(row, j)] * ws.ux[(j, k)];
+                    dl += lin.lambda_fxu[(row, j)] * ws.ul[(j, k)];
+                }
+                for i in 0..nu {
+                    if ws.ctl.active[i] == 0.0 && ws.ax[(i, k)] == 0.0 && ws.al[(i, k)] == 0.0 {
+                        continue;
+                    }
+                    let h_u = ws.ctl.c[i] + (0..nu).map(|j| r[(i, j)] * ws.u[j]).sum::<f64>();
+                    let mut dhx = lin.lambda_fxu[(k, i)];
+                    let mut dhl = lin.fu[(k, i)];
+                    for j in 0..nu {
+                        dhx += r[(i, j)] * ws.ux[(j, k)];
+                        dhl += r[(i, j)] * ws.ul[(j, k)];
+                    }
+                    dx += s[(i, row)] * (ws.ax[(i, k)] * h_u + ws.ctl.active[i] * dhx);
+                    dl += s[(i, row)] * (ws.al[(i, k)] * h_u + ws.ctl.active[i] * dhl);
+                }
+                jac[(nx + row) * n + k] = -dx;
+                jac[(nx + row) * n + nx + k] = -dl;
+            }
+        }
+        Ok(true)
     }
 
     /// The boundary conditions' residuals (length `2 nx`, start first) at `y(0)` and
