@@ -149,6 +149,39 @@ fn papers(repeat: usize) -> Result<Vec<serde_json::Value>, CliError> {
             "paper_compute": "not reported; goal: well under 1 s for the grid",
         }));
     }
+    // Korayem et al.: the four-case weight sweep of the optimal-control scenarios, from the
+    // default guess, without the checks (the paper gives no computation time; the goal is under
+    // 1 s with rigid links and 5 s with flexible ones). "stages": the final mesh's nodes of the
+    // last case; "duration": the motion's t_f.
+    for name in ["korayem_rigid", "korayem_flexible"] {
+        let Scenario::Ocp(scenario) = Scenario::load(dir.join(format!("{name}.toml")))? else {
+            return Err(CliError::internal(format!(
+                "{name}.toml is not an optimal-control scenario"
+            )));
+        };
+        let task = &scenario.task;
+        let mut times = Vec::with_capacity(repeat.max(1));
+        let mut cases = Vec::new();
+        for _ in 0..repeat.max(1) {
+            let (solved, timing) = task.solve_timed(&mut |_, _| {}).map_err(|e| input(&e))?;
+            times.push(timing.sweep_ms);
+            cases = solved;
+        }
+        times.sort_by(f64::total_cmp);
+        let converged = cases.iter().all(|c| c.figures.status == "converged");
+        out.push(json!({
+            "example": name,
+            "method": "PMP, collocation",
+            "stages": cases.last().map(|c| c.figures.solver.nodes),
+            "duration": task.t_final,
+            "cases": cases.len(),
+            "converged": converged,
+            "costs": cases.iter().map(|c| c.figures.cost).collect::<Vec<_>>(),
+            "timing": {"solve_ms_median": times[times.len() / 2], "solve_ms_min": times[0]},
+            "paper_compute_s": null,
+            "paper_compute": "not reported; goal: the four cases under 1 s rigid, 5 s flexible",
+        }));
+    }
     Ok(out)
 }
 

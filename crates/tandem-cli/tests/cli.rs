@@ -457,6 +457,12 @@ fn bench_runs_the_bundled_problems() {
     }
     // The papers' examples, timed next to the papers' figures.
     let papers = v["papers"].as_array().unwrap();
+    for name in ["korayem_rigid", "korayem_flexible"] {
+        let r = papers.iter().find(|r| r["example"] == name).unwrap();
+        assert_eq!(r["converged"], true, "{r}");
+        assert_eq!(r["cases"], 4, "{r}");
+        assert!(r["timing"]["solve_ms_min"].as_f64().unwrap() > 0.0);
+    }
     let moon: Vec<&Value> = papers
         .iter()
         .filter(|r| r["example"] == "moon_ahmad_5_1")
