@@ -444,7 +444,9 @@ impl ArmTask {
     }
 
     /// The control bounds with their speed slopes moved to the state columns `speed_index`
-    /// (per joint) of a state of length `nx`.
+    /// (per joint) of a state of length `nx`: each control keeps its slope on its own joint's
+    /// speed (a motor line), and drops any other (the rigid arm has no modal states; its
+    /// answer is only a starting guess for the flexible one).
     fn bounds_on(&self, speed_index: &[usize], nx: usize) -> ControlBounds {
         let na = self.system.arm.n_arm();
         let mut b = self.bounds.clone();
