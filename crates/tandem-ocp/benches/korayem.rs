@@ -11,40 +11,21 @@ mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
-use tandem_ocp::ocp::sweep::{ContinuationSettings, quintic_guess, sweep};
-use tandem_ocp::ocp::{Boundary, ControlBounds, OptimalControlProblem, QuadraticCost, Saturation};
+use tandem_ocp::ocp::study::RigidStart;
+use tandem_ocp::ocp::sweep::{quintic_guess, sweep};
 
 /// The sweep's total node count (all cases converged, checked in the closure).
 fn run(flexible: bool) -> usize {
-    let sys = common::korayem_system(flexible);
-    let na = sys.arm.n_arm();
-    let nx = 2 * na;
-    let deg = std::f64::consts::PI / 180.0;
-    let (mut start, mut end) = (vec![0.0; nx], vec![0.0; nx]);
-    start[..2].copy_from_slice(&[90.0 * deg, 120.0 * deg]);
-    end[..2].copy_from_slice(&[30.0 * deg, 60.0 * deg]);
-    let bounds = ControlBounds::motor_lines(&[10.0, 10.0], &[3.5, 3.5], &[na, na + 1], nx).unwrap();
-    let make = |w: f64| {
-        let mut state_weight = vec![0.0; nx];
-        state_weight[na] = w;
-        state_weight[na + 1] = w;
-        OptimalControlProblem {
-            system: sys.clone(),
-            cost: QuadraticCost::diagonal(&state_weight, &[0.1, 0.1]),
-            bounds: bounds.clone(),
-            boundary: Boundary::fixed(&start, &end),
-            t_final: 2.0,
-            saturation: Saturation::Exact,
-        }
-    };
     let weights = [0.1, 1.0, 10.0, 100.0];
-    let (mesh, guess) = quintic_guess(&make(weights[0]), na, 21);
+    let task = common::korayem_task(flexible, &weights, RigidStart::Never);
+    let na = task.system.arm.n_arm();
+    let (mesh, guess) = quintic_guess(&task.problem(weights[0]), na, task.guess_nodes);
     let cases = sweep(
-        make,
+        |w| task.problem(w),
         &weights,
         &mesh,
         &guess,
-        &ContinuationSettings::default(),
+        &task.continuation,
     )
     .unwrap();
     assert!(cases.iter().all(|c| c.converged), "every case converges");

@@ -11,80 +11,38 @@
 
 mod common;
 
-use common::korayem_system as system;
-use tandem_ocp::ocp::check::{CheckSettings, check_answer};
-use tandem_ocp::ocp::sweep::{ContinuationSettings, quintic_guess};
-use tandem_ocp::ocp::{Boundary, ControlBounds, OptimalControlProblem, QuadraticCost, Saturation};
+use tandem_ocp::ocp::study::RigidStart;
 
 struct Case {
     cost: f64,
     peak_speed: f64,
 }
 
-/// The sweep over `weights` from the default guess with the library's continuation.
+/// The sweep over `weights` from the default guess with the library's continuation, each case
+/// checked independently (201 samples, end state, bounds, minimum condition, cost to 1e-3).
 fn sweep(flexible: bool, weights: &[f64]) -> Vec<Case> {
-    let sys = system(flexible);
-    let na = sys.arm.n_arm();
-    let nx = 2 * na;
-    let deg = std::f64::consts::PI / 180.0;
-    let (from, to) = ([90.0 * deg, 120.0 * deg], [30.0 * deg, 60.0 * deg]);
-    let (mut start, mut end) = (vec![0.0; nx], vec![0.0; nx]);
-    start[..2].copy_from_slice(&from);
-    end[..2].copy_from_slice(&to);
-    let bounds = ControlBounds::motor_lines(&[10.0, 10.0], &[3.5, 3.5], &[na, na + 1], nx).unwrap();
-    let make = |w: f64| {
-        let mut state_weight = vec![0.0; nx];
-        state_weight[na] = w;
-        state_weight[na + 1] = w;
-        OptimalControlProblem {
-            system: sys.clone(),
-            cost: QuadraticCost::diagonal(&state_weight, &[0.1, 0.1]),
-            bounds: bounds.clone(),
-            boundary: Boundary::fixed(&start, &end),
-            t_final: 2.0,
-            saturation: Saturation::Exact,
-        }
-    };
-    let (mesh, guess) = quintic_guess(&make(weights[0]), na, 21);
-    let solved = tandem_ocp::ocp::sweep::sweep(
-        make,
-        weights,
-        &mesh,
-        &guess,
-        &ContinuationSettings::default(),
-    )
-    .unwrap();
+    let task = common::korayem_task(flexible, weights, RigidStart::Never);
     let mut cases = Vec::new();
-    for case in solved {
-        let (w, s) = (case.weight, &case.solution);
-        assert!(
-            case.converged,
-            "flexible {flexible}, w = {w}: {:?} after {:?}",
-            s.bvp.status, case.path
+    for case in task.solve(&mut |_, _| {}).unwrap() {
+        let f = &case.figures;
+        assert_eq!(
+            f.status, "converged",
+            "flexible {flexible}, w = {}: {} after {:?}",
+            f.weight, f.reason, case.path
         );
-        let problem = make(w);
-        let samples = s.samples(&problem, 201).unwrap();
-        let control = |t: f64| s.control_at(&problem, t).unwrap();
-        let settings = CheckSettings {
-            box_divisions: 20,
-            ..CheckSettings::default()
-        };
-        let c = check_answer(&problem, &samples, &control, s.cost, 1e-3, &settings).unwrap();
-        assert!(c.ok, "flexible {flexible}, w = {w}: {c:?}");
-        let peak_speed = samples
-            .x
-            .iter()
-            .flat_map(|x| [x[na].abs(), x[na + 1].abs()])
-            .fold(0.0, f64::max);
+        let c = case.check.as_ref().unwrap();
+        assert!(c.ok, "flexible {flexible}, w = {}: {c:?}", f.weight);
+        let peak_speed = f.joint_speed_max.max(-f.joint_speed_min);
         eprintln!(
-            "flexible {flexible}, w = {w}: cost {:.4}, peak joint speed {peak_speed:.4} rad/s, {} nodes, {} weights solved; end state off by {:.1e}",
-            s.cost,
-            s.bvp.x.len(),
+            "flexible {flexible}, w = {}: cost {:.4}, peak joint speed {peak_speed:.4} rad/s, {} nodes, {} weights solved; end state off by {:.1e}",
+            f.weight,
+            f.cost,
+            f.solver.nodes,
             case.path.len(),
             c.final_state_error
         );
         cases.push(Case {
-            cost: s.cost,
+            cost: f.cost,
             peak_speed,
         });
     }

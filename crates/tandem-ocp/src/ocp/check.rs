@@ -121,6 +121,7 @@ pub fn check_answer<S: ControlSystem>(
     let nu = sys.control_len();
     let mut trial = vec![0.0; nu];
     let mut g = nalgebra::DMatrix::zeros(sys.state_len(), nu);
+    let zero = vec![0.0; nu];
     for k in 0..samples.t.len() {
         let (t, x, lambda, u) = (
             samples.t[k],
@@ -137,7 +138,6 @@ pub fn check_answer<S: ControlSystem>(
         // h0 + (G' lambda)' u + 1/2 u' R u with h0 = H at u = 0: one evaluation of the system
         // per sample instead of one per grid point. The form is checked at the returned
         // control against the full evaluation; a difference counts as a gap.
-        let zero = vec![0.0; nu];
         let h0 = problem.hamiltonian(t, x, lambda, &zero, &mut ws)?;
         sys.input_matrix(t, x, &mut g)?;
         let c: Vec<f64> = (0..nu)

@@ -360,7 +360,11 @@ impl ArmTask {
         let arm = &self.system.arm;
         let (na, n) = (arm.n_arm(), arm.n_links());
         let s = &case.solution;
-        let speeds = tr.samples.x.iter().flat_map(|x| x[na..na + n].to_vec());
+        let speeds = tr
+            .samples
+            .x
+            .iter()
+            .flat_map(|x| x[na..na + n].iter().copied());
         let (joint_speed_min, joint_speed_max) = speeds
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
                 (lo.min(v), hi.max(v))
