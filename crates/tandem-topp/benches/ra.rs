@@ -1,5 +1,7 @@
 //! RA on the fixture problems at N = 100, 1000, 10000 (row building + solve), and the solve
-//! alone. Run: `cargo bench -p tandem-topp --bench ra`.
+//! alone, exact (the default) and greedy ([`RaSettings::exact`] off, toppra's answer: the cost
+//! of the planner without the refinement, in the same run). Run:
+//! `cargo bench -p tandem-topp --bench ra`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -15,6 +17,10 @@ fn problems_dir() -> std::path::PathBuf {
 
 fn bench(c: &mut Criterion) {
     let settings = RaSettings::default();
+    let greedy = RaSettings {
+        exact: false,
+        ..RaSettings::default()
+    };
     for name in ["a_panda_va", "b2_panda_vat_tight", "c_ur5_vt"] {
         let loaded = load_problem_file(problems_dir().join(format!("{name}.json"))).unwrap();
         let mut group = c.benchmark_group(format!("ra/{name}"));
@@ -33,17 +39,19 @@ fn bench(c: &mut Criterion) {
                 })
             });
             let rows = GridRows::build(&loaded.problem, &grid).unwrap();
-            group.bench_with_input(BenchmarkId::new("solve", n), &rows, |b, rows| {
-                b.iter(|| {
-                    black_box(
-                        solve_ra_rows(&loaded.problem, rows, &settings)
-                            .unwrap()
-                            .outcome
-                            .profile()
-                            .map(|p| p.x[1]),
-                    )
-                })
-            });
+            for (label, s) in [("solve", &settings), ("solve-greedy", &greedy)] {
+                group.bench_with_input(BenchmarkId::new(label, n), &rows, |b, rows| {
+                    b.iter(|| {
+                        black_box(
+                            solve_ra_rows(&loaded.problem, rows, s)
+                                .unwrap()
+                                .outcome
+                                .profile()
+                                .map(|p| p.x[1]),
+                        )
+                    })
+                });
+            }
         }
         group.finish();
     }

@@ -281,7 +281,22 @@ fn the_gap_to_ra_shrinks_with_levels_and_refinement() {
     }
     for (name, problem) in &candidates {
         let grid = Grid::uniform(problem.path.domain(), 1000).unwrap();
-        let ra = t_ra(problem, &grid);
+        // The greedy profile (where it attains the bound, it is the optimum); where only the
+        // exact RA does, the DP's first pass can already sit at its own floor (random seed 1:
+        // 4.7e-8 above it in every pass), so the gap cannot shrink.
+        let ra = solve_ra(
+            problem,
+            &grid,
+            &RaSettings {
+                exact: false,
+                ..RaSettings::default()
+            },
+        )
+        .unwrap()
+        .outcome
+        .profile()
+        .unwrap()
+        .duration();
         let t_bound = duration_of(&grid, &upper_envelope(problem, &grid));
         if ra > t_bound * (1.0 + CERTIFIED) {
             continue;

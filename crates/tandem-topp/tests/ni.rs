@@ -42,12 +42,29 @@ fn uniform(problem: &Problem, n: usize) -> Grid {
     Grid::uniform(problem.path.domain(), n).unwrap()
 }
 
+/// RA's greedy duration (toppra's answer), never below the exact one. The bounds below take
+/// RA's discretization error from successive grids; the greedy profiles converge to NI's from
+/// above, while the exact optimum of a collocated grid can lie below the continuous optimum
+/// and move either way with N (random seed 3: 5.28024 s at N = 400, 5.28151 s at N = 1600,
+/// NI 5.28132 s).
 fn ra_duration(problem: &Problem, n: usize) -> f64 {
-    let r = solve_ra(problem, &uniform(problem, n), &RaSettings::default()).unwrap();
-    match r.outcome {
-        Outcome::Solved(p) => p.duration(),
-        Outcome::Infeasible(i) => panic!("RA N={n}: {i:?}"),
-    }
+    let grid = uniform(problem, n);
+    let duration = |exact| {
+        let settings = RaSettings {
+            exact,
+            ..RaSettings::default()
+        };
+        match solve_ra(problem, &grid, &settings).unwrap().outcome {
+            Outcome::Solved(p) => p.duration(),
+            Outcome::Infeasible(i) => panic!("RA N={n}: {i:?}"),
+        }
+    };
+    let (greedy, exact) = (duration(false), duration(true));
+    assert!(
+        exact <= greedy,
+        "RA N={n}: exact {exact} above greedy {greedy}"
+    );
+    greedy
 }
 
 fn ni(problem: &Problem, n: usize, settings: &NiSettings) -> NiResult {

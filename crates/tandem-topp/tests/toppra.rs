@@ -1,5 +1,5 @@
-//! RA against toppra 0.6.10 on the shared benchmark problems: durations to 0.1 % and the
-//! profile pointwise.
+//! RA's greedy profile ([`RaSettings::exact`] off) against toppra 0.6.10 on the shared
+//! benchmark problems: durations to 0.1 % and the profile pointwise.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -32,10 +32,23 @@ fn ra_matches_toppra_durations_and_profiles() {
             for (a, b) in grid.points().iter().zip(&reference.gridpoints) {
                 assert!((a - b).abs() < 1e-15);
             }
-            let result = solve_ra(&loaded.problem, &grid, &RaSettings::default()).unwrap();
+            // toppra's answer is the greedy profile; the exact one (the default) is never
+            // slower and, where the greedy choice is not optimal, faster.
+            let greedy = RaSettings {
+                exact: false,
+                ..RaSettings::default()
+            };
+            let result = solve_ra(&loaded.problem, &grid, &greedy).unwrap();
             let Outcome::Solved(profile) = &result.outcome else {
                 panic!("{name} N={n}: {:?}", result.outcome);
             };
+            let exact = solve_ra(&loaded.problem, &grid, &RaSettings::default()).unwrap();
+            let t_exact = exact.outcome.profile().unwrap().duration();
+            assert!(
+                t_exact <= profile.duration(),
+                "{name} N={n}: exact {t_exact} above greedy {}",
+                profile.duration()
+            );
             let t = profile.duration();
             let t_ref = reference.duration.unwrap();
             let rel = (t - t_ref) / t_ref;

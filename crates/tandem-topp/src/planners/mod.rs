@@ -1,9 +1,10 @@
 //! The planners: one problem type, three routes to the same answer.
 //!
 //! * [`ra`]: reachability analysis (TOPP-RA). Fast; its greedy forward pass is optimal when
-//!   starting a stage faster never lowers the best reachable next speed, which holds on fine
-//!   grids; on coarse grids with collocated dynamics it can be slower than the discretized
-//!   optimum (DP finds it).
+//!   starting a stage faster never lowers the best reachable next speed; where that fails
+//!   (coarse grids with collocated dynamics, a few stages of fine ones) an interior-point
+//!   refinement makes its profile the exact optimum of the discretized problem (switchable:
+//!   [`RaSettings::exact`]).
 //! * [`ni`]: phase-plane numerical integration, in continuous `s`; exact for speed-dependent
 //!   limits.
 //! * [`mod@reach`]: the two passes of reachability, generic over how a stage's sets are computed
@@ -16,6 +17,7 @@
 pub mod dp;
 pub mod ni;
 pub mod ra;
+pub(crate) mod ra_exact;
 pub mod reach;
 
 pub use dp::{
@@ -26,7 +28,7 @@ pub use ni::{
     ArcKind, NiCurve, NiResult, NiSettings, NiStats, admissible_set, max_velocity_curve, solve_ni,
     solve_ni_detailed,
 };
-pub use ra::{RaResult, RaSettings, solve_ra, solve_ra_rows};
+pub use ra::{RaResult, RaSettings, Refinement, solve_ra, solve_ra_rows};
 pub use reach::{
     FitStats, Reach, ReachStages, StageAnswer, StageBound, fit_to_stages, reach, switch_points,
 };

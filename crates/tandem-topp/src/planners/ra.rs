@@ -8,15 +8,45 @@
 //! `x_(i+1)` in `K_(i+1)`. Unlike toppra, no back-off below the boundary is applied: the profile
 //! is the exact greedy one, and slight numerical infeasibility (a gap of at most
 //! [`RaSettings::recovery_tolerance`]) is resolved by taking the midpoint of the crossed bounds.
+//!
+//! # The exact optimum
+//!
+//! The greedy profile is the optimum of the discretized problem only where starting a stage
+//! faster never lowers the best reachable next speed (every row's coefficients on `x_i` and
+//! `x_(i+1)` of opposite signs or one zero: the lattice property). With collocated rows this
+//! fails where `b / a > 1 / (2 Delta)`: on coarse grids often, on fine ones near the zeros of
+//! a row's `a` (b2_panda_vat_tight at N = 100: greedy 6.77866 s, optimum 6.67962 s, 1.5 %;
+//! at N = 1000: 1.0e-4; c_ur5_vt at N = 1000: 6.3e-4). With [`RaSettings::exact`] (the
+//! default) RA then returns the optimum, `min T(x) = sum_i 2 Delta_i / (sqrt(x_i) +
+//! sqrt(x_(i+1)))` (convex) subject to exactly the stage rows above:
+//!
+//! 1. *Certificate.* Stage by stage the greedy values are shown to be the largest feasible
+//!    ones: by the signs of the rows' coefficients (no work beyond a pass over the rows), or
+//!    where they do not show it, by an LP over the starts below the greedy one
+//!    ([`Refinement::Certified`]; then nothing else runs).
+//! 2. *Windows.* Around a stage where the certificate fails, a window of stages is solved by
+//!    the chain interior-point method of `planners/ra_exact.rs` (tridiagonal Newton systems, `O(N)`
+//!    per iteration) with its ends bounded by the greedy values there, grown until its
+//!    optimum meets the greedy profile at both ends; the certificate then goes on. See
+//!    `Stage::refine` for why the pieces together are the optimum.
+//! 3. *Checks.* The result must hold every row to 1e-9 (relative) and be faster than the
+//!    greedy profile; else the greedy profile is kept ([`Refinement::Kept`] says why).
+//!
+//! The profile's `u`, binding limits and switching points are those of the refined `x`. An
+//! interior-point method was chosen over an active-set or cutting-plane method because its
+//! iteration count hardly depends on how many rows change from active to inactive (the
+//! windows move many at once), and each iteration is one tridiagonal solve; `tests/ra_exact.rs`
+//! checks it against Kelley's cutting-plane method on the epigraph form.
 
-use super::reach::{ReachStages, StageAnswer, StageBound, k_hi, reach};
+use super::ra_exact::{Chain, ChainFailure, ChainRow, ChainSettings, solve_chain};
+use super::reach::{ReachStages, StageAnswer, StageBound, binding_of, k_hi, profile_of, reach};
 use crate::Real;
 use crate::diagnose::{check_ends_on_grid, explain, infeasible_ends};
 use crate::error::{Result, ToppError};
 use crate::evaluator::GridRows;
 use crate::grid::Grid;
 use crate::problem::Problem;
-use crate::profile::{Method, Outcome, SwitchKind};
+use crate::profile::{Binding, Method, Outcome, Profile, SwitchKind};
 use crate::rows::RowId;
 use tandem_lp::{Active, Lp2Settings, Lp2Status, Row2, solve_lp2_warm};
 
@@ -28,6 +58,11 @@ pub struct RaSettings {
     /// Largest gap between crossed `u` bounds in the forward pass that is treated as numerical
     /// noise (relative to the bounds' magnitude). Default 1e-7.
     pub recovery_tolerance: Real,
+    /// Whether the greedy profile is made the exact optimum of the discretized problem (see the
+    /// module docs): certified optimal by a cheap test, or else replaced by the optimum of the
+    /// interior-point method. `false` gives the greedy profile of TOPP-RA (toppra's answer).
+    /// Default `true`.
+    pub exact: bool,
 }
 
 impl Default for RaSettings {
@@ -35,8 +70,37 @@ impl Default for RaSettings {
         Self {
             lp: Lp2Settings::default(),
             recovery_tolerance: 1e-7,
+            exact: true,
         }
     }
+}
+
+/// What the exact refinement ([`RaSettings::exact`]) did with the greedy profile.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Refinement {
+    /// Not run: switched off, or no profile (infeasible) or one that stops for a whole stage.
+    Off,
+    /// The greedy profile is optimal: at every stage the best reachable next speed does not
+    /// fall as the stage starts faster (by the signs of the rows' coefficients, or at the
+    /// `checked` stages where the signs do not show it, by an LP).
+    Certified {
+        /// Stages checked by an LP.
+        checked: usize,
+    },
+    /// The greedy profile was replaced by the optimum of the discretized problem.
+    Refined {
+        /// The greedy profile's duration (s).
+        greedy_duration: Real,
+        /// Interior-point iterations.
+        iterations: usize,
+        /// Bound on the distance of the duration from the optimum (s).
+        gap: Real,
+    },
+    /// The refinement found nothing better or failed: the greedy profile is kept.
+    Kept {
+        /// Why.
+        reason: String,
+    },
 }
 
 /// The result of RA: the outcome and the controllable sets `K_i = [lo, hi]` of `x` (as far as the
@@ -47,6 +111,8 @@ pub struct RaResult {
     pub outcome: Outcome,
     /// Controllable sets (length N + 1).
     pub controllable_sets: Vec<Option<[Real; 2]>>,
+    /// What the exact refinement did.
+    pub refinement: Refinement,
 }
 
 /// Solves `problem` on `grid` by reachability analysis.
@@ -74,16 +140,26 @@ pub fn solve_ra_rows(
         return Ok(RaResult {
             outcome: Outcome::Infeasible(infeasible_ends(problem, rows, Method::Ra, cause)),
             controllable_sets: vec![None; rows.grid.stages() + 1],
+            refinement: Refinement::Off,
         });
     }
     let mut stages = Stage::new(problem, rows, settings);
     let r = reach(&mut stages, problem.sd_start, problem.sd_end)?;
+    let (outcome, refinement) = match r.outcome {
+        Ok(profile) if settings.exact => {
+            let (profile, how) = stages.refine(profile, &r.controllable_sets)?;
+            (Outcome::Solved(profile), how)
+        }
+        Ok(profile) => (Outcome::Solved(profile), Refinement::Off),
+        Err(inf) => (
+            Outcome::Infeasible(explain(problem, rows, Method::Ra, inf)),
+            Refinement::Off,
+        ),
+    };
     Ok(RaResult {
-        outcome: match r.outcome {
-            Ok(profile) => Outcome::Solved(profile),
-            Err(inf) => Outcome::Infeasible(explain(problem, rows, Method::Ra, inf)),
-        },
+        outcome,
         controllable_sets: r.controllable_sets,
+        refinement,
     })
 }
 
@@ -104,6 +180,8 @@ struct Stage<'r> {
     origin: Vec<Option<RowId>>,
     hint_min: [Active; 2],
     hint_max: [Active; 2],
+    /// Windows the forward pass re-planned (its profile is then not the greedy one).
+    repaired: usize,
 }
 
 impl<'r> Stage<'r> {
@@ -126,6 +204,7 @@ impl<'r> Stage<'r> {
             origin,
             hint_min: [Active::None; 2],
             hint_max: [Active::None; 2],
+            repaired: 0,
         }
     }
 
@@ -314,6 +393,7 @@ impl<'r> Stage<'r> {
                 for (m, v) in y.iter().enumerate() {
                     x[j0 + 1 + m] = v.clamp(var_lo[m], var_hi[m]);
                 }
+                self.repaired += 1;
                 return Some(j0);
             }
         }
@@ -475,6 +555,487 @@ impl<'r> Stage<'r> {
             return Ok((0.0, StageBound::Free));
         }
         Ok((hi.value, hi.from))
+    }
+}
+
+/// Largest relative violation of a stage row (against the size of its terms and bounds) that
+/// a refined profile may have; the checker reports violations above 1e-6 of a limit.
+const EXACT_FEASIBILITY: Real = 1e-9;
+
+/// Relative amount by which the best next speed of a stage checked by LP may exceed the greedy
+/// one for the greedy profile to count as optimal.
+const CERTIFY_TOLERANCE: Real = 1e-9;
+
+/// Stages on each side of a stage the certificate cannot show optimal in the first window.
+const WINDOW: usize = 8;
+
+/// Window solves per failing stage before the whole grid is solved at once.
+const MAX_WINDOW_SOLVES: usize = 12;
+
+/// Relative widening of the top of a controllable set as a bound of the exact problem (the LP
+/// that computes it stops within 1e-10 of a row).
+const K_WIDEN: Real = 1e-8;
+
+/// Largest relative distance of a window's end below its pin that counts as "at the pin".
+const PIN_TOLERANCE: Real = 1e-10;
+
+impl Stage<'_> {
+    /// The greedy profile if it is optimal, else the optimum of the discretized problem by the
+    /// chain interior-point method ([`super::ra_exact`]) on windows of stages around the
+    /// stages where the greedy choice may be wrong; never a slower or infeasible profile.
+    ///
+    /// The stages are certified from the start ([`Stage::first_failure`]) while the greedy
+    /// values are the largest feasible ones. At a stage `f` where that cannot be shown, a
+    /// window `[j0, j1]` around it is solved alone, its ends bounded above by their greedy
+    /// values (pins): `j0` inside the certified part (so no feasible `x_j0` is larger), `j1` a
+    /// gridpoint where the greedy profile is on top of its controllable set (no feasible
+    /// `x_j1` is larger either). The window is accepted when its optimum has both ends at the
+    /// pins (then it joins the greedy profile outside), else it grows on that side (merging
+    /// with an earlier window if needed); then the certificate goes on from `j1`. Every
+    /// feasible profile is componentwise below the certified greedy values and, inside each
+    /// window, takes at least the window's optimal time, so the result is the optimum (to the
+    /// method's tolerances).
+    fn refine(
+        &mut self,
+        greedy: Profile,
+        k: &[Option<[Real; 2]>],
+    ) -> Result<(Profile, Refinement)> {
+        let t_greedy = greedy.duration();
+        if !t_greedy.is_finite() {
+            return Ok((greedy, Refinement::Off));
+        }
+        let n = self.rows.grid.stages();
+        let keep = |greedy, reason: String| Ok((greedy, Refinement::Kept { reason }));
+        let scale = greedy.x.iter().fold(0.0, |m: Real, v| m.max(*v));
+        if scale <= 0.0 || scale.is_nan() {
+            return keep(greedy, "the path speed is zero throughout".into());
+        }
+        let mut x = greedy.x.clone();
+        let mut windows: Vec<[usize; 2]> = Vec::new();
+        let (mut checked, mut iterations, mut gap) = (0, 0, 0.0);
+        // A forward pass that re-planned stages is not greedy there: solve the whole grid.
+        let mut from = if self.repaired > 0 { None } else { Some(0) };
+        loop {
+            let f = match from {
+                Some(start) => match self.first_failure(start, &greedy.x, k, &mut checked) {
+                    Some(f) => f,
+                    None => break,
+                },
+                None => 0,
+            };
+            let (mut wl, mut wr) = (WINDOW, WINDOW);
+            let floor = |w: &[[usize; 2]]| w.last().map_or(0, |w| w[1]);
+            let mut j0 = if from.is_none() {
+                0
+            } else {
+                f.saturating_sub(wl).max(floor(&windows))
+            };
+            let mut j1 = if from.is_none() {
+                n
+            } else {
+                self.right_pin(f + 1 + wr, &greedy.x, k)
+            };
+            let mut solves = 0;
+            loop {
+                solves += 1;
+                if solves > MAX_WINDOW_SOLVES {
+                    (j0, j1) = (0, n);
+                    windows.clear();
+                }
+                let Some(chain) = self.chain(&x, k, t_greedy, scale, j0, j1) else {
+                    return keep(greedy, "a limit holds only with equality".into());
+                };
+                let y0: Vec<Real> = x[j0..=j1].iter().map(|x| x / scale).collect();
+                let sol = match solve_chain(&chain, &y0, &ChainSettings::default()) {
+                    Ok(sol) => sol,
+                    Err(ChainFailure::NotConverged { gap, residual }) => {
+                        return keep(
+                            greedy,
+                            format!(
+                                "the interior-point method did not converge on stages {j0}..{j1} (bound on the gap {gap:.1e} of the duration, residual {residual:.1e})"
+                            ),
+                        );
+                    }
+                    Err(ChainFailure::Numerical) => {
+                        return keep(
+                            greedy,
+                            format!(
+                                "numerical failure of the interior-point method on stages {j0}..{j1}"
+                            ),
+                        );
+                    }
+                };
+                // An end below its pin: a lower pin gains, grow the window on that side.
+                let at_pin = |j: usize| sol.y[j - j0] >= y0[j - j0] * (1.0 - PIN_TOLERANCE);
+                let left_ok = at_pin(j0);
+                let right_ok = at_pin(j1);
+                if left_ok && right_ok || (j0, j1) == (0, n) {
+                    // The ends go to their pins exactly, the values between them in proportion
+                    // (moving a value next to a pin alone would change that stage's u by the
+                    // gap over 2 Delta).
+                    let nl = j1 - j0;
+                    let ratio = |j: usize| {
+                        let y = sol.y[j];
+                        if y > 0.0 { y0[j] / y } else { 1.0 }
+                    };
+                    let (r0, r1) = (ratio(0), ratio(nl));
+                    for (j, y) in sol.y.iter().enumerate() {
+                        let i = j0 + j;
+                        if chain.fixed[j].is_none() && i != j0 && i != j1 {
+                            let r = r0 + (r1 - r0) * j as Real / nl as Real;
+                            x[i] = (y * r * scale)
+                                .clamp(self.rows.x_lo[i], self.rows.x_hi[i])
+                                .max(0.0);
+                        }
+                    }
+                    iterations += sol.iterations;
+                    gap += sol.gap;
+                    windows.push([j0, j1]);
+                    break;
+                }
+                if !left_ok {
+                    if j0 > floor(&windows) {
+                        wl *= 2;
+                        j0 = f.saturating_sub(wl).max(floor(&windows));
+                    } else if let Some(prev) = windows.pop() {
+                        j0 = prev[0];
+                    }
+                }
+                if !right_ok {
+                    wr *= 2;
+                    j1 = self.right_pin(f + 1 + wr, &greedy.x, k);
+                }
+            }
+            if j1 >= n {
+                break;
+            }
+            from = Some(j1);
+        }
+        if windows.is_empty() {
+            return Ok((greedy, Refinement::Certified { checked }));
+        }
+        let violation = self.violation(&x);
+        if violation > EXACT_FEASIBILITY {
+            return keep(
+                greedy,
+                format!("the refined profile violates a limit by {violation:.1e} (relative)"),
+            );
+        }
+        let binding = self.bindings(&x, k);
+        let profile = profile_of(self, k, x, binding);
+        let t = profile.duration();
+        if t >= t_greedy * (1.0 - 1e-12) || t.is_nan() {
+            return keep(greedy, "the greedy profile is optimal".into());
+        }
+        Ok((
+            profile,
+            Refinement::Refined {
+                greedy_duration: t_greedy,
+                iterations,
+                gap: gap * t_greedy,
+            },
+        ))
+    }
+
+    /// The first stage at or after `start` where the certificate fails: up to it the greedy
+    /// values `x` are the largest feasible ones (given that `x_start` is). By induction: if
+    /// `x_i` is the largest feasible value at gridpoint `i`, the largest feasible `x_(i+1)` is
+    /// the best next speed over the starts `x_i' <= x_i`; the greedy pass took the one from
+    /// `x_i` itself, which is the best wherever every row's coefficients on `x_i` and `x_(i+1)`
+    /// are of opposite signs or zero (the lattice property, [`Stage::lattice`]). At the other
+    /// stages (counted in `checked`) an LP maximizes the next speed over the starts in
+    /// `[K_i lo, x_i]`.
+    fn first_failure(
+        &mut self,
+        start: usize,
+        x: &[Real],
+        k: &[Option<[Real; 2]>],
+        checked: &mut usize,
+    ) -> Option<usize> {
+        let g = self.rows;
+        for i in start..g.grid.stages() {
+            if self.lattice(i) {
+                continue;
+            }
+            *checked += 1;
+            let (Some(here), Some(next)) = (k[i], k[i + 1]) else {
+                return Some(i);
+            };
+            self.assemble(i, next);
+            let two_delta = 2.0 * g.grid.delta(i);
+            let lo = g.x_lo[i].max(here[0]).min(x[i]);
+            let bounds = [[Real::NEG_INFINITY, Real::INFINITY], [lo, x[i]]];
+            let Ok(sol) =
+                tandem_lp::solve_lp2([-two_delta, -1.0], &self.lp_rows, bounds, &self.settings.lp)
+            else {
+                return Some(i);
+            };
+            if sol.status != Lp2Status::Optimal {
+                return Some(i);
+            }
+            let top = sol.y[1] + two_delta * sol.y[0];
+            if top > x[i + 1] + CERTIFY_TOLERANCE * top.abs().max(next[1].abs()).max(1e-300) {
+                return Some(i);
+            }
+        }
+        None
+    }
+
+    /// The first gridpoint at or after `from` where the greedy profile `x` is on top of its
+    /// controllable set (so no feasible profile is faster there), or the last one.
+    fn right_pin(&self, from: usize, x: &[Real], k: &[Option<[Real; 2]>]) -> usize {
+        let n = self.rows.grid.stages();
+        (from..n)
+            .find(|&j| k[j].is_some_and(|s| x[j] >= s[1] * (1.0 - 1e-12)))
+            .unwrap_or(n)
+    }
+
+    /// Whether every row of stage `i` has coefficients of opposite signs (or a zero) on `x_i`
+    /// and `x_(i+1)`: with `a u + b x_i` and `u = (x_(i+1) - x_i) / (2 Delta)`, they are
+    /// `b - a / (2 Delta)` and `a / (2 Delta)`, of one sign iff `a (2 Delta b - a) > 0`.
+    fn lattice(&self, i: usize) -> bool {
+        let g = self.rows;
+        let m = g.m;
+        let two_delta = 2.0 * g.grid.delta(i);
+        let here = i * m..(i + 1) * m;
+        let (a, b) = (&g.a[here.clone()], &g.b[here]);
+        let left = stage_end_is_left(g, i);
+        for kk in 0..m {
+            if a[kk] * (two_delta * b[kk] - a[kk]) > 0.0 {
+                return false;
+            }
+            if g.interpolated[kk] {
+                let r = if left {
+                    g.row_from_left(i + 1, kk)
+                } else {
+                    g.row(i + 1, kk)
+                };
+                let au = r.a + two_delta * r.b;
+                if au * (two_delta * r.b - au) > 0.0 {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// RA's discretized problem on gridpoints `j0..=j1` as a chain problem in `y = x / scale`
+    /// with the objective divided by the time `t` (s): the path's ends, corners and gridpoints
+    /// whose controllable set is a point fixed at their values in `x`, the window's ends
+    /// bounded above by them, every stage row and first-order bound. `None` when a row is an
+    /// equality (no interior).
+    fn chain(
+        &mut self,
+        x: &[Real],
+        k: &[Option<[Real; 2]>],
+        t: Real,
+        scale: Real,
+        j0: usize,
+        j1: usize,
+    ) -> Option<Chain> {
+        let g = self.rows;
+        let point = |s: [Real; 2]| s[1] - s[0] <= 1e-12 * s[1].abs().max(1e-300);
+        let by_limits = |i: usize| {
+            g.x_hi[i] <= g.x_lo[i] || k[i].is_none_or(point) || i == 0 || i == g.grid.stages()
+        };
+        let fixed: Vec<Option<Real>> = (j0..=j1)
+            .map(|i| by_limits(i).then_some(x[i] / scale))
+            .collect();
+        // The top of the controllable set bounds every feasible x (widened by the LP's
+        // tolerance): a row of the problem, implied by the others, that lets the box test
+        // below drop the rows that cannot bind.
+        let x_top = |i: usize| {
+            let top = k[i].map_or(Real::INFINITY, |s| s[1] * (1.0 + K_WIDEN));
+            top.min(g.x_hi[i]).max(x[i])
+        };
+        let nl = j1 - j0;
+        let mut rows = Vec::new();
+        for (j, side) in [(0, 0), (nl, 1)] {
+            if fixed[j].is_none() {
+                let mut c = [0.0; 2];
+                c[side] = 1.0;
+                rows.push(ChainRow {
+                    stage: j - side,
+                    c,
+                    h: x[j0 + j] / scale,
+                });
+            }
+        }
+        for (j, f) in fixed.iter().enumerate() {
+            if f.is_some() {
+                continue;
+            }
+            let i = j0 + j;
+            let (stage, side) = if j < nl { (j, 0) } else { (j - 1, 1) };
+            let mut c = [0.0; 2];
+            c[side] = 1.0;
+            let top = x_top(i);
+            if top.is_finite() {
+                rows.push(ChainRow {
+                    stage,
+                    c,
+                    h: top / scale,
+                });
+            }
+            if g.x_lo[i] > 0.0 {
+                rows.push(ChainRow {
+                    stage,
+                    c: [-c[0], -c[1]],
+                    h: -g.x_lo[i] / scale,
+                });
+            }
+        }
+        for j in 0..nl {
+            let i = j0 + j;
+            let next = k[i + 1].unwrap_or([x[i + 1], x[i + 1]]);
+            self.assemble(i, next);
+            let two_delta = 2.0 * g.grid.delta(i);
+            // Every row but the last (K_(i+1), implied by the others), less the sides that no
+            // feasible point reaches: over the box of x_i in [x_lo, top] and u in the range
+            // the rows allow there.
+            let (xl, xh) = (g.x_lo[i], x_top(i));
+            let stage_rows = &self.lp_rows[..self.lp_rows.len() - 1];
+            let (mut u_lo, mut u_hi) = (Real::NEG_INFINITY, Real::INFINITY);
+            if xh.is_finite() {
+                for r in stage_rows {
+                    let (a, b) = (r.coef[0], r.coef[1]);
+                    if a == 0.0 {
+                        continue;
+                    }
+                    let (up, down) = if a > 0.0 { (r.hi, r.lo) } else { (r.lo, r.hi) };
+                    let at = |bound: Real, xv: Real| (bound - b * xv) / a;
+                    u_hi = u_hi.min(at(up, xl).max(at(up, xh)));
+                    u_lo = u_lo.max(at(down, xl).min(at(down, xh)));
+                }
+            }
+            for r in stage_rows {
+                let (a, b) = (r.coef[0], r.coef[1]);
+                let (mut v_max, mut v_min) = (Real::NEG_INFINITY, Real::INFINITY);
+                for u in [u_lo, u_hi] {
+                    for xv in [xl, xh] {
+                        let v = if a == 0.0 { b * xv } else { a * u + b * xv };
+                        v_max = v_max.max(v);
+                        v_min = v_min.min(v);
+                    }
+                }
+                let margin = 1e-9
+                    * (r.lo.abs().max(r.hi.abs()).min(1e300)
+                        + v_max.abs().max(v_min.abs()).min(1e300));
+                let r = &Row2::new(
+                    r.coef,
+                    if v_min.is_nan() || v_min < r.lo + margin {
+                        r.lo
+                    } else {
+                        Real::NEG_INFINITY
+                    },
+                    if v_max.is_nan() || v_max > r.hi - margin {
+                        r.hi
+                    } else {
+                        Real::INFINITY
+                    },
+                );
+                let (au, bx) = (r.coef[0], r.coef[1]);
+                let mut c = [(bx - au / two_delta) * scale, au / two_delta * scale];
+                let mut shift = 0.0;
+                for side in 0..2 {
+                    if let Some(v) = fixed[j + side] {
+                        shift += c[side] * v;
+                        c[side] = 0.0;
+                    }
+                }
+                let norm = c[0].abs().max(c[1].abs());
+                if norm == 0.0 {
+                    continue;
+                }
+                if r.lo == r.hi {
+                    return None;
+                }
+                let c = [c[0] / norm, c[1] / norm];
+                if r.hi.is_finite() {
+                    rows.push(ChainRow {
+                        stage: j,
+                        c,
+                        h: (r.hi - shift) / norm,
+                    });
+                }
+                if r.lo.is_finite() {
+                    rows.push(ChainRow {
+                        stage: j,
+                        c: [-c[0], -c[1]],
+                        h: (shift - r.lo) / norm,
+                    });
+                }
+            }
+        }
+        let root = scale.sqrt();
+        let weights = (j0..j1)
+            .map(|i| 2.0 * g.grid.delta(i) / (root * t))
+            .collect();
+        let upper = (j0..=j1)
+            .map(|i| k[i].map_or(g.x_hi[i], |s| s[1]).max(x[i]) / scale)
+            .collect();
+        Some(Chain {
+            weights,
+            fixed,
+            upper,
+            rows,
+        })
+    }
+
+    /// The largest violation of a stage row by the profile `x` (with `u` from `x`), relative to
+    /// the size of the row's terms and bounds, or of a first-order bound relative to the bound.
+    fn violation(&mut self, x: &[Real]) -> Real {
+        let g = self.rows;
+        let n = g.grid.stages();
+        let mut worst: Real = 0.0;
+        for (i, &xi) in x.iter().enumerate() {
+            let v = (xi - g.x_hi[i]).max(g.x_lo[i] - xi).max(-xi);
+            worst = worst.max(v / g.x_hi[i].abs().min(1e300).max(g.x_lo[i]).max(1e-300));
+        }
+        for i in 0..n {
+            let u = (x[i + 1] - x[i]) / (2.0 * g.grid.delta(i));
+            self.assemble(i, [Real::NEG_INFINITY, Real::INFINITY]);
+            for r in &self.lp_rows {
+                let (t0, t1) = (r.coef[0] * u, r.coef[1] * x[i]);
+                let v = t0 + t1;
+                let mut size = t0.abs() + t1.abs();
+                for b in [r.lo, r.hi] {
+                    if b.is_finite() {
+                        size = size.max(b.abs());
+                    }
+                }
+                let excess = (v - r.hi).max(r.lo - v);
+                if excess > 0.0 {
+                    worst = worst.max(excess / size.max(1e-300));
+                }
+            }
+        }
+        worst
+    }
+
+    /// What binds on each stage of a refined profile: where `u_i` is the largest admissible at
+    /// `x_i` (within `K_(i+1)`), the limit giving it, as in the forward pass; elsewhere the stage
+    /// starts below its best because a later stage needs it (controllability).
+    fn bindings(&mut self, x: &[Real], k: &[Option<[Real; 2]>]) -> Vec<Binding> {
+        let n = self.rows.grid.stages();
+        (0..n)
+            .map(|i| {
+                let next = k[i + 1].unwrap_or([x[i + 1], x[i + 1]]);
+                let two_delta = 2.0 * self.rows.grid.delta(i);
+                match self.greedy_u(i, x[i], next) {
+                    Ok((u_max, bound)) => {
+                        let top = x[i] + two_delta * u_max;
+                        let tol = 1e-7 * top.abs().max(x[i].abs()).max(1e-300);
+                        if x[i + 1] >= top - tol {
+                            binding_of(self, i, bound, next)
+                        } else {
+                            Binding::Controllability
+                        }
+                    }
+                    Err(_) => Binding::Controllability,
+                }
+            })
+            .collect()
     }
 }
 

@@ -196,27 +196,54 @@ pub fn reach<S: ReachStages>(stages: &mut S, sd_start: Real, sd_end: Real) -> Re
                 }
             }
         }
-        binding.push(match bound {
-            StageBound::Row(id) => Binding::Row { id },
-            StageBound::Next => {
-                let (_, x_hi, x_hi_row) = stages.x_range(i + 1);
-                let at_velocity =
-                    x_hi_row.filter(|_| (next[1] - x_hi).abs() <= 1e-9 * x_hi.abs().max(1e-12));
-                match at_velocity {
-                    Some(id) => Binding::Velocity { id },
-                    None => Binding::Controllability,
-                }
-            }
-            StageBound::Free => Binding::None,
-        });
+        binding.push(binding_of(stages, i, bound, next));
     }
-    // u from the final x, so that x_(i+1) = x_i + 2 Delta u_i holds exactly.
+    let profile = profile_of(stages, &k, x, binding);
+    Ok(Reach {
+        outcome: Ok(profile),
+        controllable_sets: k,
+    })
+}
+
+/// What binds on stage `i` when the forward pass's `u_i` is bounded by `bound`, with `next` =
+/// `K_(i+1)`: a limit's row, the velocity limit that `K_(i+1)`'s top is, the controllable set,
+/// or nothing.
+pub(crate) fn binding_of<S: ReachStages + ?Sized>(
+    stages: &S,
+    i: usize,
+    bound: StageBound,
+    next: [Real; 2],
+) -> Binding {
+    match bound {
+        StageBound::Row(id) => Binding::Row { id },
+        StageBound::Next => {
+            let (_, x_hi, x_hi_row) = stages.x_range(i + 1);
+            let at_velocity =
+                x_hi_row.filter(|_| (next[1] - x_hi).abs() <= 1e-9 * x_hi.abs().max(1e-12));
+            match at_velocity {
+                Some(id) => Binding::Velocity { id },
+                None => Binding::Controllability,
+            }
+        }
+        StageBound::Free => Binding::None,
+    }
+}
+
+/// The RA profile through the gridpoint values `x` (length N + 1) with the stages' `binding`
+/// (length N) and the controllable sets `k`: `u` from `x`, so that `x_(i+1) = x_i + 2 Delta_i
+/// u_i` holds exactly, and the switching points of the binding pattern.
+pub(crate) fn profile_of<S: ReachStages + ?Sized>(
+    stages: &S,
+    k: &[Option<[Real; 2]>],
+    x: Vec<Real>,
+    binding: Vec<Binding>,
+) -> Profile {
     let grid = stages.grid();
-    let u: Vec<Real> = (0..n)
+    let u: Vec<Real> = (0..grid.stages())
         .map(|i| (x[i + 1] - x[i]) / (2.0 * grid.delta(i)))
         .collect();
     let switch_points = switch_points(grid.points(), &binding, &|i, id| stages.rejoin_kind(i, id));
-    let profile = Profile {
+    Profile {
         method: Method::Ra,
         grid: grid.points().to_vec(),
         x,
@@ -227,11 +254,7 @@ pub fn reach<S: ReachStages>(stages: &mut S, sd_start: Real, sd_end: Real) -> Re
             .iter()
             .map(|s| s.unwrap_or([Real::NAN, Real::NAN]))
             .collect(),
-    };
-    Ok(Reach {
-        outcome: Ok(profile),
-        controllable_sets: k,
-    })
+    }
 }
 
 /// The upper end of `K_i` (0 when unknown).
