@@ -2,8 +2,9 @@
 //! time-energy trade-off, its energy bookkeeping (checked with RNEA), speed-dependent torque
 //! limits, boundary speeds, corners, infeasible problems and bad settings.
 //!
-//! The reference for the time optimum. RA's greedy forward pass is the exact optimum of the
-//! discretized problem only when the largest `x_(i+1)` reachable from `x_i` grows with `x_i` on
+//! The reference for the time optimum. RA's greedy forward pass (RA without its exact
+//! refinement, which is on by default) is the exact optimum of the discretized problem only
+//! when the largest `x_(i+1)` reachable from `x_i` grows with `x_i` on
 //! every stage; on coarse grids (and at some points of fine ones) it does not, RA commits to
 //! the top of a controllable set from which the next stage must slow down, and a DP profile
 //! can be faster than RA's while satisfying every row (checked independently here). So the

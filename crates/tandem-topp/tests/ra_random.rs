@@ -130,13 +130,20 @@ fn coarse_grids_never_stop_for_a_whole_stage() {
                 );
             }
             // On such coarse grids RA's greedy pass (toppra's too) may be slower than the
-            // discretized optimum; DP measures by how much (printed, not asserted).
+            // discretized optimum; the exact refinement (the default) returns the optimum,
+            // which DP's profiles (feasible for the same problem) cannot beat beyond the
+            // transition test's tolerance.
             let dp = solve_dp(&loaded.problem, &grid, &DpSettings::default()).unwrap();
             let t_dp = dp.outcome.profile().unwrap().duration();
             eprintln!(
                 "{name} N={n}: RA {:.6} s, DP {t_dp:.6} s ({:+.2} %)",
                 p.duration(),
                 100.0 * (p.duration() / t_dp - 1.0)
+            );
+            assert!(
+                t_dp >= p.duration() * (1.0 - 1e-7),
+                "{name} N={n}: DP {t_dp} below RA {}",
+                p.duration()
             );
         }
     }

@@ -28,7 +28,8 @@
 //! forward pass is that optimum only when the largest `x_(i+1)` reachable from `x_i` grows with
 //! `x_i` on every stage: on coarse grids (and at a few stages of fine ones) it does not, RA rides
 //! the top of a controllable set from which the next stage has to slow down (even to a stop),
-//! and the DP finds faster profiles that satisfy every row. `tests/dp.rs` therefore holds the
+//! and the DP finds faster profiles that satisfy every row (RA's exact refinement, on by
+//! default, returns the optimum itself: [`crate::planners::RaSettings::exact`]). `tests/dp.rs` therefore holds the
 //! DP to an exact lower bound of the discretized problem (the componentwise largest feasible
 //! `x`), to RA where RA attains that bound, and shows the gap shrinking.
 //!
