@@ -13,13 +13,14 @@ use serde::Serialize;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 use tandem_scenario::arm::{ArmScenario, Bounds, DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm};
 use tandem_scenario::plan::{PlanRun, run_planner};
-use tandem_topp::checker::{
-    CheckReport, CheckSettings, LimitKind, check_trajectory as check_trajectory_lib,
-};
+use tandem_topp::certify::{Certification, Certified, CertifySettings, certify};
+use tandem_topp::checker::{CheckReport, CheckSettings, LimitKind};
+use tandem_topp::planners::{PlannerSettings, solve};
 use tandem_topp::trajectory::{Trajectory, TrajectoryOptions, TrajectorySamples};
-use tandem_topp::{Outcome, Profile};
+use tandem_topp::{Grid, Outcome, Profile};
 
 /// Most points of the maximum velocity curve computed for plots and `profile.json`.
 pub const MVC_POINTS: usize = 1500;
@@ -126,29 +127,124 @@ fn energy(traj: &Trajectory, count: usize) -> Result<Option<Energy>, CliError> {
     Ok(Some(e))
 }
 
-/// Checks the trajectory with tandem-topp's independent checker (at the gridpoints and on a
-/// dense uniform time sampling between them) and integrates the drives' work on that sampling.
-fn check_trajectory(
-    arm: &SingleArm,
-    traj: &Trajectory,
+/// The `certification` object of the JSON result: what the repair did, and its time (the
+/// replanning rounds and their checks, ms).
+fn certification_json(c: Option<&Certification>, ms: f64) -> Value {
+    match c {
+        Some(c) => {
+            let mut v = json!(c);
+            v["time_ms"] = json!(ms);
+            v
+        }
+        None => Value::Null,
+    }
+}
+
+/// A fraction as a percentage, with enough digits for small ones.
+fn percent(f: f64) -> String {
+    let p = 100.0 * f;
+    if p != 0.0 && p.abs() < 0.01 {
+        format!("{p:.1e} %")
+    } else {
+        format!("{p:.3} %")
+    }
+}
+
+/// One line on what certified planning did.
+fn certification_line(c: &Certification) -> String {
+    let exceeded = if c.uncertified_violation > 0.0 {
+        format!(
+            "exceeded a limit by {} between the gridpoints",
+            percent(c.uncertified_violation)
+        )
+    } else {
+        "held every limit".to_string()
+    };
+    let before = format!(
+        "the planner's own plan took {} and {exceeded}",
+        fmt_time(c.uncertified_duration)
+    );
+    if !c.enabled {
+        return format!("off (--certify off): {before}");
+    }
+    if c.certified && c.rounds == 0 {
+        return format!("yes, as planned: {before}");
+    }
+    let rounds = match c.rounds {
+        1 => "1 repair round".to_string(),
+        n => format!("{n} repair rounds"),
+    };
+    let sign = if c.price_percent < 0.0 { "-" } else { "+" };
+    let what = format!(
+        "{rounds}, limits tightened on {} stages, {sign}{} in time ({before})",
+        c.tightened_stages,
+        percent(c.price_percent.abs() / 100.0)
+    );
+    match (&c.stopped, c.certified) {
+        (_, true) => format!("yes: {what}"),
+        (Some(why), false) => format!("no: {why}; {what}"),
+        (None, false) => format!("no: {what}"),
+    }
+}
+
+/// Samples of the dense check (and of the energy figures) of a plan on `stages` stages.
+fn check_samples(stages: usize) -> usize {
+    (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES)
+}
+
+/// The checker's settings for a plan on `stages` stages: at the gridpoints and on a dense
+/// uniform time sampling between them.
+fn check_settings(stages: usize, tolerance: Option<f64>) -> CheckSettings {
+    let default = CheckSettings::default();
+    CheckSettings {
+        min_samples: check_samples(stages),
+        samples_per_stage: CHECK_SAMPLES_PER_STAGE,
+        tolerance: tolerance.unwrap_or(default.tolerance),
+        ..default
+    }
+}
+
+/// The main planner's plan, certified when the scenario asks for it (tandem-topp's
+/// [`certify`]): its outcome, trajectory, dense check and what the repair did.
+fn certified_plan(
+    study: &ArmScenario,
+    grid: &Grid,
+    main: &PlanRun,
     tolerance: Option<f64>,
-) -> Result<(CheckReport, Option<Energy>), CliError> {
-    let stages = traj.stages();
-    let count = (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES);
+) -> Result<(Certified, f64), CliError> {
+    let arm = &study.arm;
+    let start = Instant::now();
     let limits = arm
         .limits
         .checker_limits(&arm.model, &arm.problem)
         .map_err(|e| CliError::internal(format!("checker limits: {e}")))?;
-    let default = CheckSettings::default();
-    let settings = CheckSettings {
-        min_samples: count,
-        samples_per_stage: CHECK_SAMPLES_PER_STAGE,
-        tolerance: tolerance.unwrap_or(default.tolerance),
-        ..default
+    let options = TrajectoryOptions {
+        parameterization: study.output.parameterization,
+        friction: arm.limits.friction,
     };
-    let report = check_trajectory_lib(traj, &limits, &settings)
-        .map_err(|e| CliError::internal(format!("checking the trajectory: {e}")))?;
-    Ok((report, energy(traj, count)?))
+    let settings = if study.planner.certify {
+        CertifySettings::default()
+    } else {
+        CertifySettings::off()
+    };
+    let planner = PlannerSettings {
+        dp: study.planner.dp.clone(),
+        ..PlannerSettings::default()
+    };
+    let method = main.method;
+    let certified = certify(
+        &arm.problem,
+        grid,
+        method,
+        &limits,
+        &check_settings(grid.stages(), tolerance),
+        &options,
+        &settings,
+        main.outcome.clone(),
+        |problem, grid| Ok(solve(problem, grid, method, &planner)?.outcome),
+    )
+    .map_err(|e| CliError::internal(format!("certifying the plan: {e}")))?;
+    Ok((certified, start.elapsed().as_secs_f64() * 1e3))
 }
 
 fn fmt_time(t: f64) -> String {
@@ -532,10 +628,13 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
     } else {
         None
     };
-    let mut all_runs: Vec<&PlanRun> = vec![&main];
-    all_runs.extend(others.iter());
     let mut files: Vec<PathBuf> = Vec::new();
     let phase_title = |extra: &str| format!("{}: phase plane{extra}", study.name);
+    let (certified, certify_ms) = certified_plan(study, &grid, &main, opts.check_tolerance)?;
+    let mut main = main;
+    main.outcome = certified.outcome.clone();
+    let mut all_runs: Vec<&PlanRun> = vec![&main];
+    all_runs.extend(others.iter());
     let profile = match &main.outcome {
         Outcome::Infeasible(inf) => {
             let message = infeasible_message(arm, inf);
@@ -615,22 +714,16 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         }
         Outcome::Solved(p) => p,
     };
-    let traj = Trajectory::new(
-        problem,
-        profile,
-        &TrajectoryOptions {
-            parameterization: study.output.parameterization,
-            friction: arm.limits.friction,
-        },
-    )
-    .map_err(|e| CliError::internal(format!("building the trajectory: {e}")))?;
-    let (report, en) = check_trajectory(arm, &traj, opts.check_tolerance)?;
+    let (Some(traj), Some(report)) = (&certified.trajectory, certified.report.clone()) else {
+        return Err(CliError::internal("a solved plan without its trajectory"));
+    };
+    let en = energy(traj, check_samples(grid.stages()))?;
     let duration = profile.duration();
     let (sw, kinds) = switch_json(profile);
     let binding = profile.binding_names(problem);
     let shares = binding_shares(&binding);
     if let Some(dir) = folder {
-        let (csv, samples) = write_trajectory_csv(dir, &traj, study.output.dt)?;
+        let (csv, samples) = write_trajectory_csv(dir, traj, study.output.dt)?;
         files.push(csv);
         let mut prof = profile_json(
             &study.name,
@@ -673,6 +766,7 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         "binding_shares": shares.iter().map(|(k, f)| json!({"limit": k, "fraction_of_stages": f})).collect::<Vec<_>>(),
         "timing": main.timing,
         "dp": main.dp,
+        "certification": certification_json(certified.certification.as_ref(), certify_ms),
         "check": report,
         "compare": compare_json(arm, &others, duration),
     });
@@ -715,7 +809,17 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         ));
     }
     let summary = summary_text(
-        study, arm, &main, &others, profile, &report, en, &shares, folder, &files,
+        study,
+        arm,
+        &main,
+        &others,
+        profile,
+        &report,
+        en,
+        &shares,
+        folder,
+        &files,
+        certified.certification.as_ref(),
     );
     let (status, message) = match rejection {
         None => (Status::Optimal, String::new()),
@@ -816,6 +920,7 @@ fn summary_text(
     shares: &[(String, f64)],
     folder: Option<&PathBuf>,
     files: &[PathBuf],
+    certification: Option<&Certification>,
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -879,6 +984,9 @@ fn summary_text(
         "  binding limits  {}{more} (share of stages)",
         top.join(", ")
     );
+    if let Some(c) = certification {
+        let _ = writeln!(s, "  certified       {}", certification_line(c));
+    }
     let verdict = verdict_line(report);
     let _ = writeln!(s, "  checker         {verdict}");
     for line in report.summary().lines().skip(1) {

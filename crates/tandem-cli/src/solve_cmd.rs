@@ -49,6 +49,11 @@ pub struct SolveArgs {
     /// same, so that a plan solve accepts passes check at the same tolerance).
     #[arg(long)]
     pub tolerance: Option<f64>,
+    /// Certified planning (single arm): `on` (default) repairs and replans until the trajectory
+    /// holds every limit between the gridpoints too; `off` gives the planner's own plan, as
+    /// other tools plan. Replaces the scenario's planner.certify
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    pub certify: Option<bool>,
 }
 
 /// Solves one file with the given overrides (shared with `tandem batch`): a benchmark problem,
@@ -82,6 +87,15 @@ pub fn solve_file(
     Ok(solved)
 }
 
+/// `on` / `off` (also `true` / `false`).
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" | "true" => Ok(true),
+        "off" | "false" => Ok(false),
+        _ => Err(format!("'{s}': expected on or off")),
+    }
+}
+
 /// Runs `tandem solve`.
 pub fn run(args: &SolveArgs) -> Result<serde_json::Value, CliError> {
     if args.repeat == 0 {
@@ -99,6 +113,7 @@ pub fn run(args: &SolveArgs) -> Result<serde_json::Value, CliError> {
         gridpoints: args.gridpoints,
         out: args.out.clone(),
         no_plots: args.no_plots,
+        certify: args.certify,
     };
     let opts = SolveOptions {
         repeats: args.repeat,

@@ -13,9 +13,19 @@ use serde_json::Value;
 const SCENARIO: &str = "scenarios/panda_quickstart.toml";
 
 /// The quickstart plan's trajectory CSV, as `tandem solve` writes it.
+/// The planner's own plan (`--certify off`), whose only excess is between gridpoints.
 fn plan_csv(dir: &std::path::Path) -> String {
     let o = dir.to_str().unwrap();
-    let (code, _, stderr) = tandem(&["solve", SCENARIO, "--out", o, "--no-plots", "--json"]);
+    let (code, _, stderr) = tandem(&[
+        "solve",
+        SCENARIO,
+        "--out",
+        o,
+        "--no-plots",
+        "--json",
+        "--certify",
+        "off",
+    ]);
     assert_eq!(code, 0, "{stderr}");
     std::fs::read_to_string(dir.join("trajectory.csv")).unwrap()
 }
@@ -72,8 +82,8 @@ fn sample_time(csv: &str, row: usize) -> f64 {
 fn joint_ranges_and_boundary_speeds_are_checked_at_the_right_joint_and_time() {
     let dir = temp_dir("check-mutations");
     let csv = plan_csv(&dir);
-    // The plan itself: its only excess is the 0.0015 % between gridpoints of a grid planner
-    // (tolerance 1e-6), within 1e-4; ranges and boundary speeds hold.
+    // The uncertified plan itself: its only excess is the 0.0015 % between gridpoints of a grid
+    // planner (tolerance 1e-6), within 1e-4; ranges and boundary speeds hold.
     let (code, plan) = check(&dir, "plan.csv", &csv, &[]);
     assert_eq!(code, 2, "{plan}");
     let v = plan["check"]["max_violation"]["velocity"].as_f64().unwrap();
@@ -83,6 +93,15 @@ fn joint_ranges_and_boundary_speeds_are_checked_at_the_right_joint_and_time() {
     assert_eq!(loose["check"]["tolerance"], 1e-4);
     assert_eq!(loose["check"]["max_violation"]["position"], 0.0, "{loose}");
     assert_eq!(loose["check"]["boundary"]["ok"], true, "{loose}");
+
+    // The certified plan (the default) passes at the default tolerance.
+    let certified = temp_dir("check-mutations-certified");
+    let o = certified.to_str().unwrap();
+    let (code, _, stderr) = tandem(&["solve", SCENARIO, "--out", o, "--no-plots", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let csv_certified = std::fs::read_to_string(certified.join("trajectory.csv")).unwrap();
+    let (code, out) = check(&certified, "plan.csv", &csv_certified, &[]);
+    assert_eq!(code, 0, "{out}");
 
     // Joint 4 of the Panda has the range [-3.0718, -0.0698] rad: one sample at -0.0498 is
     // 0.02 rad beyond it, 1.3 % of the range's half-width.

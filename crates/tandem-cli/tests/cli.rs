@@ -135,8 +135,11 @@ fn solve_json_has_the_report_fields_for_scenarios_and_problem_files() {
         assert_eq!(v["method"], "ra");
         let d = v["duration"].as_f64().unwrap();
         assert!(d > 0.1 && d < 100.0, "{d}");
-        assert_eq!(v["gridpoints"].as_array().unwrap().len(), 201);
-        assert_eq!(v["sd_sq"].as_array().unwrap().len(), 201);
+        // Certified planning may split stages where tightening alone did not help.
+        let added = v["certification"]["gridpoints_added"].as_u64().unwrap() as usize;
+        assert_eq!(v["certification"]["certified"], true, "{input}");
+        assert_eq!(v["gridpoints"].as_array().unwrap().len(), 201 + added);
+        assert_eq!(v["sd_sq"].as_array().unwrap().len(), 201 + added);
         assert!(v["switch_points"].is_array());
         assert_eq!(v["timing"]["repeats"], 3);
         assert!(

@@ -343,9 +343,11 @@ impl CoopFile {
                 ("gridpoints", p.gridpoints.is_some()),
                 ("auto_grid", p.auto_grid.is_some()),
                 ("dp", p.dp.is_some()),
+                ("certify", p.certify.is_some()),
             ],
             why,
         )?;
+        over.refuse_certify(source, "cooperating arms")?;
         let o = &self.output;
         not_here(
             source,

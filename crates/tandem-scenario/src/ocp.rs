@@ -255,6 +255,10 @@ impl OcpFile {
                  solver.max_nodes)",
             ));
         }
+        over.refuse_certify(
+            source,
+            "optimal control (its answer is checked by simulation)",
+        )?;
         let name = source.name(self.name.as_deref());
         let (arm, ranges) = self.arm(source)?;
         let n = arm.links.len();

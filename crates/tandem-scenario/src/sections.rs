@@ -294,6 +294,9 @@ pub struct PlannerSpec<M> {
     /// OLD's two-arm line search (cooperating arms): `"candidate_points"` (Algorithm 4.3/4.4,
     /// default) or `"minimum_curve"` (Algorithm 4.2).
     pub old_algorithm: Option<tandem_coop::OldAlgorithm>,
+    /// Certified planning (single arm): repair and replan until the trajectory holds every
+    /// limit between the gridpoints too. Default true.
+    pub certify: Option<bool>,
 }
 
 impl<M> Default for PlannerSpec<M> {
@@ -307,6 +310,7 @@ impl<M> Default for PlannerSpec<M> {
             stages: None,
             ni_refinement: None,
             old_algorithm: None,
+            certify: None,
         }
     }
 }
@@ -425,6 +429,20 @@ pub struct Overrides {
     pub out: Option<PathBuf>,
     /// `--no-plots`.
     pub no_plots: bool,
+    /// `--certify on|off`: certified planning (single arm).
+    pub certify: Option<bool>,
+}
+
+impl Overrides {
+    /// `Err` when `--certify` was given to a kind of system it does not cover yet.
+    pub fn refuse_certify(&self, source: &SourceFile, kind: &str) -> Result<()> {
+        match self.certify {
+            Some(_) => Err(source.error(format!(
+                "--certify does not apply to {kind} yet: certified planning covers single-arm plans (their check says whether every limit holds between the gridpoints)"
+            ))),
+            None => Ok(()),
+        }
+    }
 }
 
 impl OutputSpec {

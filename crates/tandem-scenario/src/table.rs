@@ -192,9 +192,11 @@ impl TableFile {
                 ("stages", p.stages.is_some()),
                 ("ni_refinement", p.ni_refinement.is_some()),
                 ("old_algorithm", p.old_algorithm.is_some()),
+                ("certify", p.certify.is_some()),
             ],
             &format!("{why} (its planner settings: method, compare, gridpoints, dp)"),
         )?;
+        over.refuse_certify(source, "a robot with a positioning table")?;
         let o = &self.output;
         not_here(
             source,

@@ -92,6 +92,7 @@ fn a_cooperative_scenario_takes_the_command_line_planner_and_stages() {
         gridpoints: Some(40),
         out: Some(PathBuf::from("elsewhere")),
         no_plots: true,
+        certify: None,
     };
     let s = Scenario::load_with(file("scenarios/moon_ahmad_5_1.toml"), &over).unwrap();
     let Scenario::Coop(c) = &s else {

@@ -72,6 +72,7 @@
 /// The floating-point type (= `tandem_model::Real`).
 pub use tandem_model::Real;
 
+pub mod certify;
 pub mod checker;
 mod constraint;
 pub mod constraints;

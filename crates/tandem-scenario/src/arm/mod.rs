@@ -95,6 +95,8 @@ pub struct PlannerChoice {
     pub grid: GridChoice,
     /// DP settings.
     pub dp: tandem_topp::planners::dp::DpSettings,
+    /// Certified planning (`planner.certify`, `--certify`; default on).
+    pub certify: bool,
 }
 
 /// One arm along a path.
@@ -215,6 +217,7 @@ impl ArmFile {
                 compare,
                 grid,
                 dp,
+                certify: over.certify.or(p.certify).unwrap_or(true),
             },
             output,
         })
@@ -341,6 +344,7 @@ impl ArmScenario {
                 compare: Vec::new(),
                 grid: GridChoice::UniformExact(n),
                 dp: tandem_topp::planners::dp::DpSettings::default(),
+                certify: over.certify.unwrap_or(true),
             },
             output: OutputChoice {
                 folder: over.out.clone(),

@@ -13,6 +13,7 @@ use crate::constraint::{PathPoint, Scratch};
 use crate::error::{Result, ToppError};
 use crate::rows::{Order, Row, SpeedDependence};
 use crate::trajectory::{Parameterization, Trajectory, uniform_times};
+use std::collections::HashMap;
 use tandem_model::{Data, frame_velocity, rnea};
 
 /// Where a state counts.
@@ -98,6 +99,24 @@ pub(super) struct Engine<'l> {
     ends: [Option<EndSpeed>; 2],
     /// Why the boundary speeds were not checked.
     ends_skipped: Option<&'static str>,
+    /// The stage of the states being visited (for `by_stage`).
+    stage: usize,
+    /// When collecting: the worst violation per (stage, limit, row), for certification.
+    by_stage: Option<HashMap<(usize, usize, usize), Real>>,
+}
+
+/// A limit row exceeded within one stage: the largest normalized violation among the states
+/// of that stage the checker visited (at its ends and between them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StageExcess {
+    /// The stage (between gridpoints `stage` and `stage + 1`).
+    pub stage: usize,
+    /// The limit, an index into [`Limits::entries`].
+    pub limit: usize,
+    /// The row of that limit (a joint of its device, or a row of a canonical constraint).
+    pub row: usize,
+    /// Largest normalized violation (> 0; see the checker's normalization).
+    pub violation: Real,
 }
 
 impl<'l> Engine<'l> {
@@ -134,6 +153,44 @@ impl<'l> Engine<'l> {
             fric: vec![0.0; dof],
             ends: [None, None],
             ends_skipped: None,
+            stage: 0,
+            by_stage: None,
+        }
+    }
+
+    /// Keeps the worst violation per stage from now on ([`Engine::set_stage`] says which).
+    pub(super) fn collect_by_stage(&mut self) {
+        self.by_stage = Some(HashMap::new());
+    }
+
+    /// The stage of the states visited next.
+    pub(super) fn set_stage(&mut self, stage: usize) {
+        self.stage = stage;
+    }
+
+    /// The stage violations collected, sorted by stage, limit and row.
+    pub(super) fn stage_excess(&self) -> Vec<StageExcess> {
+        let mut out: Vec<StageExcess> = self
+            .by_stage
+            .iter()
+            .flatten()
+            .map(|(&(stage, limit, row), &violation)| StageExcess {
+                stage,
+                limit,
+                row,
+                violation,
+            })
+            .collect();
+        out.sort_by_key(|x| (x.stage, x.limit, x.row));
+        out
+    }
+
+    fn note_stage(&mut self, e: usize, row: usize, violation: Real) {
+        if violation > 0.0
+            && let Some(map) = &mut self.by_stage
+        {
+            let v = map.entry((self.stage, e, row)).or_insert(0.0);
+            *v = v.max(violation);
         }
     }
 
@@ -180,6 +237,7 @@ impl<'l> Engine<'l> {
         lo: Option<Real>,
         hi: Option<Real>,
     ) {
+        self.note_stage(e, row, (util - 1.0).max(0.0));
         let slot = &mut self.acc[e][row][class as usize];
         if slot.is_none_or(|x| util > x.utilization) {
             *slot = Some(Extreme {
@@ -326,6 +384,12 @@ impl<'l> Engine<'l> {
                         } else {
                             utilization(value, lo, hi, r.lo, r.hi)
                         };
+                        if let Some(map) = &mut self.by_stage
+                            && u > 1.0
+                        {
+                            let v = map.entry((self.stage, e, k)).or_insert(0.0);
+                            *v = v.max(u - 1.0);
+                        }
                         let slot = &mut self.acc[e][k][class as usize];
                         if slot.is_none_or(|x| u > x.utilization) {
                             *slot = Some(Extreme {
@@ -512,6 +576,25 @@ pub fn check_trajectory(
     limits: &Limits,
     settings: &CheckSettings,
 ) -> Result<CheckReport> {
+    Ok(run_check(traj, limits, settings, false)?.0)
+}
+
+/// [`check_trajectory`], and every limit row exceeded in each stage with its worst violation
+/// (what certified planning repairs). Violations at or below the tolerance are listed too.
+pub fn check_trajectory_by_stage(
+    traj: &Trajectory,
+    limits: &Limits,
+    settings: &CheckSettings,
+) -> Result<(CheckReport, Vec<StageExcess>)> {
+    run_check(traj, limits, settings, true)
+}
+
+fn run_check(
+    traj: &Trajectory,
+    limits: &Limits,
+    settings: &CheckSettings,
+    by_stage: bool,
+) -> Result<(CheckReport, Vec<StageExcess>)> {
     check_settings(settings)?;
     if limits.dof() != traj.dof() {
         return Err(ToppError::Dimension {
@@ -521,6 +604,9 @@ pub fn check_trajectory(
         });
     }
     let mut engine = Engine::new(limits);
+    if by_stage {
+        engine.collect_by_stage();
+    }
     let mut st = traj.new_state_without_torques();
     let times = traj.gridpoint_times();
     let n = traj.stages();
@@ -542,6 +628,7 @@ pub fn check_trajectory(
     }
     for (i, &ti) in times.iter().enumerate() {
         if i < n {
+            engine.set_stage(i);
             traj.eval_in_stage(i, ti, &mut st)?;
             if i == 0 {
                 engine.visit_end(0, &point!(st));
@@ -550,6 +637,7 @@ pub fn check_trajectory(
             evaluated.gridpoint_states += 1;
         }
         if i > 0 {
+            engine.set_stage(i - 1);
             traj.eval_in_stage(i - 1, ti, &mut st)?;
             if i == n {
                 engine.visit_end(1, &point!(st));
@@ -589,11 +677,13 @@ pub fn check_trajectory(
         if near {
             continue;
         }
+        engine.set_stage(hint.min(n.saturating_sub(1)));
         traj.eval(t, &mut st)?;
         engine.visit(&point!(st), |_| Some(Class::Between))?;
         evaluated.between_samples += 1;
     }
-    Ok(engine.report(
+    let excess = engine.stage_excess();
+    let report = engine.report(
         settings,
         CheckSource::Trajectory,
         Some(traj.parameterization()),
@@ -602,7 +692,8 @@ pub fn check_trajectory(
             qddot: Derivative::Trajectory,
         },
         evaluated,
-    ))
+    );
+    Ok((report, excess))
 }
 
 #[cfg(test)]

@@ -717,6 +717,23 @@ impl Limits {
         Ok(out)
     }
 
+    /// What row `k` of limit `e` (an index into [`Limits::entries`]) limits: its kind, the
+    /// system joint when it is one joint's, and the constraint when it is checked through that
+    /// constraint's rows.
+    pub fn row_target(
+        &self,
+        e: usize,
+        k: usize,
+    ) -> (LimitKind, Option<usize>, Option<Arc<dyn Constraint>>) {
+        let limit = &self.entries[e];
+        let joint = limit.joint(k, &self.joints[e], self.dof());
+        let own = match limit {
+            Limit::Rows { constraint, .. } => Some(constraint.clone()),
+            _ => None,
+        };
+        (limit.kind(), joint, own)
+    }
+
     /// The limits.
     pub fn entries(&self) -> &[Limit] {
         &self.entries
