@@ -21,6 +21,11 @@
 //! stage's `u_i`), at both gridpoints for first-order rows and interpolated ones; for NI, which
 //! integrates in continuous `s`, on the whole stage `[s_i, s_(i+1)]`.
 //!
+//! A stage whose excess did not at least halve after its tightening is not bound there by that
+//! limit (the profile follows another one): the grid planners split it at its midpoint (a split
+//! that makes the plan worse is undone and not tried again), NI tightens it with its neighbours
+//! at full strength, and each further time its step doubles.
+//!
 //! In units of the limit (the checker's normalization): a bound `hi` becomes
 //! `hi - delta * |hi|` (and `lo` likewise), a torque-speed law's stall torque shrinks by the
 //! same fraction, and a velocity-type bound on `x = sdot^2` is scaled by `(1 - delta)^2`, so
@@ -32,7 +37,8 @@
 
 use crate::Real;
 use crate::checker::{
-    CheckReport, CheckSettings, LimitKind, Limits, StageExcess, check_trajectory_by_stage,
+    CheckReport, CheckSettings, LimitKind, Limits, StageExcess, bound_scale,
+    check_trajectory_by_stage,
 };
 use crate::constraint::{Constraint, PathPoint, Scratch};
 use crate::error::{Result, ToppError};
@@ -253,16 +259,8 @@ fn tighten(row: &mut Row, speed: &mut Option<SpeedDependence>, delta: Real, firs
         row.hi *= (1.0 - delta) * (1.0 - delta);
         return;
     }
-    let scale = |own: Real, other: Real| {
-        if own.is_finite() && own != 0.0 {
-            own.abs()
-        } else if other.is_finite() && other != 0.0 {
-            other.abs()
-        } else {
-            1.0
-        }
-    };
-    let (sl, sh) = (scale(row.lo, row.hi), scale(row.hi, row.lo));
+    // In the checker's units, so that `delta` is the fraction of the limit it reports.
+    let (sl, sh) = (bound_scale(row.lo, row.hi), bound_scale(row.hi, row.lo));
     let (lo, hi) = (row.lo, row.hi);
     if hi.is_finite() {
         row.hi = hi - delta * sh;
@@ -571,30 +569,29 @@ pub fn certify(
             );
             plan(&tight, grid)
         };
+        let checked = |next: &Outcome| match next {
+            Outcome::Solved(p) => check_plan(problem, p, limits, check, trajectory).map(Some),
+            Outcome::Infeasible(_) => Ok(None),
+        };
         let mut next = replan(&grid, &mut plan)?;
+        let mut next_check = checked(&next)?;
         // A split that makes the plan worse (a finer grid can resolve a sharp turn of the
         // profile that the coarse one averaged) is undone, and not tried again.
-        if !split.is_empty() {
-            let worse = match &next {
-                Outcome::Solved(p) => {
-                    let (_, report, _) = check_plan(problem, p, limits, check, trajectory)?;
-                    report.max_violation.max_planned() > planned
-                }
-                Outcome::Infeasible(_) => true,
-            };
-            if worse {
-                unsplit.extend(split.iter().map(|s| s.to_bits()));
-                grid = coarse;
-                next = replan(&grid, &mut plan)?;
-            }
+        let worse = next_check
+            .as_ref()
+            .is_none_or(|(_, report, _)| report.max_violation.max_planned() > planned);
+        if !split.is_empty() && worse {
+            unsplit.extend(split.iter().map(|s| s.to_bits()));
+            grid = coarse;
+            next = replan(&grid, &mut plan)?;
+            next_check = checked(&next)?;
         }
-        let Outcome::Solved(profile) = &next else {
+        let Some((traj, report, excess)) = next_check else {
             stopped = Some(format!(
                 "tightening the limits by the measured excess left no plan (round {rounds}); the plan returned is the last one found"
             ));
             break;
         };
-        let (traj, report, excess) = check_plan(problem, profile, limits, check, trajectory)?;
         best = (next, traj, report, excess);
         if saturated && !best.2.ok {
             stopped = Some(format!(

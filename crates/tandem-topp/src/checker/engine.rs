@@ -48,26 +48,29 @@ enum Work {
     State(Vec<BoundedValue>),
 }
 
+/// The scale a bound's excess is measured in: the bound's magnitude, the other bound's when it
+/// is zero or infinite, else 1 (see "Normalization" in the checker's module docs).
+pub(crate) fn bound_scale(own: Real, other: Real) -> Real {
+    let (own, other) = (own.abs(), other.abs());
+    if own.is_finite() && own > 0.0 {
+        own
+    } else if other.is_finite() && other > 0.0 {
+        other
+    } else {
+        1.0
+    }
+}
+
 /// Per-row utilization of a value against bounds, with per-side scales (see "Normalization" in
 /// the checker's module docs).
 fn utilization(value: Real, lo: Real, hi: Real, scale_lo: Real, scale_hi: Real) -> Real {
-    fn side(own: Real, other: Real) -> Real {
-        if own.is_finite() && own > 0.0 {
-            own
-        } else if other.is_finite() && other > 0.0 {
-            other
-        } else {
-            1.0
-        }
-    }
-    let (sl, sh) = (scale_lo.abs(), scale_hi.abs());
     let up = if hi.is_finite() {
-        (value - hi) / side(sh, sl)
+        (value - hi) / bound_scale(scale_hi, scale_lo)
     } else {
         Real::NEG_INFINITY
     };
     let dn = if lo.is_finite() {
-        (lo - value) / side(sl, sh)
+        (lo - value) / bound_scale(scale_lo, scale_hi)
     } else {
         Real::NEG_INFINITY
     };

@@ -79,6 +79,7 @@ mod samples;
 mod settings;
 mod text;
 
+pub(crate) use engine::bound_scale;
 pub use engine::{StageExcess, check_trajectory, check_trajectory_by_stage};
 pub use limits::{
     BoundarySpeeds, BoundedValue, Limit, LimitKind, Limits, SampledState, StateLimit,
