@@ -24,13 +24,26 @@
 //!    ones: by the signs of the rows' coefficients (no work beyond a pass over the rows), or
 //!    where they do not show it, by an LP over the starts below the greedy one
 //!    ([`Refinement::Certified`]; then nothing else runs).
-//! 2. *Windows.* Around a stage where the certificate fails, a window of stages is solved by
-//!    the chain interior-point method of `planners/ra_exact.rs` (tridiagonal Newton systems, `O(N)`
-//!    per iteration) with its ends bounded by the greedy values there, grown until its
-//!    optimum meets the greedy profile at both ends; the certificate then goes on. See
-//!    `Stage::refine` for why the pieces together are the optimum.
-//! 3. *Checks.* The result must hold every row to 1e-9 (relative) and be faster than the
-//!    greedy profile; else the greedy profile is kept ([`Refinement::Kept`] says why).
+//! 2. *Windows.* Around a stage `f` where the certificate fails, first the window with one
+//!    degree of freedom (`Stage::solve_one_dof`): with `x_f = t`, the largest values to the
+//!    left and, from `x_f`, to the right (each gridpoint tied to the next by its stage's tight
+//!    row) until they meet the greedy values or the controllable sets' tops; Newton's method
+//!    on the window's time in `t`, then a proof of optimality by the tight rows' multipliers
+//!    (nonnegative, solved inward from both ends). Where that proof fails (several same-sign
+//!    rows tight in a row, as on the coarse grids and in the chattering near a singular
+//!    point), the window is solved by the chain interior-point method of
+//!    `planners/ra_exact.rs` (tridiagonal Newton systems, `O(N)` per iteration) with its ends
+//!    bounded by the profile's values there, grown until its optimum meets the profile at
+//!    both ends; the certificate then goes on. See `Stage::refine` for why the pieces
+//!    together are the optimum.
+//! 3. *Checks.* The result must hold every row of the changed stages to 1e-9 (relative) and
+//!    be faster than the greedy profile; else the greedy profile is kept
+//!    ([`Refinement::Kept`] says why).
+//!
+//! *Cost* (criterion medians, `cargo bench -p tandem-topp --bench ra -- /solve`, exact over
+//! greedy in the same run): c_ur5_vt 1.71 at N = 1000 and 1.50 at N = 10000 (every window by
+//! the one-parameter method), 22 at N = 100; a_panda_va 19, 30, 20 and b2_panda_vat_tight
+//! 16, 22, 16 at N = 100, 1000, 10000, where windows still go to the interior-point method.
 //!
 //! The profile's `u`, binding limits and switching points are those of the refined `x`. An
 //! interior-point method was chosen over an active-set or cutting-plane method because its
@@ -38,7 +51,7 @@
 //! windows move many at once), and each iteration is one tridiagonal solve; `tests/ra_exact.rs`
 //! checks it against Kelley's cutting-plane method on the epigraph form.
 
-use super::ra_exact::{Chain, ChainFailure, ChainRow, ChainSettings, solve_chain};
+use super::ra_exact::{Chain, ChainFailure, ChainRow, ChainSettings, solve_chain, term};
 use super::reach::{ReachStages, StageAnswer, StageBound, binding_of, k_hi, profile_of, reach};
 use crate::Real;
 use crate::diagnose::{check_ends_on_grid, explain, infeasible_ends};
@@ -495,7 +508,7 @@ impl<'r> Stage<'r> {
 
     /// Largest `u_i` at `x_i = x` keeping `x_(i+1)` in `next`, and what bounds it. Reads the
     /// grid rows directly (no LP assembly).
-    fn greedy_u(&mut self, i: usize, x: Real, next: [Real; 2]) -> StageAnswer<(Real, StageBound)> {
+    fn greedy_u(&self, i: usize, x: Real, next: [Real; 2]) -> StageAnswer<(Real, StageBound)> {
         let g = self.rows;
         let delta = g.grid.delta(i);
         let mut lo = UEnd {
@@ -584,9 +597,11 @@ impl Stage<'_> {
     /// chain interior-point method ([`super::ra_exact`]) on windows of stages around the
     /// stages where the greedy choice may be wrong; never a slower or infeasible profile.
     ///
-    /// The stages are certified from the start ([`Stage::first_failure`]) while the greedy
+    /// The stages are certified from the start ([`Stage::first_failure`]) while the profile's
     /// values are the largest feasible ones. At a stage `f` where that cannot be shown, a
-    /// window `[j0, j1]` around it is solved alone, its ends bounded above by their greedy
+    /// window around it is solved with one degree of freedom if its optimum has one
+    /// ([`Stage::solve_one_dof`], with the same pins as below), else a window `[j0, j1]`
+    /// around it is solved alone by the interior-point method, its ends bounded above by their
     /// values (pins): `j0` inside the certified part (so no feasible `x_j0` is larger), `j1` a
     /// gridpoint where the greedy profile is on top of its controllable set (no feasible
     /// `x_j1` is larger either). The window is accepted when its optimum has both ends at the
@@ -612,17 +627,36 @@ impl Stage<'_> {
         }
         let mut x = greedy.x.clone();
         let mut windows: Vec<[usize; 2]> = Vec::new();
+        // Gridpoints `[j0, j1]` whose inner values changed.
+        let mut changed: Vec<[usize; 2]> = Vec::new();
+        let mut dof = DofWindow::default();
         let (mut checked, mut iterations, mut gap) = (0, 0, 0.0);
         // A forward pass that re-planned stages is not greedy there: solve the whole grid.
         let mut from = if self.repaired > 0 { None } else { Some(0) };
         loop {
             let f = match from {
-                Some(start) => match self.first_failure(start, &greedy.x, k, &mut checked) {
+                Some(start) => match self.first_failure(start, &x, k, &mut checked) {
                     Some(f) => f,
                     None => break,
                 },
                 None => 0,
             };
+            if from.is_some() {
+                let floor = windows.last().map_or(0, |w| w[1]);
+                if let Some(([j0, j1, end], g)) = self.solve_one_dof(f, &mut x, k, floor, &mut dof)
+                {
+                    windows.push([j0, j1]);
+                    if x[j0..=end] != greedy.x[j0..=end] {
+                        changed.push([j0, end]);
+                    }
+                    gap += g / t_greedy;
+                    if j1 >= n {
+                        break;
+                    }
+                    from = Some(j1);
+                    continue;
+                }
+            }
             let (mut wl, mut wr) = (WINDOW, WINDOW);
             let floor = |w: &[[usize; 2]]| w.last().map_or(0, |w| w[1]);
             let mut j0 = if from.is_none() {
@@ -633,7 +667,7 @@ impl Stage<'_> {
             let mut j1 = if from.is_none() {
                 n
             } else {
-                self.right_pin(f + 1 + wr, &greedy.x, k)
+                self.right_pin(f + 1 + wr, &x, k)
             };
             let mut solves = 0;
             loop {
@@ -641,6 +675,7 @@ impl Stage<'_> {
                 if solves > MAX_WINDOW_SOLVES {
                     (j0, j1) = (0, n);
                     windows.clear();
+                    changed.clear();
                 }
                 let Some(chain) = self.chain(&x, k, t_greedy, scale, j0, j1) else {
                     return keep(greedy, "a limit holds only with equality".into());
@@ -691,6 +726,11 @@ impl Stage<'_> {
                     iterations += sol.iterations;
                     gap += sol.gap;
                     windows.push([j0, j1]);
+                    // An earlier window merged into this one is inside it.
+                    while changed.last().is_some_and(|c| c[0] >= j0) {
+                        changed.pop();
+                    }
+                    changed.push([j0, j1]);
                     break;
                 }
                 if !left_ok {
@@ -703,7 +743,7 @@ impl Stage<'_> {
                 }
                 if !right_ok {
                     wr *= 2;
-                    j1 = self.right_pin(f + 1 + wr, &greedy.x, k);
+                    j1 = self.right_pin(f + 1 + wr, &x, k);
                 }
             }
             if j1 >= n {
@@ -711,17 +751,17 @@ impl Stage<'_> {
             }
             from = Some(j1);
         }
-        if windows.is_empty() {
+        if changed.is_empty() {
             return Ok((greedy, Refinement::Certified { checked }));
         }
-        let violation = self.violation(&x);
+        let violation = self.violation(&x, &changed);
         if violation > EXACT_FEASIBILITY {
             return keep(
                 greedy,
                 format!("the refined profile violates a limit by {violation:.1e} (relative)"),
             );
         }
-        let binding = self.bindings(&x, k);
+        let binding = self.bindings(&x, k, &greedy.binding, &changed);
         let profile = profile_of(self, k, x, binding);
         let t = profile.duration();
         if t >= t_greedy * (1.0 - 1e-12) || t.is_nan() {
@@ -737,8 +777,9 @@ impl Stage<'_> {
         ))
     }
 
-    /// The first stage at or after `start` where the certificate fails: up to it the greedy
-    /// values `x` are the largest feasible ones (given that `x_start` is). By induction: if
+    /// The first stage at or after `start` where the certificate fails: up to it the values
+    /// `x` (the greedy pass's, from the start or from a raised window end) are the largest
+    /// feasible ones (given that `x_start` is). By induction: if
     /// `x_i` is the largest feasible value at gridpoint `i`, the largest feasible `x_(i+1)` is
     /// the best next speed over the starts `x_i' <= x_i`; the greedy pass took the one from
     /// `x_i` itself, which is the best wherever every row's coefficients on `x_i` and `x_(i+1)`
@@ -983,16 +1024,19 @@ impl Stage<'_> {
     }
 
     /// The largest violation of a stage row by the profile `x` (with `u` from `x`), relative to
-    /// the size of the row's terms and bounds, or of a first-order bound relative to the bound.
-    fn violation(&mut self, x: &[Real]) -> Real {
+    /// the size of the row's terms and bounds, or of a first-order bound relative to the bound,
+    /// on the gridpoints `[j0, j1]` of `ranges` and the stages between them (the others are the
+    /// greedy profile's).
+    fn violation(&mut self, x: &[Real], ranges: &[[usize; 2]]) -> Real {
         let g = self.rows;
-        let n = g.grid.stages();
         let mut worst: Real = 0.0;
-        for (i, &xi) in x.iter().enumerate() {
-            let v = (xi - g.x_hi[i]).max(g.x_lo[i] - xi).max(-xi);
-            worst = worst.max(v / g.x_hi[i].abs().min(1e300).max(g.x_lo[i]).max(1e-300));
+        for &[j0, j1] in ranges {
+            for (i, &xi) in x.iter().enumerate().take(j1 + 1).skip(j0) {
+                let v = (xi - g.x_hi[i]).max(g.x_lo[i] - xi).max(-xi);
+                worst = worst.max(v / g.x_hi[i].abs().min(1e300).max(g.x_lo[i]).max(1e-300));
+            }
         }
-        for i in 0..n {
+        for i in ranges.iter().flat_map(|r| r[0]..r[1]) {
             let u = (x[i + 1] - x[i]) / (2.0 * g.grid.delta(i));
             self.assemble(i, [Real::NEG_INFINITY, Real::INFINITY]);
             for r in &self.lp_rows {
@@ -1015,11 +1059,18 @@ impl Stage<'_> {
 
     /// What binds on each stage of a refined profile: where `u_i` is the largest admissible at
     /// `x_i` (within `K_(i+1)`), the limit giving it, as in the forward pass; elsewhere the stage
-    /// starts below its best because a later stage needs it (controllability).
-    fn bindings(&mut self, x: &[Real], k: &[Option<[Real; 2]>]) -> Vec<Binding> {
-        let n = self.rows.grid.stages();
-        (0..n)
-            .map(|i| {
+    /// starts below its best because a later stage needs it (controllability). Stages outside
+    /// `ranges` keep the `greedy` profile's binding.
+    fn bindings(
+        &mut self,
+        x: &[Real],
+        k: &[Option<[Real; 2]>],
+        greedy: &[Binding],
+        ranges: &[[usize; 2]],
+    ) -> Vec<Binding> {
+        let mut out = greedy.to_vec();
+        for i in ranges.iter().flat_map(|r| r[0]..r[1]) {
+            out[i] = {
                 let next = k[i + 1].unwrap_or([x[i + 1], x[i + 1]]);
                 let two_delta = 2.0 * self.rows.grid.delta(i);
                 match self.greedy_u(i, x[i], next) {
@@ -1034,8 +1085,376 @@ impl Stage<'_> {
                     }
                     Err(_) => Binding::Controllability,
                 }
-            })
-            .collect()
+            };
+        }
+        out
+    }
+}
+
+/// The coefficients of a row of a stage as `p x_i + q x_(i+1) <= h`: the tight row that ties two neighbouring
+/// gridpoints of a one-parameter window.
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    p: Real,
+    q: Real,
+}
+
+/// Where a row bound counts as meeting a gridpoint's cap (relative): the controllable sets
+/// come from LPs that stop within 1e-10 of a row.
+const TIE: Real = 1e-10;
+
+/// Newton steps of the one-parameter method before it gives the window to the
+/// interior-point method.
+const DOF_ITERATIONS: usize = 60;
+
+/// A window solved by the one-parameter method: values `x_j0 ..= x_j1`, the tight row of
+/// each stage (none at the two end stages), `d x / d t` per gridpoint.
+#[derive(Default)]
+struct DofWindow {
+    j0: usize,
+    vals: Vec<Real>,
+    betas: Vec<Real>,
+    links: Vec<Option<Link>>,
+    /// Left of the parameter, from `f - 1` down (value, tight row of its stage, beta).
+    left: Vec<(Real, Link, Real)>,
+    /// Right of the parameter, from `f + 1` up (value, tight row of the stage before it, beta).
+    right: Vec<(Real, Link, Real)>,
+}
+
+impl DofWindow {
+    fn j1(&self) -> usize {
+        self.j0 + self.vals.len() - 1
+    }
+}
+
+impl Stage<'_> {
+    /// Calls `visit(p, q, lo, hi)` for every row of stage `i` as `lo <= p x_i + q x_(i+1) <=
+    /// hi` (the layout of `assemble`, without the `K` row).
+    #[inline]
+    fn each_row(&self, i: usize, mut visit: impl FnMut(Real, Real, Real, Real)) {
+        let g = self.rows;
+        let m = g.m;
+        let two_delta = 2.0 * g.grid.delta(i);
+        let left = stage_end_is_left(g, i);
+        for kk in 0..m {
+            let j = i * m + kk;
+            let (a, b) = (g.a[j], g.b[j]);
+            visit(
+                b - a / two_delta,
+                a / two_delta,
+                g.lo[j] - g.c[j],
+                g.hi[j] - g.c[j],
+            );
+            if g.interpolated[kk] {
+                let r = if left {
+                    g.row_from_left(i + 1, kk)
+                } else {
+                    g.row(i + 1, kk)
+                };
+                visit(
+                    -r.a / two_delta,
+                    r.a / two_delta + r.b,
+                    r.lo - r.c,
+                    r.hi - r.c,
+                );
+            }
+        }
+    }
+
+    /// The rows of stage `i` with one end fixed at `v` (`side` 0: `x_i = v`, bounds on
+    /// `x_(i+1)`; 1: `x_(i+1) = v`, bounds on `x_i`): the smallest upper bound and its row (as
+    /// a [`Link`] in `<=` form), and the largest lower bound; `None` when a row without the
+    /// other end fails at `v`.
+    fn end_bounds(&self, i: usize, v: Real, side: usize) -> Option<(Real, Option<Link>, Real)> {
+        let (mut up, mut link, mut dn) = (Real::INFINITY, None, Real::NEG_INFINITY);
+        let mut ok = true;
+        self.each_row(i, |p, q, lo, hi| {
+            // `c_free w + c_fixed v` with w the other end.
+            let (c_free, c_fixed) = if side == 0 { (q, p) } else { (p, q) };
+            let rest = c_fixed * v;
+            if c_free == 0.0 {
+                let tol = 1e-12 * rest.abs().max(lo.abs().min(hi.abs()));
+                ok &= rest >= lo - tol && rest <= hi + tol;
+                return;
+            }
+            let (u, d, l) = if c_free > 0.0 {
+                ((hi - rest) / c_free, (lo - rest) / c_free, Link { p, q })
+            } else {
+                (
+                    (lo - rest) / c_free,
+                    (hi - rest) / c_free,
+                    Link { p: -p, q: -q },
+                )
+            };
+            if u < up {
+                up = u;
+                link = u.is_finite().then_some(l);
+            }
+            dn = dn.max(d);
+        });
+        ok.then_some((up, link, dn))
+    }
+
+    /// The one-parameter window through stage `f` at `x_f = t`: to the left the largest
+    /// values with `x_f = t` (each stage's tightest row gives `x_i` from `x_(i+1)`, until the
+    /// bound reaches the current value, which is the largest feasible one), to the right the
+    /// largest values from `x_f = t` (each stage's tightest row gives `x_(i+1)` from `x_i`,
+    /// until the top of the controllable set caps it). Returns the window's time and its first
+    /// two derivatives in `t`; `None` when a stage is infeasible on the way or the window
+    /// would reach `floor` or the path's end.
+    #[allow(clippy::too_many_arguments)]
+    fn dof_pass(
+        &self,
+        f: usize,
+        t: Real,
+        x: &[Real],
+        k: &[Option<[Real; 2]>],
+        floor: usize,
+        w: &mut DofWindow,
+    ) -> Option<[Real; 3]> {
+        let g = self.rows;
+        let n = g.grid.stages();
+        let feasible = |v: Real, lb: Real| v > 0.0 && v >= lb - 1e-12 * v.abs();
+        w.left.clear();
+        w.right.clear();
+        let (mut y, mut beta, mut i) = (t, 1.0, f);
+        let j0 = loop {
+            if i <= floor {
+                return None;
+            }
+            i -= 1;
+            let cap = x[i];
+            let (up, link, dn) = self.end_bounds(i, y, 1)?;
+            let dn = dn.max(g.x_lo[i]);
+            let go_on = link.filter(|l| {
+                up < cap * (1.0 - TIE) || (up <= cap * (1.0 + TIE) && -l.q / l.p * beta > 0.0)
+            });
+            match go_on {
+                Some(l) => {
+                    let v = up.min(cap);
+                    if !feasible(v, dn) || i == floor {
+                        return None;
+                    }
+                    beta *= -l.q / l.p;
+                    w.left.push((v, l, beta));
+                    y = v;
+                }
+                None => {
+                    if !feasible(cap, dn) {
+                        return None;
+                    }
+                    break i;
+                }
+            }
+        };
+        let (mut xv, mut beta, mut i) = (t, 1.0, f);
+        let pin = loop {
+            let next = k[i + 1]?;
+            let cap = next[1];
+            let (up, link, dn) = self.end_bounds(i, xv, 0)?;
+            let dn = dn.max(g.x_lo[i + 1]).max(next[0]);
+            let go_on = link.filter(|l| {
+                up < cap * (1.0 - TIE) || (up <= cap * (1.0 + TIE) && -l.p / l.q * beta > 0.0)
+            });
+            match go_on {
+                Some(l) => {
+                    let v = up.min(cap);
+                    if !feasible(v, dn) || i + 1 >= n {
+                        return None;
+                    }
+                    beta *= -l.p / l.q;
+                    w.right.push((v, l, beta));
+                    xv = v;
+                    i += 1;
+                }
+                None => {
+                    if !feasible(cap, dn) {
+                        return None;
+                    }
+                    break cap;
+                }
+            }
+        };
+        // The window j0 ..= j1 in order.
+        w.j0 = j0;
+        w.vals.clear();
+        w.betas.clear();
+        w.links.clear();
+        w.vals.push(x[j0]);
+        w.betas.push(0.0);
+        w.links.push(None);
+        for &(v, l, b) in w.left.iter().rev() {
+            w.vals.push(v);
+            w.betas.push(b);
+            w.links.push(Some(l));
+        }
+        w.vals.push(t);
+        w.betas.push(1.0);
+        for &(v, l, b) in &w.right {
+            w.links.push(Some(l));
+            w.vals.push(v);
+            w.betas.push(b);
+        }
+        w.links.push(None);
+        w.vals.push(pin);
+        w.betas.push(0.0);
+        let (mut tw, mut d1, mut d2) = (0.0, 0.0, 0.0);
+        for (s, pair) in w.vals.windows(2).enumerate() {
+            let (fi, gr, h) = term(2.0 * g.grid.delta(j0 + s), pair[0], pair[1]);
+            let (ba, bb) = (w.betas[s], w.betas[s + 1]);
+            tw += fi;
+            if ba != 0.0 || bb != 0.0 {
+                d1 += gr[0] * ba + gr[1] * bb;
+                d2 += h[0] * ba * ba + 2.0 * h[2] * ba * bb + h[1] * bb * bb;
+            }
+        }
+        Some([tw, d1, d2])
+    }
+
+    /// The optimum of the window around a stage `f` where the certificate failed, when it has
+    /// one degree of freedom: every gridpoint between two pinned ends tied to the next by one
+    /// tight row, the chain through `x_f = t`. Newton's method on the window's time in `t`
+    /// (convex: a partial minimum of a convex problem where the two sides are the largest
+    /// values), then a proof of optimality: the multipliers of the tight rows, solved from the
+    /// stationarity conditions inward from both ends, are nonnegative and the condition left
+    /// at `x_f` holds (or, at `t = x_f`, has the sign of the bound `x_f <= x_f`, the largest
+    /// feasible value). Writes the optimum into `x` (and the greedy pass from a raised right
+    /// end until it meets `x` again) and returns the window's ends and the last changed
+    /// gridpoint, and the bound on the window's distance from its optimal time (s); `None`
+    /// (nothing written) when any step fails, for the interior-point method.
+    fn solve_one_dof(
+        &self,
+        f: usize,
+        x: &mut [Real],
+        k: &[Option<[Real; 2]>],
+        floor: usize,
+        w: &mut DofWindow,
+    ) -> Option<([usize; 3], Real)> {
+        let g = self.rows;
+        let n = g.grid.stages();
+        let top = x[f];
+        let (mut lo, mut hi) = (0.0, top);
+        let mut t = top;
+        let mut done = None;
+        for it in 0..DOF_ITERATIONS {
+            let Some([tw, d1, d2]) = self.dof_pass(f, t, x, k, floor, w) else {
+                if it == 0 {
+                    return None;
+                }
+                lo = t;
+                t = 0.5 * (lo + hi);
+                continue;
+            };
+            if d1 <= 0.0 {
+                if t == top {
+                    // The greedy values are optimal here; the chain must be them.
+                    let j0 = w.j0;
+                    if w.vals
+                        .iter()
+                        .enumerate()
+                        .any(|(j, v)| (v - x[j0 + j]).abs() > 1e-9 * x[j0 + j].abs())
+                    {
+                        return None;
+                    }
+                    done = Some(tw);
+                    break;
+                }
+                lo = t;
+            } else {
+                hi = t;
+            }
+            if d2.is_nan() || d2 <= 0.0 {
+                return None;
+            }
+            let step = -d1 / d2;
+            if step.abs() <= 1e-15 * t || d1 * d1 <= 1e-26 * d2 * tw || hi - lo <= 1e-15 * top {
+                done = Some(tw);
+                break;
+            }
+            let next = t + step;
+            t = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+        }
+        let tw = done?;
+        // The proof: multipliers of the tight rows from both ends inward.
+        let j0 = w.j0;
+        let j1 = w.j1();
+        let nv = w.vals.len();
+        let mut grads = vec![[0.0; 2]; nv - 1];
+        for (s, pair) in w.vals.windows(2).enumerate() {
+            grads[s] = term(2.0 * g.grid.delta(j0 + s), pair[0], pair[1]).1;
+        }
+        let d = |j: usize| grads[j - 1][1] + grads[j][0]; // d T / d x_(j0 + j), 0 < j < nv - 1
+        let jf = f - j0;
+        let mut lam_prev = 0.0; // multiplier of the row of the stage before
+        let mut lam_max: Real = 0.0;
+        let mut lam_min: Real = 0.0;
+        for j in 1..jf {
+            let l = w.links[j]?;
+            let q_prev = if j > 1 { w.links[j - 1]?.q } else { 0.0 };
+            let lam = -(d(j) + lam_prev * q_prev) / l.p;
+            if !lam.is_finite() {
+                return None;
+            }
+            lam_max = lam_max.max(lam.abs());
+            lam_min = lam_min.min(lam);
+            lam_prev = lam;
+        }
+        let lam_left = if jf > 1 { lam_prev } else { 0.0 };
+        let q_left = if jf > 1 { w.links[jf - 1]?.q } else { 0.0 };
+        let mut lam_next = 0.0;
+        for j in (jf + 1..nv - 1).rev() {
+            // x_j is solved from the row of stage j - 1.
+            let l = w.links[j - 1]?;
+            let p_next = if j + 1 < nv - 1 { w.links[j]?.p } else { 0.0 };
+            let lam = -(d(j) + lam_next * p_next) / l.q;
+            if !lam.is_finite() {
+                return None;
+            }
+            lam_max = lam_max.max(lam.abs());
+            lam_min = lam_min.min(lam);
+            lam_next = lam;
+        }
+        let p_right = if jf + 1 < nv - 1 { w.links[jf]?.p } else { 0.0 };
+        let lam_right = if jf + 1 < nv - 1 { lam_next } else { 0.0 };
+        if lam_min.is_nan() || lam_min < -1e-9 * lam_max || !lam_max.is_finite() {
+            return None;
+        }
+        let r = d(jf) + lam_left * q_left + lam_right * p_right;
+        let t = w.vals[jf];
+        let gap = if t >= top { r.max(0.0) } else { r.abs() } * top;
+        if !(gap.is_finite() && tw.is_finite()) || gap > 1e-11 * tw {
+            return None;
+        }
+        // A raised right end: the greedy pass from it until it meets x again.
+        let mut end = j1;
+        let mut tail = Vec::new();
+        if w.vals[nv - 1] > x[j1] * (1.0 + 1e-15) {
+            let mut prev = w.vals[nv - 1];
+            loop {
+                let next = k[end + 1]?;
+                let (u, _) = self.greedy_u(end, prev, next).ok()?;
+                let v = (prev + 2.0 * g.grid.delta(end) * u).clamp(next[0].max(0.0), next[1]);
+                end += 1;
+                if v <= x[end] * (1.0 + 1e-15) {
+                    if v < x[end] * (1.0 - 1e-9) {
+                        return None;
+                    }
+                    break;
+                }
+                if end >= n {
+                    return None;
+                }
+                tail.push(v);
+                prev = v;
+            }
+        }
+        x[j0 + 1..=j1].copy_from_slice(&w.vals[1..]);
+        x[j1 + 1..j1 + 1 + tail.len()].copy_from_slice(&tail);
+        Some(([j0, j1, end], gap))
     }
 }
 

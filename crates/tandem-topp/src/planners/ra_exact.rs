@@ -107,7 +107,7 @@ pub(crate) enum ChainFailure {
 /// (derivatives in a value at 0 are not finite; callers use only those of free values, which
 /// stay positive).
 #[inline]
-fn term(w: Real, a: Real, b: Real) -> (Real, [Real; 2], [Real; 3]) {
+pub(crate) fn term(w: Real, a: Real, b: Real) -> (Real, [Real; 2], [Real; 3]) {
     let (ra, rb) = (a.sqrt(), b.sqrt());
     let s = ra + rb;
     let f = w / s;
