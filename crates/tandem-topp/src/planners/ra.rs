@@ -40,10 +40,14 @@
 //!    be faster than the greedy profile; else the greedy profile is kept
 //!    ([`Refinement::Kept`] says why).
 //!
-//! *Cost* (criterion medians, `cargo bench -p tandem-topp --bench ra -- /solve`, exact over
-//! greedy in the same run): c_ur5_vt 1.71 at N = 1000 and 1.50 at N = 10000 (every window by
-//! the one-parameter method), 22 at N = 100; a_panda_va 19, 30, 20 and b2_panda_vat_tight
-//! 16, 22, 16 at N = 100, 1000, 10000, where windows still go to the interior-point method.
+//! *Cost* (criterion medians, `cargo bench -p tandem-topp --bench ra -- /solve --warm-up-time 1
+//! --measurement-time 3`, exact over greedy in the same run, at N = 100, 1000, 10000):
+//! c_ur5_vt 20, 1.69, 1.37 (at N = 1000 and 10000 every window by the one-parameter method);
+//! a_panda_va 16, 12, 20 and b2_panda_vat_tight 13.5, 9.2, 12, where windows still go to the
+//! interior-point method (their optimum has several degrees of freedom near a singular
+//! point). The interior-point window starts as far back as the one-parameter method's last
+//! left chain reached, so each is solved once rather than grown by doubling (at N = 1000 that
+//! took the a_panda_va and b2 ratios from 30 and 22 to 12 and 9.2).
 //!
 //! The profile's `u`, binding limits and switching points are those of the refined `x`. An
 //! interior-point method was chosen over an active-set or cutting-plane method because its
@@ -643,6 +647,7 @@ impl Stage<'_> {
             };
             if from.is_some() {
                 let floor = windows.last().map_or(0, |w| w[1]);
+                dof.vals.clear();
                 if let Some(([j0, j1, end], g)) = self.solve_one_dof(f, &mut x, k, floor, &mut dof)
                 {
                     windows.push([j0, j1]);
@@ -657,7 +662,15 @@ impl Stage<'_> {
                     continue;
                 }
             }
-            let (mut wl, mut wr) = (WINDOW, WINDOW);
+            // The one-parameter method's last window, where it got one, shows how far back the
+            // optimum leaves the greedy profile: the interior-point window starts there (with
+            // a margin) rather than growing to it.
+            let reach_back = if from.is_some() && !dof.vals.is_empty() && dof.j0 < f {
+                f - dof.j0 + WINDOW / 2
+            } else {
+                0
+            };
+            let (mut wl, mut wr) = (WINDOW.max(reach_back), WINDOW);
             let floor = |w: &[[usize; 2]]| w.last().map_or(0, |w| w[1]);
             let mut j0 = if from.is_none() {
                 0
@@ -1195,29 +1208,23 @@ impl Stage<'_> {
         ok.then_some((up, link, dn))
     }
 
-    /// The one-parameter window through stage `f` at `x_f = t`: to the left the largest
-    /// values with `x_f = t` (each stage's tightest row gives `x_i` from `x_(i+1)`, until the
-    /// bound reaches the current value, which is the largest feasible one), to the right the
-    /// largest values from `x_f = t` (each stage's tightest row gives `x_(i+1)` from `x_i`,
-    /// until the top of the controllable set caps it). Returns the window's time and its first
-    /// two derivatives in `t`; `None` when a stage is infeasible on the way or the window
-    /// would reach `floor` or the path's end.
-    #[allow(clippy::too_many_arguments)]
-    fn dof_pass(
+    /// The left chain of a window whose leftmost free value is `x_c0 = t`: from gridpoint
+    /// `c0 - 1` down, the largest values given the next one (each stage's tightest row, as
+    /// (value, row, `d value / d t`)) until the bound reaches the current value `x_i` (the
+    /// largest feasible one), which is returned as the window's left end `j0`. `None` when a
+    /// stage is infeasible or the chain would reach `floor`.
+    fn left_chain(
         &self,
-        f: usize,
+        c0: usize,
         t: Real,
         x: &[Real],
-        k: &[Option<[Real; 2]>],
         floor: usize,
-        w: &mut DofWindow,
-    ) -> Option<[Real; 3]> {
+        out: &mut Vec<(Real, Link, Real)>,
+    ) -> Option<usize> {
         let g = self.rows;
-        let n = g.grid.stages();
         let feasible = |v: Real, lb: Real| v > 0.0 && v >= lb - 1e-12 * v.abs();
-        w.left.clear();
-        w.right.clear();
-        let (mut y, mut beta, mut i) = (t, 1.0, f);
+        out.clear();
+        let (mut y, mut beta, mut i) = (t, 1.0, c0);
         let j0 = loop {
             if i <= floor {
                 return None;
@@ -1236,7 +1243,7 @@ impl Stage<'_> {
                         return None;
                     }
                     beta *= -l.q / l.p;
-                    w.left.push((v, l, beta));
+                    out.push((v, l, beta));
                     y = v;
                 }
                 None => {
@@ -1247,7 +1254,26 @@ impl Stage<'_> {
                 }
             }
         };
-        let (mut xv, mut beta, mut i) = (t, 1.0, f);
+        Some(j0)
+    }
+
+    /// The right chain of a window whose rightmost free value is `x_c1 = t`: from gridpoint
+    /// `c1 + 1` up, the largest values given the one before (as in [`Stage::left_chain`])
+    /// until the top of the controllable set caps it; returns that cap, the value of the
+    /// window's right end. `None` when a stage is infeasible or the chain reaches the path's
+    /// end.
+    fn right_chain(
+        &self,
+        c1: usize,
+        t: Real,
+        k: &[Option<[Real; 2]>],
+        out: &mut Vec<(Real, Link, Real)>,
+    ) -> Option<Real> {
+        let g = self.rows;
+        let n = g.grid.stages();
+        let feasible = |v: Real, lb: Real| v > 0.0 && v >= lb - 1e-12 * v.abs();
+        out.clear();
+        let (mut xv, mut beta, mut i) = (t, 1.0, c1);
         let pin = loop {
             let next = k[i + 1]?;
             let cap = next[1];
@@ -1263,7 +1289,7 @@ impl Stage<'_> {
                         return None;
                     }
                     beta *= -l.p / l.q;
-                    w.right.push((v, l, beta));
+                    out.push((v, l, beta));
                     xv = v;
                     i += 1;
                 }
@@ -1275,6 +1301,29 @@ impl Stage<'_> {
                 }
             }
         };
+        Some(pin)
+    }
+
+    /// The one-parameter window through stage `f` at `x_f = t`: to the left the largest
+    /// values with `x_f = t` (each stage's tightest row gives `x_i` from `x_(i+1)`, until the
+    /// bound reaches the current value, which is the largest feasible one), to the right the
+    /// largest values from `x_f = t` (each stage's tightest row gives `x_(i+1)` from `x_i`,
+    /// until the top of the controllable set caps it). Returns the window's time and its first
+    /// two derivatives in `t`; `None` when a stage is infeasible on the way or the window
+    /// would reach `floor` or the path's end.
+    #[allow(clippy::too_many_arguments)]
+    fn dof_pass(
+        &self,
+        f: usize,
+        t: Real,
+        x: &[Real],
+        k: &[Option<[Real; 2]>],
+        floor: usize,
+        w: &mut DofWindow,
+    ) -> Option<[Real; 3]> {
+        let g = self.rows;
+        let j0 = self.left_chain(f, t, x, floor, &mut w.left)?;
+        let pin = self.right_chain(f, t, k, &mut w.right)?;
         // The window j0 ..= j1 in order.
         w.j0 = j0;
         w.vals.clear();
@@ -1331,7 +1380,6 @@ impl Stage<'_> {
         w: &mut DofWindow,
     ) -> Option<([usize; 3], Real)> {
         let g = self.rows;
-        let n = g.grid.stages();
         let top = x[f];
         let (mut lo, mut hi) = (0.0, top);
         let mut t = top;
@@ -1429,11 +1477,29 @@ impl Stage<'_> {
         if !(gap.is_finite() && tw.is_finite()) || gap > 1e-11 * tw {
             return None;
         }
+        let end = self.write_window(x, k, j0, &w.vals)?;
+        Some(([j0, j1, end], gap))
+    }
+
+    /// Writes a window's values `vals` (gridpoints `j0 ..`) into `x`, and where its right end
+    /// is raised the greedy pass from it until it meets `x` again; returns the last changed
+    /// gridpoint, `None` (nothing written) when that pass fails.
+    fn write_window(
+        &self,
+        x: &mut [Real],
+        k: &[Option<[Real; 2]>],
+        j0: usize,
+        vals: &[Real],
+    ) -> Option<usize> {
+        let g = self.rows;
+        let n = g.grid.stages();
+        let nv = vals.len();
+        let j1 = j0 + nv - 1;
         // A raised right end: the greedy pass from it until it meets x again.
         let mut end = j1;
         let mut tail = Vec::new();
-        if w.vals[nv - 1] > x[j1] * (1.0 + 1e-15) {
-            let mut prev = w.vals[nv - 1];
+        if vals[nv - 1] > x[j1] * (1.0 + 1e-15) {
+            let mut prev = vals[nv - 1];
             loop {
                 let next = k[end + 1]?;
                 let (u, _) = self.greedy_u(end, prev, next).ok()?;
@@ -1452,9 +1518,9 @@ impl Stage<'_> {
                 prev = v;
             }
         }
-        x[j0 + 1..=j1].copy_from_slice(&w.vals[1..]);
+        x[j0 + 1..=j1].copy_from_slice(&vals[1..]);
         x[j1 + 1..j1 + 1 + tail.len()].copy_from_slice(&tail);
-        Some(([j0, j1, end], gap))
+        Some(end)
     }
 }
 
