@@ -287,7 +287,8 @@ fn the_gap_to_ra_shrinks_with_levels_and_refinement() {
             continue;
         }
         checked += 1;
-        // Refinement: the same run stopped at tolerances 1e-1 ... 1e-7 (a prefix of the passes).
+        // Refinement: the same run stopped at tolerances 1e-1 ... 1e-7 (a prefix of the passes),
+        // the lattice alone (the exact finish reaches the optimum from the first pass on).
         let mut gaps = Vec::new();
         for tol in [1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7] {
             let r = solve_dp(
@@ -295,6 +296,8 @@ fn the_gap_to_ra_shrinks_with_levels_and_refinement() {
                 &grid,
                 &DpSettings {
                     tolerance: tol,
+                    finish: false,
+                    stalled_passes: 0,
                     ..DpSettings::default()
                 },
             )
@@ -327,6 +330,7 @@ fn the_gap_to_ra_shrinks_with_levels_and_refinement() {
                     levels,
                     max_refinements: 0,
                     coarse_stages: 0,
+                    finish: false,
                     ..DpSettings::default()
                 },
             )
@@ -934,5 +938,50 @@ fn fine_grids_start_from_a_cascade_of_coarse_dps() {
             assert!(dp.coarse_passes > 0, "{name} N={n}: no coarse start");
             assert!(gap.abs() < 2e-4, "{name} N={n}: gap {gap:e}");
         }
+    }
+}
+
+#[test]
+fn default_settings_reach_the_discrete_optimum_with_speed_dependent_limits() {
+    // No exact bound is known for speed-dependent rows: the reference is the DP itself with far
+    // finer settings (more levels, a slower band, a tiny tolerance, no stop for stalling). These
+    // laws are steep (no-load speed 1.5 times the velocity limit): on 100 to 300 stages the
+    // discrete problem has several local optima and neither setting finds the best reliably
+    // (seed 3 at N = 100: the default is 3.9e-5 above the reference, which 25 levels with shrink
+    // 0.7 beat by 6.8e-5), so only N = 1000 is held to 1e-6.
+    let reference = |levels, passes| DpSettings {
+        levels,
+        shrink: 0.7,
+        tolerance: 1e-10,
+        max_refinements: passes,
+        stalled_passes: 0,
+        ..DpSettings::default()
+    };
+    for seed in [3, 7] {
+        let problem = random_problem(
+            seed,
+            &RandomProblemOptions {
+                dof: 5,
+                acceleration: true,
+                speed_law: Some(1.5),
+                ..RandomProblemOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(problem.is_speed_dependent());
+        let (n, fine) = (1000, reference(51, 400));
+        let grid = Grid::uniform(problem.path.domain(), n).unwrap();
+        let r = solve_dp(&problem, &grid, &DpSettings::default()).unwrap();
+        let f = solve_dp(&problem, &grid, &fine).unwrap();
+        let gap = (r.time - f.time) / f.time;
+        eprintln!(
+            "seed {seed} N = {n}: default {:.10} s ({} passes, {} finishing sweeps), reference {:.10} s, gap {gap:.1e}",
+            r.time,
+            r.passes.len(),
+            r.polish_sweeps,
+            f.time
+        );
+        assert!(violation(&problem, solved(&r)) < 1e-8);
+        assert!(gap.abs() <= 1e-6, "seed {seed} N = {n}: gap {gap:e}");
     }
 }

@@ -89,8 +89,32 @@
 //!    pass it shrinks by [`DpSettings::shrink`] at every gridpoint where the new optimum lies
 //!    inside the band, and grows by `1 / shrink` where it sits on the band's edge (so the band
 //!    can travel to an optimum the first pass could not see). It stops when the largest level
-//!    spacing is below [`DpSettings::tolerance`] times the profile's peak speed, or after
-//!    [`DpSettings::max_refinements`] passes.
+//!    spacing is below [`DpSettings::tolerance`] times the profile's peak speed, when
+//!    [`DpSettings::stalled_passes`] passes in a row lower the cost by less than
+//!    [`DpSettings::stall`] of it, or after [`DpSettings::max_refinements`] passes.
+//! 4. *Exact finish* (time cost alone, `energy_weight = 0`). A lattice profile lies below the
+//!    discrete optimum by its rounding, and that rounding adds up along every chain of stages on
+//!    which a limit is active: each stage end can only take the highest level at or below what
+//!    the stage start allows, about `m h` below the optimum after `m` such stages of spacing `h`.
+//!    On fine grids the chains span hundreds of stages, far more than a band has levels, so the
+//!    refinement crawls (on `panda_torque_speed` each pass gained about 1e-5 of the time, for
+//!    more than a hundred passes at N = 5000) and the old defaults stopped at their pass cap,
+//!    1.7e-5 above the discrete optimum at N = 1000 and 2.1e-4 at N = 5000, and further off the
+//!    finer the grid. So every pass's profile is finished by coordinate ascent: each interior
+//!    `x_i`, with its neighbours fixed, is raised to the largest value at which both of its
+//!    stages are feasible (exactly, without the transition test's tolerance; a regula falsi on
+//!    the least slack), in alternating forward and backward sweeps (a forward sweep carries an
+//!    acceleration chain through, a backward one a braking chain) until a pair of sweeps lowers
+//!    the time by less than 1e-12 of it. Each step keeps the profile feasible and lowers the
+//!    time. Where the largest `x_(i+1)` reachable from `x_i` grows with `x_i` and the largest
+//!    `x_i` that can brake to `x_(i+1)` grows with `x_(i+1)`, the feasible profiles are closed
+//!    under the componentwise maximum and the sweeps' fixed point is the discrete optimum
+//!    itself; elsewhere (coarse grids) it is the best profile near the lattice's, and the
+//!    lattice refinement still chooses among them. After the first, a pass's profile is finished
+//!    from its maximum with the best finished profile where that is feasible (a few sweeps), and
+//!    the stall rule measures the finished cost. The lattice goes on from its own profile: a band
+//!    around a finished profile has no lattice path above it. With an energy term the lattice
+//!    alone sets the accuracy.
 //!
 //! Work per pass: `O(N L^2)` transition tests at most (only targets inside the start node's
 //! `u` interval are visited; `O(joints)` more each with an energy term) and `O(N L)` envelope
@@ -100,22 +124,22 @@
 //!
 //! # Defaults
 //!
-//! 15 levels, band 2, shrink 0.5, tolerance 1e-5, at most 40 refinements, coarse start above
-//! 128 stages. Measured against the best time any setting (up to 51 levels, tolerance 1e-7) or
-//! RA found: on the three fixture problems and six random 2- to 6-joint robots, mean gap 6e-6
-//! at N = 30 (largest 3e-5) and 1.4e-5 at N = 100 (5e-5), in 12 to 18 passes; at N = 1000 on the
-//! fixtures and 20 random robots, mean 1.4e-5 (largest 1.4e-4) in 20 fine passes plus 4 coarse
-//! ones. Without the coarse start N = 1000 gives 2.0e-5 in 18 passes: it is not faster, but it
-//! removes the cases where the envelope lattice's first pass is off by a factor of 2 or more and
-//! the refinement runs into its pass cap. Growing the band where the optimum sits on its edge
-//! matters: keeping it there instead raised the N = 1000 mean gap to 8e-5 (7e-4 without the
-//! coarse start), shrinking it anyway to 2e-2. 11 levels are about twice as far off at N = 100;
-//! 25 levels with shrink 0.3 are closer at N = 1000 (7e-6) but not at N = 100, for 1.6 times the
-//! work (a pass costs `L^2` per stage); shrink 0.3 with 15 levels loses the optimum more often.
-//! The refinement, not the first lattice, sets the accuracy. A 30-stage solve takes well under
-//! a millisecond, far inside a 10 ms budget (`benches/dp.rs`).
+//! 15 levels, band 2, shrink 0.5, tolerance 1e-5, at most 40 refinements, stop after 8 passes
+//! in a row that gain less than 1e-9, coarse start above 128 stages. On `panda_torque_speed`
+//! (speed-dependent torque limits) the default time is within 1e-6 of the same DP run with far
+//! finer settings (31 to 101 levels, shrink 0.7, tolerance 1e-10, no stop for stalling) at
+//! N = 100 (8e-8), 1000 (3e-8) and 5000 (4e-10), and at N = 5000 and 20000 within 1e-9 of NI
+//! (`tests/dp_speed.rs` in tandem-scenario; `tests/dp.rs` for random robots). At N = 30 a finer
+//! lattice still finds a profile 1.8e-6 faster: on coarse grids the lattice, not the finish,
+//! sets the accuracy. On fine grids the finish does the work: the first pass after the coarse
+//! start, finished, is already the optimum, and the solve stops after 9 passes where the old
+//! defaults ran 40 (and, at their pass cap, a second solve from the plain start). Growing the
+//! band where the optimum sits on its edge matters for the lattice: keeping it there instead
+//! raised the N = 1000 lattice gap to 8e-5, shrinking it anyway to 2e-2. A 30-stage solve takes
+//! well under a millisecond, far inside a 10 ms budget (`benches/dp.rs`).
 
 mod pass;
+mod polish;
 mod tables;
 
 use crate::Real;
@@ -188,6 +212,16 @@ pub struct DpSettings {
     pub tolerance: Real,
     /// Most refinement passes after the first. Default 40.
     pub max_refinements: usize,
+    /// A refinement pass has stalled when it lowers the cost (of the finished profile, with the
+    /// time cost alone) by less than this fraction of it (>= 0; 0 = only a pass that lowers it
+    /// not at all). Default 1e-9.
+    pub stall: Real,
+    /// Stop refining after this many stalled passes in a row (0 = never stop for stalling).
+    /// Default 8.
+    pub stalled_passes: usize,
+    /// With the time cost alone, finish every pass's profile exactly by coordinate ascent (see
+    /// the module docs; false: the lattice alone, as with an energy term). Default true.
+    pub finish: bool,
     /// When the first pass finds no way through, it is repeated once with this many times the
     /// levels (>= 1; 1 = no retry). Default 4.
     pub retry_factor: usize,
@@ -217,6 +251,9 @@ impl Default for DpSettings {
             shrink: 0.5,
             tolerance: 1e-5,
             max_refinements: 40,
+            stall: 1e-9,
+            stalled_passes: 8,
+            finish: true,
             retry_factor: 4,
             coarse_stages: 64,
             scan_points: 64,
@@ -261,6 +298,9 @@ impl DpSettings {
         }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return bad("tolerance", self.tolerance, "must be finite and > 0");
+        }
+        if !(self.stall.is_finite() && self.stall >= 0.0) {
+            return bad("stall", self.stall, "must be finite and >= 0");
         }
         if self.retry_factor == 0 {
             return bad("retry_factor", 0.0, "must be >= 1 (1 = no retry)");
@@ -316,6 +356,9 @@ pub struct DpResult {
     /// Passes of the coarse-grid DP the fine grid started from (0: none, see
     /// [`DpSettings::coarse_stages`]).
     pub coarse_passes: usize,
+    /// Sweeps of the exact finish after the lattice passes (0: none; see
+    /// [`DpSettings::energy_weight`]).
+    pub polish_sweeps: usize,
 }
 
 /// Solves `problem` on `grid` by dynamic programming.
@@ -372,6 +415,7 @@ fn solve_dp_rows_once(
         passes: Vec::new(),
         torques_from_model,
         coarse_passes: 0,
+        polish_sweeps: 0,
     };
     let x0 = problem.sd_start * problem.sd_start;
     let xn = problem.sd_end * problem.sd_end;
@@ -390,6 +434,7 @@ fn solve_dp_rows_once(
     let mut run = Run {
         pass: Pass::default(),
         passes: Vec::new(),
+        polish_sweeps: 0,
     };
     // On a fine grid, start from the DP of a coarse grid: a band around its profile.
     let (start, coarse_passes) = coarse_start(problem, rows, settings, &t, &lat, &mut run)?;
@@ -400,9 +445,10 @@ fn solve_dp_rows_once(
             Err(inf) => return Ok(infeasible(inf)),
         },
     };
-    let sd = refine(settings, &t, &lat, &mut run, sd, w);
+    let sd = refine(settings, &t, &lat, &cap, &mut run, sd, w);
     let mut result = finish(&t, &sd, settings, run.passes, torques_from_model);
     result.coarse_passes = coarse_passes;
+    result.polish_sweeps = run.polish_sweeps;
     Ok(result)
 }
 
@@ -476,6 +522,8 @@ type Band = (Vec<Real>, Vec<Real>);
 struct Run {
     pass: Pass,
     passes: Vec<DpPass>,
+    /// Sweeps of the exact finish so far.
+    polish_sweeps: usize,
 }
 
 /// The largest `sdot` of a profile (at least the smallest positive number).
@@ -608,25 +656,43 @@ fn first_pass(
 }
 
 /// Refinement passes on bands around the incumbent `sd` (half-widths `w`), shrinking a band
-/// where the optimum stays inside it and widening it where the optimum reaches its edge, until
-/// the spacing reaches the tolerance or the cost stops falling. Returns the final profile.
+/// where the optimum stays inside it and widening it where the optimum reaches its edge. With
+/// the time cost alone, each pass's profile is also finished by [`polish::polish`] (the
+/// lattice goes on from its own profile: a band around a finished profile has no lattice path
+/// above it) and the best finished profile is the result. Stops when the spacing reaches the
+/// tolerance, when [`DpSettings::stalled_passes`] passes in a row lower the (finished) cost by
+/// less than [`DpSettings::stall`] of it, or after the most passes.
 fn refine(
     settings: &DpSettings,
     t: &Tables,
     lat: &Lattice,
+    cap: &[Real],
     run: &mut Run,
     mut sd: Vec<Real>,
     mut w: Vec<Real>,
 ) -> Vec<Real> {
     let n = t.n;
     let (k, smax) = (lat.k, &lat.smax);
-    let pass = &mut run.pass;
-    let mut cost = pass.end_cost(n);
+    let exact = settings.finish && settings.energy_weight == 0.0;
+    let mut cost = run.pass.end_cost(n);
+    // The best finished profile and its cost.
+    let mut best: Option<(Real, Vec<Real>)> = None;
+    let finish = |run: &mut Run, best: &mut Option<(Real, Vec<Real>)>, sd: &[Real], c| {
+        if exact {
+            run.polish_sweeps += finish_profile(t, cap, settings.time_weight, best, sd);
+            best.as_ref().map_or(c, |(bc, _)| *bc)
+        } else {
+            c
+        }
+    };
+    let mut value = finish(run, &mut best, &sd, cost);
+    let mut stalled = 0;
     for _ in 0..settings.max_refinements {
         let spacing = w.iter().cloned().fold(0.0, Real::max) / k as Real / peak(&sd);
         if spacing <= settings.tolerance {
             break;
         }
+        let pass = &mut run.pass;
         pass.set_levels(n, |i, out| band_levels(sd[i], w[i], k, smax[i], out));
         pass.evaluate(t, lat.with_energy);
         if pass.sweep(t, lat.weights).is_some() {
@@ -650,10 +716,50 @@ fn refine(
         }
         sd = next;
         cost = next_cost;
-        run.passes
-            .push(pass_record(t, &sd, settings, pass, spacing));
+        let next_value = finish(run, &mut best, &sd, cost);
+        stalled = if value - next_value <= settings.stall * next_value {
+            stalled + 1
+        } else {
+            0
+        };
+        value = next_value;
+        let shown = best.as_ref().map_or(&sd, |(_, p)| p);
+        let record = pass_record(t, shown, settings, &run.pass, spacing);
+        run.passes.push(record);
+        if settings.stalled_passes > 0 && stalled >= settings.stalled_passes {
+            break;
+        }
     }
-    sd
+    match best {
+        Some((_, p)) => p,
+        None => sd,
+    }
+}
+
+/// Finishes the lattice profile `sd` by [`polish::polish`] (from the larger of it and the best
+/// finished profile where that is feasible, which it is where the feasible profiles are closed
+/// under the maximum: a short finish) and keeps the result in `best` if it is cheaper there.
+/// Returns the sweeps.
+fn finish_profile(
+    t: &Tables,
+    cap: &[Real],
+    time_weight: Real,
+    best: &mut Option<(Real, Vec<Real>)>,
+    sd: &[Real],
+) -> usize {
+    let mut p = sd.to_vec();
+    if let Some((_, b)) = best.as_ref() {
+        let up: Vec<Real> = sd.iter().zip(b.iter()).map(|(a, b)| a.max(*b)).collect();
+        if polish::feasible(t, &up) {
+            p = up;
+        }
+    }
+    let sweeps = polish::polish(t, cap, &mut p);
+    let c = time_weight * polish::duration(t, &p);
+    if best.as_ref().is_none_or(|(bc, _)| c < *bc) {
+        *best = Some((c, p));
+    }
+    sweeps
 }
 
 /// One point of a time-energy trade-off.
@@ -1084,5 +1190,6 @@ fn finish(
         passes,
         torques_from_model,
         coarse_passes: 0,
+        polish_sweeps: 0,
     }
 }

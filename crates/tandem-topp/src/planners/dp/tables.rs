@@ -405,6 +405,32 @@ impl<'a> Tables<'a> {
         sd: Real,
         cursor: &mut Cursor,
     ) -> Option<(Real, Real)> {
+        self.u_interval_with(i, end, x, sd, cursor, true)
+    }
+
+    /// As [`Tables::u_interval`], but not widened: the interval the oracle returns.
+    #[inline]
+    pub fn u_interval_exact(
+        &self,
+        i: usize,
+        end: bool,
+        x: Real,
+        sd: Real,
+        cursor: &mut Cursor,
+    ) -> Option<(Real, Real)> {
+        self.u_interval_with(i, end, x, sd, cursor, false)
+    }
+
+    #[inline(always)]
+    fn u_interval_with(
+        &self,
+        i: usize,
+        end: bool,
+        x: Real,
+        sd: Real,
+        cursor: &mut Cursor,
+        widen: bool,
+    ) -> Option<(Real, Real)> {
         let (f, set) = if end {
             (&self.fast_end, self.end_rows(i))
         } else {
@@ -458,7 +484,11 @@ impl<'a> Tables<'a> {
             let mid = 0.5 * (lo + hi);
             (lo, hi) = (mid, mid);
         }
-        Some((lo - tol, hi + tol))
+        if widen {
+            Some((lo - tol, hi + tol))
+        } else {
+            Some((lo, hi))
+        }
     }
 
     /// Whether `x` is within the first-order bounds of gridpoint `i` (with the oracle's
