@@ -1,7 +1,9 @@
 //! The DP planner with its default settings (see `planners::dp`): the fixture Panda torque
 //! problem `b2_panda_vat_tight` and a seeded random 5-joint problem (velocity, acceleration and
 //! torque limits) at N = 30, 100 and 1000 stages, plus the 5-joint problem with speed-dependent
-//! torque limits and with an energy term at N = 30 (the case the robot-and-table split grid repeats 121 times).
+//! torque limits at N = 30 and 1000 and with an energy term at N = 30 (the case the robot-and-table split grid repeats 121 times).
+//! The `dp/lattice_only/` groups repeat the time-only cases with the exact finish off and no
+//! stop for stalling, which reproduces the defaults before the finish: their ratio in one run.
 //! `rows+solve` includes building the constraint rows (RNEA per gridpoint); `solve` reuses them.
 //!
 //! Run: `cargo bench -p tandem-topp --bench dp`.
@@ -76,7 +78,7 @@ fn bench(c: &mut Criterion) {
         c,
         "dp/random5_speed_law",
         &random5(Some(1.5)),
-        &[30],
+        &[30, 1000],
         &time_only,
     );
     let energy = DpSettings {
@@ -84,6 +86,34 @@ fn bench(c: &mut Criterion) {
         ..DpSettings::default()
     };
     run(c, "dp/random5_energy", &random5(None), &[30], &energy);
+    // The same cases with the lattice alone and no stop for stalling: the defaults before the
+    // exact finish (the same passes and profile), for the ratio in one run.
+    let lattice = DpSettings {
+        finish: false,
+        stalled_passes: 0,
+        ..DpSettings::default()
+    };
+    run(
+        c,
+        "dp/lattice_only/b2_panda_vat_tight",
+        &panda.problem,
+        &[30, 100, 1000],
+        &lattice,
+    );
+    run(
+        c,
+        "dp/lattice_only/random5",
+        &random5(None),
+        &[30, 100, 1000],
+        &lattice,
+    );
+    run(
+        c,
+        "dp/lattice_only/random5_speed_law",
+        &random5(Some(1.5)),
+        &[30, 1000],
+        &lattice,
+    );
 }
 
 criterion_group!(benches, bench);

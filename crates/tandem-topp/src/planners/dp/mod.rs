@@ -135,8 +135,13 @@
 //! start, finished, is already the optimum, and the solve stops after 9 passes where the old
 //! defaults ran 40 (and, at their pass cap, a second solve from the plain start). Growing the
 //! band where the optimum sits on its edge matters for the lattice: keeping it there instead
-//! raised the N = 1000 lattice gap to 8e-5, shrinking it anyway to 2e-2. A 30-stage solve takes
-//! well under a millisecond, far inside a 10 ms budget (`benches/dp.rs`).
+//! raised the N = 1000 lattice gap to 8e-5, shrinking it anyway to 2e-2. The finish costs time
+//! on coarse grids, where the lattice converges by its spacing anyway: `benches/dp.rs` against
+//! the lattice alone in the same run (`finish: false, stalled_passes: 0`, which repeats the old
+//! defaults' passes) gives 1.6 times the solve time on `b2_panda_vat_tight` at N = 30 and 100,
+//! 1.4 at 1000, and 1.7 and 2.1 on the speed-law robot at N = 30 and 1000; on fine grids it
+//! saves time (`tandem bench`, N = 10000: 0.2 to 0.8 of the old defaults' time). A 30-stage
+//! solve takes under a millisecond, inside a 10 ms budget.
 
 mod pass;
 mod polish;
@@ -322,7 +327,8 @@ impl DpSettings {
 /// One DP pass: what it found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DpPass {
-    /// `a1 T + a2 E` of the pass's optimum.
+    /// `a1 T + a2 E` of the pass's optimum (with the exact finish, of the best finished profile
+    /// so far; so are the other figures).
     pub cost: Real,
     /// Its travel time (s).
     pub time: Real,
@@ -738,7 +744,8 @@ fn refine(
 
 /// Finishes the lattice profile `sd` by [`polish::polish`] (from the larger of it and the best
 /// finished profile where that is feasible, which it is where the feasible profiles are closed
-/// under the maximum: a short finish) and keeps the result in `best` if it is cheaper there.
+/// under the maximum: a short finish, none where that is the best profile itself) and keeps the
+/// result in `best` if it is cheaper there.
 /// Returns the sweeps.
 fn finish_profile(
     t: &Tables,
@@ -748,13 +755,15 @@ fn finish_profile(
     sd: &[Real],
 ) -> usize {
     let mut p = sd.to_vec();
+    let mut fixed = None;
     if let Some((_, b)) = best.as_ref() {
         let up: Vec<Real> = sd.iter().zip(b.iter()).map(|(a, b)| a.max(*b)).collect();
         if polish::feasible(t, &up) {
             p = up;
+            fixed = Some(b.as_slice());
         }
     }
-    let sweeps = polish::polish(t, cap, &mut p);
+    let sweeps = polish::polish(t, cap, &mut p, fixed);
     let c = time_weight * polish::duration(t, &p);
     if best.as_ref().is_none_or(|(bc, _)| c < *bc) {
         *best = Some((c, p));

@@ -28,14 +28,27 @@ const PRECISION: Real = 1e-14;
 
 /// Raises the interior speeds `sd` (length N + 1, a feasible profile) as far as each can go
 /// with its neighbours fixed, sweep after sweep, until the time stops falling; `cap` is the
-/// largest `x` per gridpoint. Returns the number of sweeps.
-pub(super) fn polish(t: &Tables, cap: &[Real], sd: &mut [Real]) -> usize {
+/// largest `x` per gridpoint. With `fixed`, a profile this function returned before, only the
+/// gridpoints where `sd` differs from it and their neighbours start out to be raised (the
+/// others are at their largest already). Returns the number of sweeps.
+pub(super) fn polish(t: &Tables, cap: &[Real], sd: &mut [Real], fixed: Option<&[Real]>) -> usize {
     let n = t.n;
     if n < 2 {
         return 0;
     }
     // A gridpoint is raised again only when a neighbour changed after its last visit.
     let (mut clock, mut changed, mut visited) = (1_u64, vec![1_u64; n + 1], vec![0_u64; n + 1]);
+    if let Some(f) = fixed {
+        changed.fill(0);
+        for i in 0..=n {
+            if sd[i] != f[i] {
+                changed[i.saturating_sub(1)..=(i + 1).min(n)].fill(1);
+            }
+        }
+        if changed.iter().all(|&c| c == 0) {
+            return 0;
+        }
+    }
     let mut time = duration(t, sd);
     let mut sweeps = 0;
     while sweeps < MAX_SWEEPS {
