@@ -151,8 +151,8 @@ fn percent(f: f64) -> String {
 }
 
 /// One line on what certified planning did.
-fn certification_line(c: &Certification) -> String {
-    let exceeded = if c.uncertified_violation > 0.0 {
+pub(crate) fn certification_line(c: &Certification) -> String {
+    let exceeded = if c.uncertified_violation > c.tolerance {
         format!(
             "exceeded a limit by {} between the gridpoints",
             percent(c.uncertified_violation)

@@ -111,6 +111,13 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
             );
         }
     }
+    if let Some(c) = &report.certification {
+        let _ = writeln!(
+            summary,
+            "  certified       {}",
+            crate::solve::certification_line(c)
+        );
+    }
     if let Some(c) = &report.check {
         let _ = writeln!(summary, "  checker (best)  {}", verdict_line(c));
     }
@@ -137,7 +144,11 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
     Ok(Solved {
         status,
         message,
-        duration: best.map_or(f64::INFINITY, |b| b.duration),
+        // The plan written out: the certified one when certification replanned it.
+        duration: match (&report.certification, best) {
+            (Some(c), Some(_)) if c.duration.is_finite() => c.duration,
+            (_, b) => b.map_or(f64::INFINITY, |b| b.duration),
+        },
         check: report.check.as_ref().map(|c| c.max_violation.max()),
         solve_ms: value["timing"]["total_ms"].as_f64().unwrap_or(f64::NAN),
         json: value,

@@ -294,8 +294,8 @@ pub struct PlannerSpec<M> {
     /// OLD's two-arm line search (cooperating arms): `"candidate_points"` (Algorithm 4.3/4.4,
     /// default) or `"minimum_curve"` (Algorithm 4.2).
     pub old_algorithm: Option<tandem_coop::OldAlgorithm>,
-    /// Certified planning (single arm): repair and replan until the trajectory holds every
-    /// limit between the gridpoints too. Default true.
+    /// Certified planning (a single arm, a robot with a table): repair and replan until the
+    /// trajectory holds every limit between the gridpoints too. Default true.
     pub certify: Option<bool>,
 }
 
@@ -429,7 +429,7 @@ pub struct Overrides {
     pub out: Option<PathBuf>,
     /// `--no-plots`.
     pub no_plots: bool,
-    /// `--certify on|off`: certified planning (single arm).
+    /// `--certify on|off`: certified planning (a single arm, a robot with a table).
     pub certify: Option<bool>,
 }
 
@@ -438,7 +438,7 @@ impl Overrides {
     pub fn refuse_certify(&self, source: &SourceFile, kind: &str) -> Result<()> {
         match self.certify {
             Some(_) => Err(source.error(format!(
-                "--certify does not apply to {kind} yet: certified planning covers single-arm plans (their check says whether every limit holds between the gridpoints)"
+                "--certify does not apply to {kind} yet: certified planning covers single-arm and robot-and-table plans (the check says whether every limit holds between the gridpoints)"
             ))),
             None => Ok(()),
         }

@@ -192,11 +192,9 @@ impl TableFile {
                 ("stages", p.stages.is_some()),
                 ("ni_refinement", p.ni_refinement.is_some()),
                 ("old_algorithm", p.old_algorithm.is_some()),
-                ("certify", p.certify.is_some()),
             ],
-            &format!("{why} (its planner settings: method, compare, gridpoints, dp)"),
+            &format!("{why} (its planner settings: method, compare, gridpoints, dp, certify)"),
         )?;
-        over.refuse_certify(source, "a robot with a positioning table")?;
         let o = &self.output;
         not_here(
             source,
@@ -312,6 +310,7 @@ impl TableFile {
                 corner_stages,
                 cross_check: !p.compare.is_empty(),
                 check_tolerance: None,
+                certify: over.certify.or(p.certify).unwrap_or(true),
             },
             output,
         })

@@ -146,3 +146,21 @@ fn every_bundled_scenario_builds() {
     let variable = table("jouaneh_line_variable.toml").plan;
     assert_eq!(variable.study.system.limits().torque_law, TorqueLaw::Model);
 }
+
+#[test]
+fn certify_is_on_by_default_and_switched_by_the_scenario_or_the_flag() {
+    let text = std::fs::read_to_string(scenario_file("jouaneh_line_constant.toml")).unwrap();
+    assert!(parse(&text).unwrap().plan.certify);
+    let off = text.replacen("[planner]\n", "[planner]\ncertify = false\n", 1);
+    assert_ne!(off, text, "the scenario has a [planner] section");
+    assert!(!parse(&off).unwrap().plan.certify);
+    let source = SourceFile::new(&scenario_file("virtual.toml"), &text);
+    let over = Overrides {
+        certify: Some(false),
+        ..Overrides::default()
+    };
+    let Scenario::Table(s) = ScenarioFile::parse(source).unwrap().build(&over).unwrap() else {
+        panic!("not a table scenario");
+    };
+    assert!(!s.plan.certify);
+}

@@ -44,6 +44,9 @@ pub struct SearchPlan {
     /// The checker's tolerance on the best split's plan (fraction of a limit; None: its
     /// default).
     pub check_tolerance: Option<Real>,
+    /// Certify the best split's plan (`tandem_topp::certify`: replanned until every limit
+    /// holds between the gridpoints too); false: its DP plan as it is.
+    pub certify: bool,
 }
 
 /// A split and its result, as `best` reports it.
@@ -210,6 +213,10 @@ pub struct Report {
     /// when refined): the check schema of every system kind.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub check: Option<tandem_topp::checker::CheckReport>,
+    /// What certification did to that plan: its duration before and after, the price, the
+    /// repair rounds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub certification: Option<tandem_topp::certify::Certification>,
     /// Wall-clock times.
     pub timing: Timing,
     /// The best constant split's plan in time and its check (for the trajectory file; not
@@ -335,11 +342,17 @@ pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
     let best_motion = match &best_constant {
         Some(b) => study.plan(&Split::constant(b.a, b.b))?.checked(
             &study.system,
+            &study.settings,
             &tandem_topp::checker::CheckSettings {
                 tolerance: plan
                     .check_tolerance
                     .unwrap_or(tandem_topp::checker::CheckSettings::default().tolerance),
                 ..tandem_topp::checker::CheckSettings::default()
+            },
+            &if plan.certify {
+                tandem_topp::certify::CertifySettings::default()
+            } else {
+                tandem_topp::certify::CertifySettings::off()
             },
         )?,
         None => None,
@@ -370,6 +383,7 @@ pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
         corner_stages: plan.corner_stages,
         corner_robot_alone,
         check: best_motion.as_ref().map(|m| m.check.clone()),
+        certification: best_motion.as_ref().and_then(|m| m.certification.clone()),
         timing,
         best_motion,
         profiles,

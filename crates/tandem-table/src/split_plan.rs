@@ -9,12 +9,13 @@ use crate::system::{RobotTable, SystemProblem};
 use serde::Serialize;
 use std::fmt;
 use std::sync::Arc;
-use tandem_topp::checker::{CheckReport, CheckSettings, check_trajectory};
+use tandem_topp::certify::{Certification, CertifySettings, certify};
+use tandem_topp::checker::{CheckReport, CheckSettings};
 use tandem_topp::planners::dp::{DpResult, DpSettings, solve_dp_rows};
 use tandem_topp::planners::ni::{NiSettings, solve_ni};
 use tandem_topp::planners::{RaSettings, solve_ra_rows};
 use tandem_topp::trajectory::{Parameterization, Trajectory, TrajectoryOptions};
-use tandem_topp::{Grid, GridRows, Outcome, Profile, RowId};
+use tandem_topp::{Grid, GridRows, Method, Outcome, Problem, Profile, RowId};
 
 /// Settings of the planning of one motion.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,9 +140,11 @@ impl Plan {
 /// A solved plan as a trajectory in time of all system joints (robot joints, then the
 /// table's axes), with the independent checker's verdict on it at and between the
 /// gridpoints (each device's joint speeds and drive torques, recomputed with its model).
+/// Certified (see `tandem_topp::certify`) when asked: the DP replans with the limits
+/// tightened where the check found them exceeded between the gridpoints.
 #[derive(Clone)]
 pub struct CheckedMotion {
-    /// The DP's profile.
+    /// The DP's profile (the certified one when certified).
     pub profile: Profile,
     /// The binding limit of each stage (`robot.joint_torque[shoulder]`, ...).
     pub binding: Vec<String>,
@@ -149,6 +152,8 @@ pub struct CheckedMotion {
     pub trajectory: Arc<Trajectory>,
     /// The check.
     pub check: CheckReport,
+    /// What certification did (None: the plan was not planned again).
+    pub certification: Option<Certification>,
 }
 
 impl fmt::Debug for CheckedMotion {
@@ -167,26 +172,56 @@ impl PartialEq for CheckedMotion {
 }
 
 impl Plan {
-    /// The solved plan in time, checked against `system`'s limits (None when not solved).
+    /// The solved plan in time, checked against `system`'s limits at `check`, and certified
+    /// by `certify` (the DP of `settings` replans with the limits tightened where they are
+    /// exceeded between the gridpoints, until the dense check passes; off: the DP's plan as
+    /// it is). None when not solved.
     pub fn checked(
         &self,
         system: &RobotTable,
-        settings: &CheckSettings,
+        settings: &PlanSettings,
+        check: &CheckSettings,
+        certify_settings: &CertifySettings,
     ) -> Result<Option<CheckedMotion>> {
-        let (Some(sp), Some(profile)) = (&self.system, self.profile()) else {
+        let (Some(sp), Some(rows), Some(dp)) = (&self.system, &self.rows, &self.dp) else {
             return Ok(None);
         };
+        if dp.outcome.profile().is_none() {
+            return Ok(None);
+        }
         let options = TrajectoryOptions {
             parameterization: Parameterization::ConstantAcceleration,
             friction: system.limits().friction,
         };
-        let trajectory = Trajectory::new(&sp.problem, profile, &options)?;
-        let check = check_trajectory(&trajectory, &system.checker_limits()?, settings)?;
+        let dp_settings = settings.dp_for(sp);
+        let replan = |problem: &Problem, grid: &Grid| -> tandem_topp::Result<Outcome> {
+            let rows = GridRows::build(problem, grid)?;
+            Ok(solve_dp_rows(problem, &rows, &dp_settings)?.outcome)
+        };
+        let certified = certify(
+            &sp.problem,
+            &rows.grid,
+            Method::Dp,
+            &system.checker_limits()?,
+            check,
+            &options,
+            certify_settings,
+            dp.outcome.clone(),
+            replan,
+        )?;
+        let (Some(profile), Some(trajectory), Some(check)) = (
+            certified.outcome.profile(),
+            certified.trajectory,
+            certified.report,
+        ) else {
+            return Ok(None);
+        };
         Ok(Some(CheckedMotion {
             profile: profile.clone(),
             binding: profile.binding_names(&sp.problem),
             trajectory: Arc::new(trajectory),
             check,
+            certification: certified.certification,
         }))
     }
 }

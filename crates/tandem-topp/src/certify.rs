@@ -41,6 +41,7 @@ use crate::checker::{
     check_trajectory_by_stage,
 };
 use crate::constraint::{Constraint, PathPoint, Scratch};
+use crate::constraints::OnJoints;
 use crate::error::{Result, ToppError};
 use crate::grid::Grid;
 use crate::problem::Problem;
@@ -132,6 +133,8 @@ pub struct Certification {
     pub uncertified_violation: Real,
     /// Largest normalized violation of the returned plan.
     pub violation: Real,
+    /// The check's tolerance (normalized violation that still passes).
+    pub tolerance: Real,
     /// Why the repair stopped short of a certified plan (`None` when certified or off).
     pub stopped: Option<String>,
 }
@@ -306,6 +309,17 @@ fn targets(
             }
             if LimitKind::of_constraint_name(con.name()) != kind {
                 return None;
+            }
+            // A device's constraint in a larger system: the joint's row, or none of it.
+            if let Some(on) = con.as_ref().as_any().downcast_ref::<OnJoints>() {
+                let joints = on.joints();
+                return match joint {
+                    Some(j) if joints.contains(&j) && con.num_rows() == joints.len() => {
+                        Some((c, Some(j - joints.start)))
+                    }
+                    Some(_) => None,
+                    None => Some((c, None)),
+                };
             }
             Some((c, joint.filter(|_| con.num_rows() == dof)))
         })
@@ -620,6 +634,7 @@ pub fn certify(
         price_percent: 100.0 * (duration / uncertified_duration - 1.0),
         uncertified_violation,
         violation: report.max_violation.max(),
+        tolerance: tol,
         stopped: if report.ok { None } else { stopped },
     };
     Ok(Certified {
