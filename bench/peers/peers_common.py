@@ -179,12 +179,15 @@ def discretization(tc, name):
 # ----------------------------------------------------------------------------------- Tandem
 
 
-def run_tandem(binary, problem_file, method, n, repeats, timeout, profile=False):
-    """`tandem solve <problem_file> --method M --gridpoints N --repeat K --json`: status, exit code,
-    duration and timing (optimal), message (otherwise); with profile=True also `sd_sq` and
-    `binding` of an optimal solve and the `s`, `gridpoint` and `constraint` of an infeasible one."""
+def run_tandem(binary, problem_file, method, n, repeats, timeout, profile=False, certify=False):
+    """`tandem solve <problem_file> --method M --gridpoints N --repeat K --certify off|on --json`:
+    status, exit code, duration and timing (optimal), message (otherwise); with profile=True also
+    `sd_sq` and `binding` of an optimal solve and the `s`, `gridpoint` and `constraint` of an
+    infeasible one. certify=False (the default) gives the planner's own plan, like toppra's; with
+    certify=True the result also has `certification` (certified, rounds, time_ms: the dense check
+    and the repair of the one certified plan, after the K timed solves)."""
     cmd = [binary, "solve", problem_file, "--method", method, "--gridpoints", str(n),
-           "--repeat", str(repeats), "--json"]
+           "--repeat", str(repeats), "--certify", "on" if certify else "off", "--json"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     start = time.monotonic()
     out, err = b"", b""
@@ -210,6 +213,11 @@ def run_tandem(binary, problem_file, method, n, repeats, timeout, profile=False)
             "min": obj["timing"]["solve_ms_min"],
             "repeats": obj["timing"].get("repeats", repeats),
         }
+        c = obj.get("certification")
+        if certify and c is not None:
+            res["certification"] = {k: c.get(k) for k in (
+                "certified", "rounds", "time_ms", "duration", "uncertified_duration", "price_percent",
+                "gridpoints_added", "violation", "uncertified_violation")}
         if profile:
             res["sd_sq"] = np.asarray(obj["sd_sq"], dtype=float)
             res["binding"] = obj.get("binding")

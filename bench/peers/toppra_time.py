@@ -97,7 +97,8 @@ def run_tandem_cpu(binary, problem_file, n, wall_min_ms, pairs=3, target_ms=400.
     print one result). K makes the K-solve process run about target_ms. Median over `pairs`
     estimates. Also the peak RSS of a one-solve process (loading, rows, solve, JSON output)."""
     k = int(min(20000, max(20, math.ceil(target_ms / max(wall_min_ms, 1e-3)))))
-    base = [binary, "solve", problem_file, "--method", RA, "--gridpoints", str(n), "--json", "--repeat"]
+    base = [binary, "solve", problem_file, "--method", RA, "--gridpoints", str(n), "--certify", "off", "--json",
+            "--repeat"]
     est = []
     for _ in range(pairs):
         rc1, cpu1 = _cpu_of_child(base + ["1"])
@@ -212,6 +213,34 @@ def goal_lines(rows):
     return lines
 
 
+def certified_lines(results):
+    """The table of Tandem RA certified (tandem solve --certify on) against toppra's total."""
+    L = ["## Tandem RA certified against toppra", "",
+         "The tables above time the planners' own plans (`--certify off`; toppra has no other). Here Tandem "
+         "plans with `--certify on`: the same solve, then the dense check of the trajectory and the repair "
+         "rounds until every limit holds between the gridpoints too (docs/certified.md). **Tandem certified** = "
+         "`timing.solve_ms_median` + `certification.time_ms` (the check and repair run once, after the K "
+         "timed solves). toppra's plan is not checked between its gridpoints.", "",
+         "| problem | N | certified | rounds | toppra total ms | Tandem certified ms | toppra total / Tandem certified "
+         "| T toppra s | T certified s | price |",
+         "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in results:
+        tc = r.get("tandem_certified") or {}
+        c = tc.get("certification")
+        tp = r["toppra"]
+        if tc.get("status") != "optimal" or c is None:
+            L.append("| %s | %d | %s | - | - | - | - | - | - | - |" % (r["problem"], r["N"], tc.get("status", "not run")))
+            continue
+        ms = tc["solve_ms"]["median"] + c["time_ms"]
+        tp_ms = _get(tp, "wall", "total_ms", "median") if tp.get("status") == "ok" else None
+        L.append("| %s | %d | %s | %d | %s | %s | %s | %s | %s | %+.4f%% |" % (
+            r["problem"], r["N"], "yes" if c["certified"] else "NO", c["rounds"], fmt(tp_ms, ".2f"), fmt(ms, ".3f"),
+            fmt(ratio(tp_ms, ms), ".1f"), fmt(tp.get("duration"), ".6f"), fmt(c["duration"], ".6f"),
+            c["price_percent"]))
+    L.append("")
+    return L
+
+
 def markdown(meta, rows, results, copp):
     L = []
     L.append("# Tandem vs toppra (and copp): results of `bench/peers/run.sh`")
@@ -293,6 +322,7 @@ def markdown(meta, rows, results, copp):
         if fx is not None and tp.get("status") == "ok":
             L.append("| %s | %d | %.12f | %.12f | %.1e |" % (r["problem"], r["N"], tp["duration"], fx, (tp["duration"] - fx) / fx))
     L.append("")
+    L.extend(certified_lines(results))
     other = [(r["problem"], r["N"], m, r["tandem"][m]) for r in results for m in r["tandem"] if m != RA]
     unavailable = {(m, o.get("message")) for _, _, m, o in other if o.get("status") == "not available"}
     if other and all(o.get("status") == "not available" for _, _, _, o in other):
@@ -429,6 +459,7 @@ def main():
             ra = rec["tandem"][RA]
             if ra.get("status") == "optimal":
                 rec["tandem_cpu"] = run_tandem_cpu(args.tandem, pf, n, ra["solve_ms"]["min"])
+            rec["tandem_certified"] = run_tandem(args.tandem, pf, RA, n, k, args.timeout, certify=True)
             results.append(rec)
             t = rec["toppra"]
             d = rec["tandem"][RA]

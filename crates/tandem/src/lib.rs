@@ -36,7 +36,7 @@
 //!     let samples = plan.sample(0.001)?; // t, q, qdot, qddot, tau every millisecond
 //!     let report = plan.check()?;
 //!     println!("{:.4} s, {} samples\n{}", plan.duration(), samples.len(), report.summary());
-//!     assert!(plan.is_solved() && report.ok_at_gridpoints == Some(true));
+//!     assert!(plan.is_solved() && report.ok); // certified: every limit, between gridpoints too
 //!     assert!((plan.duration() - 1.501).abs() < 5e-5); // `tandem solve` prints 1.5010 s
 //!     Ok(())
 //! }
@@ -65,7 +65,11 @@
 //! 7. **Check**: [`check_trajectory`] (the [`checker`]) recomputes every limit on the
 //!    trajectory at the gridpoints and between them, independently of the planners.
 //!
-//! [`plan`] does steps 3 to 6 in one call; [`Plan::sample`] and [`Plan::check`] do 6 and 7.
+//! 8. **Certify**: [`certify`] repairs what the check finds exceeded between the gridpoints
+//!    (the limit tightened there by the measured excess) and replans until every limit holds.
+//!
+//! [`plan`] does steps 3 to 6 and 8 in one call; [`Plan::sample`] and [`Plan::check`] do 6 and
+//! 7.
 //!
 //! # Units and lengths
 //!
@@ -127,6 +131,8 @@ pub use tandem_topp::trajectory::{
 // The checker (its own `Limits`, the checker's description of the limits, is
 // `checker::Limits`).
 pub use tandem_topp::checker::{self, CheckReport, CheckSettings, LimitKind, check_trajectory};
+// Certified planning.
+pub use tandem_topp::certify::{self, Certification, CertifySettings};
 
 use std::sync::Arc;
 

@@ -3,9 +3,10 @@
 use crate::error::{Error, Result};
 use crate::limits::Limits;
 use crate::{
-    AutoGridSettings, CheckReport, CheckSettings, DpFigures, Grid, Infeasibility, Method, Model,
-    Outcome, Parameterization, Path, PlannerSettings, Problem, Profile, Real, Trajectory,
-    TrajectoryOptions, TrajectorySamples, check_trajectory, checker, solve,
+    AutoGridSettings, Certification, CertifySettings, CheckReport, CheckSettings, DpFigures, Grid,
+    Infeasibility, Method, Model, Outcome, Parameterization, Path, PlannerSettings, Problem,
+    Profile, Real, Trajectory, TrajectoryOptions, TrajectorySamples, check_trajectory, checker,
+    solve,
 };
 use std::sync::Arc;
 
@@ -24,8 +25,9 @@ enum GridChoice {
 }
 
 /// Plans `model` along `path` under `limits` with `method` on `stages` uniform stages of the
-/// path's domain, plus its breakpoints as gridpoints (where `q'` or `q''` jumps), and times
-/// the profile into a trajectory. The path is cloned into the plan (use [`Planner::new`] to
+/// path's domain, plus its breakpoints as gridpoints (where `q'` or `q''` jumps), certifies
+/// the plan (replanned until every limit holds between the gridpoints too, see
+/// [`Planner::certify`]) and times the profile into a trajectory. The path is cloned into the plan (use [`Planner::new`] to
 /// share one through an `Arc`); any [`Path`] will do, including a [`Trajectory`] (plans
 /// compose).
 ///
@@ -52,8 +54,8 @@ pub fn plan<P: Path + Clone + 'static>(
 /// A planning job with every choice [`plan`] makes for you: the method (default
 /// [`Method::Ra`]), the grid (default [`DEFAULT_STAGES`] uniform stages plus the path's
 /// breakpoints), the path speeds at the ends (default 0: rest to rest), the planners' settings
-/// and the trajectory's parameterization (default constant acceleration per stage, exactly the
-/// planner's discretized problem).
+/// the trajectory's parameterization (default constant acceleration per stage, exactly the
+/// planner's discretized problem) and certification (default on).
 ///
 /// RA needs limits linear in the path acceleration and the squared path speed: torque-speed
 /// laws and viscous friction ([`crate::TorqueOptions`]) need [`Method::Dp`] or [`Method::Ni`].
@@ -68,6 +70,7 @@ pub struct Planner {
     sd_end: Real,
     settings: PlannerSettings,
     parameterization: Parameterization,
+    certify: CertifySettings,
 }
 
 impl Planner {
@@ -83,6 +86,7 @@ impl Planner {
             sd_end: 0.0,
             settings: PlannerSettings::default(),
             parameterization: Parameterization::ConstantAcceleration,
+            certify: CertifySettings::default(),
         }
     }
 
@@ -130,6 +134,17 @@ impl Planner {
         self
     }
 
+    /// Certified planning ([`crate::certify`]; default [`CertifySettings::default`], on): the
+    /// trajectory is checked densely (the checker's default settings) and, where a limit is
+    /// exceeded between the gridpoints by more than the tolerance, replanned with that limit
+    /// tightened there until every limit holds. [`CertifySettings::off`] gives the planner's
+    /// own plan, feasible at the gridpoints (as other tools' plans are). [`Plan::certification`]
+    /// says what it did.
+    pub fn certify(mut self, settings: CertifySettings) -> Self {
+        self.certify = settings;
+        self
+    }
+
     /// The problem this planner solves: the path, the model, the constraints of the limits
     /// and the boundary speeds, validated.
     pub fn problem(&self) -> Result<Problem> {
@@ -153,31 +168,45 @@ impl Planner {
         })
     }
 
-    /// Builds the problem and the grid, runs the planner and, when it finds a profile, times
-    /// it into a [`Trajectory`]. Errors: bad input (see [`plan`]); an infeasible problem is an
-    /// `Ok` plan without trajectory.
+    /// Builds the problem and the grid, runs the planner and, when it finds a profile,
+    /// certifies it ([`Planner::certify`]) and times it into a [`Trajectory`]. Errors: bad
+    /// input (see [`plan`]); an infeasible problem is an `Ok` plan without trajectory.
     pub fn plan(&self) -> Result<Plan> {
         let problem = self.problem()?;
         let grid = self.make_grid()?;
         let solution = solve(&problem, &grid, self.method, &self.settings)?;
-        let trajectory = match &solution.outcome {
-            Outcome::Solved(profile) => Some(Trajectory::new(
-                &problem,
-                profile,
-                &TrajectoryOptions {
-                    parameterization: self.parameterization,
-                    friction: self.limits.torque_options.friction,
-                },
-            )?),
-            Outcome::Infeasible(_) => None,
+        let options = TrajectoryOptions {
+            parameterization: self.parameterization,
+            friction: self.limits.torque_options.friction,
         };
+        let certified = crate::certify::certify(
+            &problem,
+            &grid,
+            self.method,
+            &checker::Limits::from_problem(&problem)?,
+            &CheckSettings::default(),
+            &options,
+            &self.certify,
+            solution.outcome,
+            |p, g| Ok(solve(p, g, self.method, &self.settings)?.outcome),
+        )?;
+        // Repair may split stages: the plan's grid is its profile's.
+        let grid = match certified.outcome.profile() {
+            Some(p) if p.grid.len() != grid.points().len() => Grid::from_points(p.grid.clone())?,
+            _ => grid,
+        };
+        let replanned = certified
+            .certification
+            .as_ref()
+            .is_some_and(|c| c.rounds > 0);
         Ok(Plan {
             problem,
             grid,
             method: self.method,
-            outcome: solution.outcome,
-            dp: solution.dp,
-            trajectory,
+            outcome: certified.outcome,
+            dp: if replanned { None } else { solution.dp },
+            trajectory: certified.trajectory,
+            certification: certified.certification,
         })
     }
 }
@@ -192,6 +221,7 @@ pub struct Plan {
     outcome: Outcome,
     dp: Option<DpFigures>,
     trajectory: Option<Trajectory>,
+    certification: Option<Certification>,
 }
 
 impl std::fmt::Debug for Plan {
@@ -237,9 +267,17 @@ impl Plan {
         }
     }
 
-    /// DP's cost figures (cost, energy in J, passes), for [`Method::Dp`].
+    /// DP's cost figures (cost, energy in J, passes), for [`Method::Dp`] (None when
+    /// certification replanned: the figures were the first plan's).
     pub fn dp_figures(&self) -> Option<&DpFigures> {
         self.dp.as_ref()
+    }
+
+    /// What certification did ([`Planner::certify`]): whether every limit holds between the
+    /// gridpoints too, the repair rounds, the planner's own duration and the price in time.
+    /// None when infeasible.
+    pub fn certification(&self) -> Option<&Certification> {
+        self.certification.as_ref()
     }
 
     /// The problem that was solved (path, model, constraints, boundary speeds).

@@ -5,10 +5,10 @@
 
 use std::sync::Arc;
 use tandem::{
-    Bound, CubicSpline, Error, Grid, JointAcceleration, JointTorque, JointVelocity, LimitKind,
-    Limits, Method, Model, Outcome, Parameterization, Path, PiecewisePolynomial, Plan, Planner,
-    Problem, RaSettings, Real, TorqueOptions, Trajectory, TrajectoryOptions, solve_ra,
-    uniform_knots,
+    Bound, CertifySettings, CheckSettings, CubicSpline, Error, Grid, JointAcceleration,
+    JointTorque, JointVelocity, LimitKind, Limits, Method, Model, Outcome, Parameterization, Path,
+    PiecewisePolynomial, Plan, Planner, Problem, RaSettings, Real, TorqueOptions, Trajectory,
+    TrajectoryOptions, solve_ra, uniform_knots,
 };
 
 const FRANKA_ACCELERATION: [Real; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
@@ -47,7 +47,12 @@ fn quickstart_ra(model: &Arc<Model>, limits: &Limits, gridpoints: usize) -> Plan
 fn plan_is_the_pipeline_by_hand() {
     let model = panda();
     let path = quickstart_path();
-    let plan = tandem::plan(&model, &path, &quickstart_limits(), Method::Ra, 300).unwrap();
+    let planner = Planner::new(&model, Arc::new(path.clone()), &quickstart_limits()).stages(300);
+    let plan = planner
+        .clone()
+        .certify(CertifySettings::off())
+        .plan()
+        .unwrap();
 
     // The same by hand: the model's limits, the problem, the grid, RA, the trajectory.
     let v: Vec<Real> = model
@@ -85,6 +90,33 @@ fn plan_is_the_pipeline_by_hand() {
     assert!(plan.dp_figures().is_none() && plan.infeasibility().is_none());
     let (a, b) = (plan.sample(0.01).unwrap(), traj.sample(0.01).unwrap());
     assert_eq!(a, b);
+    let off = plan.certification().unwrap();
+    assert!(!off.enabled && off.rounds == 0);
+
+    // Certified (the default): the same followed by certification, the checker's defaults.
+    let certified = tandem::certify::certify(
+        &problem,
+        &grid,
+        Method::Ra,
+        &tandem::checker::Limits::from_problem(&problem).unwrap(),
+        &CheckSettings::default(),
+        &TrajectoryOptions::default(),
+        &CertifySettings::default(),
+        outcome.clone(),
+        |p, g| Ok(solve_ra(p, g, &RaSettings::default())?.outcome),
+    )
+    .unwrap();
+    let plan = tandem::plan(&model, &path, &quickstart_limits(), Method::Ra, 300).unwrap();
+    assert_eq!(plan.profile(), certified.outcome.profile());
+    assert_eq!(plan.certification(), certified.certification.as_ref());
+    let c = plan.certification().unwrap();
+    // This plan needs repair (so the comparison shows it), and gets it.
+    assert!(c.certified && c.rounds >= 1, "{c:?}");
+    assert_eq!(plan.grid().points(), &plan.profile().unwrap().grid[..]);
+    assert_eq!(c.uncertified_duration, traj.duration());
+    assert_eq!(plan.duration(), c.duration);
+    let report = plan.check().unwrap();
+    assert!(report.ok, "{}", report.summary());
 }
 
 #[test]
@@ -172,13 +204,12 @@ fn the_three_planners_agree() {
         .map(|m| {
             let plan = tandem::plan(&model, &path, &limits, m, 300).unwrap();
             assert_eq!(plan.method(), m);
-            assert_eq!(plan.dp_figures().is_some(), m == Method::Dp);
+            // DP's figures are its first plan's: gone when certification replanned.
+            let replanned = plan.certification().unwrap().rounds > 0;
+            assert_eq!(plan.dp_figures().is_some(), m == Method::Dp && !replanned);
+            // Certified: every limit holds at and between the gridpoints.
             let report = plan.check().unwrap();
-            assert!(
-                report.max_violation.max() < 1e-3,
-                "{m:?}: {}",
-                report.summary()
-            );
+            assert!(report.ok, "{m:?}: {}", report.summary());
             plan.duration()
         })
         .collect();
