@@ -129,7 +129,7 @@ fn energy(traj: &Trajectory, count: usize) -> Result<Option<Energy>, CliError> {
 
 /// The `certification` object of the JSON result: what the repair did, and its time (the
 /// replanning rounds and their checks, ms).
-fn certification_json(c: Option<&Certification>, ms: f64) -> Value {
+pub(crate) fn certification_json(c: Option<&Certification>, ms: f64) -> Value {
     match c {
         Some(c) => {
             let mut v = json!(c);

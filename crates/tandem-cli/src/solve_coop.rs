@@ -36,21 +36,33 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         .collect::<Result<_, _>>()?;
     spinner.finish_and_clear();
     let timing = Timing::from_plans(&plans.iter().collect::<Vec<_>>());
-    let last = plans
+    let own = plans
         .last()
         .ok_or_else(|| CliError::internal("no plan was run"))?;
+    // Certified (or, off, the planner's own plan checked): the plan reported from here on.
+    let start = std::time::Instant::now();
+    let certified = tandem_coop::certify::certify(
+        sys,
+        method,
+        settings,
+        &crate::coop_json::check_settings(opts.check_tolerance),
+        &if scenario.certify {
+            tandem_topp::certify::CertifySettings::default()
+        } else {
+            tandem_topp::certify::CertifySettings::off()
+        },
+        own.clone(),
+    )
+    .map_err(|e| CliError::internal(format!("certifying the plan: {e}")))?;
+    let certify_ms = start.elapsed().as_secs_f64() * 1e3;
+    let last = &certified.plan;
     let report_settings = ReportSettings::default();
     let rep = last
         .profile()
         .map(|_| report(sys, last, &report_settings))
         .transpose()
         .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
-    let checked = tandem_coop::check::check_plan(
-        sys,
-        last,
-        &crate::coop_json::check_settings(opts.check_tolerance),
-    )
-    .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
+    let checked = certified.trajectory.clone().zip(certified.report.clone());
     let mut value = solve_json(
         name,
         sys,
@@ -58,6 +70,8 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         (rep.as_ref(), checked.as_ref().map(|c| &c.1)),
         timing,
     )?;
+    value["certification"] =
+        crate::solve::certification_json(certified.certification.as_ref(), certify_ms);
     // A plan that exceeds a limit at its gridpoints (beyond the checker's tolerance) is no
     // plan, whatever the planner said (exit 2; the files are written for inspection). The
     // object equation residual is reported, not judged here: it measures how well the arms'
@@ -156,6 +170,13 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
                 c.torque_utilization,
                 c.force_limit_violation,
                 c.object_equation_residual
+            );
+        }
+        if let Some(c) = &certified.certification {
+            let _ = writeln!(
+                summary,
+                "  certified       {}",
+                crate::solve::certification_line(c)
             );
         }
         if let Some((_, c)) = &checked {

@@ -74,6 +74,7 @@
 pub use tandem_model::Real;
 
 mod arm;
+pub mod certify;
 pub mod check;
 mod error;
 pub mod figures;

@@ -267,8 +267,22 @@ impl PointRows {
     }
 }
 
-/// Builds the rows of `pt` in share form (`shares = true`) or free form.
+/// Builds the rows of `pt` in share form (`shares = true`) or free form, with the system's
+/// limits tightened where its [`CoopSystem::tightening`] says (certified planning).
 pub fn build_rows(
+    sys: &CoopSystem,
+    pt: &SystemPoint,
+    shares: bool,
+    out: &mut PointRows,
+) -> Result<()> {
+    build_untightened_rows(sys, pt, shares, out)?;
+    if let Some(t) = &sys.tightening {
+        t.apply(out);
+    }
+    Ok(())
+}
+
+fn build_untightened_rows(
     sys: &CoopSystem,
     pt: &SystemPoint,
     shares: bool,
@@ -302,10 +316,12 @@ pub fn build_rows(
             let lim = arm.model.joint(j).limits;
             let dq = ap.dq[j].abs();
             if lim.velocity.is_finite() && dq > 0.0 {
-                let xv = (lim.velocity / dq).powi(2);
+                let id = LimitId::JointVelocity { arm: i, joint: j };
+                let cut = sys.tightening.as_ref().map_or(0.0, |t| t.at(pt.s, id));
+                let xv = (lim.velocity * (1.0 - cut) / dq).powi(2);
                 if xv < out.x_hi {
                     out.x_hi = xv;
-                    out.x_hi_id = Some(LimitId::JointVelocity { arm: i, joint: j });
+                    out.x_hi_id = Some(id);
                 }
             }
             if lim.acceleration.is_finite() {

@@ -68,6 +68,9 @@ pub struct CoopSystem {
     pub paths: Vec<Arc<LiftedPath>>,
     /// Columns of the grasp matrix eliminated with the object equation (free force model).
     pub pivots: Vec<usize>,
+    /// Limits tightened on intervals of `s` (certified planning, [`crate::certify`]; None
+    /// for the system's own limits).
+    pub tightening: Option<Arc<crate::certify::Tightening>>,
 }
 
 /// Builds a [`CoopSystem`].
@@ -301,6 +304,7 @@ impl CoopSystemBuilder {
             sd_end: self.sd.1,
             paths,
             pivots: Vec::new(),
+            tightening: None,
         };
         sys.check_grasps(&self.settings)?;
         let planar = sys.is_planar(&self.settings)?;

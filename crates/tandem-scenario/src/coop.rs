@@ -302,6 +302,9 @@ pub struct CoopScenario {
     pub method: CoopMethod,
     /// Its settings.
     pub settings: PlanSettings,
+    /// Certified planning (`tandem_coop::certify`): replan until the motion holds every limit
+    /// between the gridpoints too; false: the planner's own plan.
+    pub certify: bool,
     /// Output settings (`trajectory.csv` is written at the gridpoints, so `dt` is none).
     pub output: OutputChoice,
 }
@@ -334,7 +337,7 @@ impl CoopFile {
     pub fn build(&self, source: &SourceFile, over: &Overrides) -> Result<CoopScenario> {
         let name = source.name(self.name.as_deref());
         let p = &self.planner;
-        let why = "does not apply to cooperating arms (their planner settings: method, stages, ni_refinement, old_algorithm)";
+        let why = "does not apply to cooperating arms (their planner settings: method, stages, ni_refinement, old_algorithm, certify)";
         not_here(
             source,
             "planner",
@@ -343,11 +346,10 @@ impl CoopFile {
                 ("gridpoints", p.gridpoints.is_some()),
                 ("auto_grid", p.auto_grid.is_some()),
                 ("dp", p.dp.is_some()),
-                ("certify", p.certify.is_some()),
             ],
             why,
         )?;
-        over.refuse_certify(source, "cooperating arms")?;
+        let certify = over.certify.or(p.certify).unwrap_or(true);
         let o = &self.output;
         not_here(
             source,
@@ -391,6 +393,7 @@ impl CoopFile {
             system,
             method,
             settings,
+            certify,
             output,
         })
     }

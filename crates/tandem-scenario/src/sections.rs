@@ -294,8 +294,8 @@ pub struct PlannerSpec<M> {
     /// OLD's two-arm line search (cooperating arms): `"candidate_points"` (Algorithm 4.3/4.4,
     /// default) or `"minimum_curve"` (Algorithm 4.2).
     pub old_algorithm: Option<tandem_coop::OldAlgorithm>,
-    /// Certified planning (a single arm, a robot with a table): repair and replan until the
-    /// trajectory holds every limit between the gridpoints too. Default true.
+    /// Certified planning (a single arm, cooperating arms, a robot with a table): repair and
+    /// replan until the trajectory holds every limit between the gridpoints too. Default true.
     pub certify: Option<bool>,
 }
 
@@ -429,16 +429,17 @@ pub struct Overrides {
     pub out: Option<PathBuf>,
     /// `--no-plots`.
     pub no_plots: bool,
-    /// `--certify on|off`: certified planning (a single arm, a robot with a table).
+    /// `--certify on|off`: certified planning (a single arm, cooperating arms, a robot with a
+    /// table).
     pub certify: Option<bool>,
 }
 
 impl Overrides {
-    /// `Err` when `--certify` was given to a kind of system it does not cover yet.
+    /// `Err` when `--certify` was given to a kind of system it does not cover.
     pub fn refuse_certify(&self, source: &SourceFile, kind: &str) -> Result<()> {
         match self.certify {
             Some(_) => Err(source.error(format!(
-                "--certify does not apply to {kind} yet: certified planning covers single-arm and robot-and-table plans (the check says whether every limit holds between the gridpoints)"
+                "--certify does not apply to {kind}: certified planning covers the systems that follow a path (one arm, cooperating arms, a robot with a table)"
             ))),
             None => Ok(()),
         }

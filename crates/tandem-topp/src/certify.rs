@@ -155,28 +155,43 @@ pub struct Certified {
 /// A constraint with some of its rows tightened on intervals of `s`.
 struct Tightened {
     inner: Arc<dyn Constraint>,
-    /// `[lo, a, b, hi, row, delta]`: `delta` on `[a, b]`, falling linearly to 0 at `lo` and
-    /// `hi` (so that NI meets no step in a limit); sorted by `lo`.
-    windows: Vec<Window>,
-    /// The longest window (to bound the search).
-    longest: Real,
+    /// The tightening of each row (length: the constraint's rows).
+    windows: Vec<Windows>,
     /// Imposed also at each stage's end (a collocated constraint made interpolated).
     interpolate: bool,
 }
 
-/// A tightening of one row: `delta` on `[a, b]`, tapering to 0 at `lo` and `hi`.
-#[derive(Clone, Copy, Debug)]
-struct Window {
-    lo: Real,
-    a: Real,
-    b: Real,
-    hi: Real,
-    row: usize,
-    delta: Real,
+/// A tightening of a limit on an interval of `s`: the fraction `delta` of the limit on
+/// `[a, b]`, falling linearly to 0 at `lo <= a` and `hi >= b` (so that NI meets no step in a
+/// limit; `lo = a` and `hi = b` for none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Where the taper starts.
+    pub lo: Real,
+    /// Where the full tightening starts.
+    pub a: Real,
+    /// Where it ends.
+    pub b: Real,
+    /// Where the taper ends.
+    pub hi: Real,
+    /// The fraction of the limit (0 to 1).
+    pub delta: Real,
 }
 
 impl Window {
-    fn at(&self, s: Real) -> Real {
+    /// The tightening at the one point `s`.
+    pub fn point(s: Real, delta: Real) -> Self {
+        Self {
+            lo: s,
+            a: s,
+            b: s,
+            hi: s,
+            delta,
+        }
+    }
+
+    /// The tightening at `s` (0 outside `[lo, hi]`).
+    pub fn at(&self, s: Real) -> Real {
         if s < self.lo || s > self.hi {
             0.0
         } else if s < self.a {
@@ -187,17 +202,82 @@ impl Window {
             self.delta
         }
     }
+
+    /// The windows that tighten the stage `[a, b]` of `grid` (its gridpoints) by `delta`.
+    /// Grid planners (`continuous` false) bound a stage through its gridpoints: the stage's
+    /// start, and its end too when `both_ends` (first-order and interpolated limits). NI
+    /// (`continuous`) integrates in continuous `s`: the tightening tapers off over the
+    /// neighbouring stages (a step in a limit would give the profile a corner inside a stage),
+    /// and with `widened` (it did not help on the stage alone) holds on them too.
+    pub fn for_stage(
+        grid: &[Real],
+        (a, b): (Real, Real),
+        delta: Real,
+        continuous: bool,
+        both_ends: bool,
+        widened: bool,
+    ) -> Vec<Self> {
+        if !continuous {
+            let mut out = vec![Self::point(a, delta)];
+            if both_ends {
+                out.push(Self::point(b, delta));
+            }
+            return out;
+        }
+        let i = grid.partition_point(|&p| p < a);
+        let lo = grid[i.saturating_sub(1)];
+        let hi = grid[(i + 2).min(grid.len() - 1)].max(b);
+        let (a, b) = if widened { (lo, hi) } else { (a, b) };
+        vec![Self {
+            lo: lo.min(a),
+            a,
+            b,
+            hi: hi.max(b),
+            delta,
+        }]
+    }
+}
+
+/// Windows of one limit row: the largest tightening at `s` of any of them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Windows {
+    /// Sorted by `lo`.
+    list: Vec<Window>,
+    /// The longest window (to bound the search).
+    longest: Real,
+}
+
+impl Windows {
+    /// The windows, in any order.
+    pub fn new(mut list: Vec<Window>) -> Self {
+        list.sort_by(|x, y| x.lo.total_cmp(&y.lo));
+        let longest = list.iter().map(|x| x.hi - x.lo).fold(0.0, Real::max);
+        Self { list, longest }
+    }
+
+    /// The largest tightening at `s` (0 where none applies).
+    pub fn at(&self, s: Real) -> Real {
+        let end = self.list.partition_point(|w| w.lo <= s);
+        let mut d: Real = 0.0;
+        for w in self.list[..end].iter().rev() {
+            if w.lo < s - self.longest {
+                break;
+            }
+            d = d.max(w.at(s));
+        }
+        d
+    }
+
+    /// Whether there is no window.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
 }
 
 impl Tightened {
     fn delta_at(&self, s: Real, out: &mut [Real]) {
-        out.fill(0.0);
-        let end = self.windows.partition_point(|w| w.lo <= s);
-        for w in self.windows[..end].iter().rev() {
-            if w.lo < s - self.longest {
-                break;
-            }
-            out[w.row] = out[w.row].max(w.at(s));
+        for (d, w) in out.iter_mut().zip(&self.windows) {
+            *d = w.at(s);
         }
     }
 }
@@ -343,15 +423,11 @@ fn tightened_problem(
     continuous: bool,
     widened: &HashSet<StageKey>,
 ) -> Problem {
-    let mut windows: Vec<Vec<Window>> = vec![Vec::new(); problem.constraints.len()];
-    let point = |s: Real, row: usize, delta: Real| Window {
-        lo: s,
-        a: s,
-        b: s,
-        hi: s,
-        row,
-        delta,
-    };
+    let mut windows: Vec<Vec<Vec<Window>>> = problem
+        .constraints
+        .iter()
+        .map(|c| vec![Vec::new(); c.num_rows()])
+        .collect();
     for (&(c, row, (a, b)), &delta) in tightenings {
         let con = &problem.constraints[c];
         let both_ends = con.order() == Order::First
@@ -359,46 +435,23 @@ fn tightened_problem(
             || con.discretization() == Discretization::Interpolation;
         let key = (a, b);
         let (a, b) = (Real::from_bits(a), Real::from_bits(b));
-        if continuous {
-            // NI integrates in continuous s: the tightening tapers off over the neighbouring
-            // stages (a step in a limit would give the profile a corner inside a stage); where
-            // it did not help, it holds on them too.
-            let i = grid.partition_point(|&p| p < a);
-            let lo = grid[i.saturating_sub(1)];
-            let hi = grid[(i + 2).min(grid.len() - 1)].max(b);
-            let (a, b) = if widened.contains(&key) {
-                (lo, hi)
-            } else {
-                (a, b)
-            };
-            let lo = if lo < a { lo } else { a };
-            let hi = if hi > b { hi } else { b };
-            windows[c].push(Window {
-                lo,
-                a,
-                b,
-                hi,
-                row,
-                delta,
-            });
-        } else {
-            windows[c].push(point(a, row, delta));
-            if both_ends {
-                windows[c].push(point(b, row, delta));
-            }
-        }
+        windows[c][row].extend(Window::for_stage(
+            grid,
+            (a, b),
+            delta,
+            continuous,
+            both_ends,
+            widened.contains(&key),
+        ));
     }
     let mut out = problem.clone();
-    for (c, mut w) in windows.into_iter().enumerate() {
-        if w.is_empty() && !interpolate[c] {
+    for (c, rows) in windows.into_iter().enumerate() {
+        if rows.iter().all(Vec::is_empty) && !interpolate[c] {
             continue;
         }
-        w.sort_by(|x, y| x.lo.total_cmp(&y.lo));
-        let longest = w.iter().map(|x| x.hi - x.lo).fold(0.0, Real::max);
         out.constraints[c] = Arc::new(Tightened {
             inner: problem.constraints[c].clone(),
-            windows: w,
-            longest,
+            windows: rows.into_iter().map(Windows::new).collect(),
             interpolate: interpolate[c],
         });
     }
