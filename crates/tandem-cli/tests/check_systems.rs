@@ -37,6 +37,9 @@ fn solve_then_check(name: &str, scenario: &str, extra: &[&str], device_column: &
         assert!(check.get(field).is_some(), "{name}: check.{field} missing");
     }
     assert_eq!(check["ok_at_gridpoints"], true, "{name}: {check}");
+    // Certified by default: every limit holds between the gridpoints too.
+    assert_eq!(solved["certification"]["certified"], true, "{name}");
+    assert_eq!(check["ok"], true, "{name}: {check}");
     // The result files of every system kind.
     let profile: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("profile.json")).unwrap()).unwrap();
@@ -153,4 +156,37 @@ fn check_names_the_missing_device_column() {
         stderr.contains("line 1: no column 'q_robot.shoulder'") && stderr.contains("table.x"),
         "{stderr}"
     );
+}
+
+#[test]
+fn certify_off_gives_the_planners_own_cooperative_plan() {
+    let run = |certify: &str| {
+        let out = temp_dir(&format!("coop-certify-{certify}"));
+        let (code, stdout, stderr) = tandem(&[
+            "solve",
+            "scenarios/moon_ahmad_5_1.toml",
+            "--method",
+            "lpp-ra",
+            "--certify",
+            certify,
+            "--out",
+            out.to_str().unwrap(),
+            "--no-plots",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        json(&stdout)
+    };
+    let (off, on) = (run("off"), run("on"));
+    let c = &off["certification"];
+    assert_eq!(c["enabled"], false);
+    assert_eq!(c["rounds"], 0);
+    // LPP-RA's own plan exceeds a torque limit between its gridpoints; certified, it does not.
+    assert_eq!(off["check"]["ok"], false, "{}", off["check"]);
+    assert_eq!(on["check"]["ok"], true, "{}", on["check"]);
+    assert_eq!(
+        on["certification"]["uncertified_duration"], off["duration"],
+        "the same first plan"
+    );
+    assert_eq!(on["duration"], on["certification"]["duration"]);
 }
