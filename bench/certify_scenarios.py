@@ -78,7 +78,7 @@ def main():
     failed = 0
     for name in sorted(os.listdir(scen)):
         path = os.path.join(scen, name)
-        if not name.endswith(".toml"):
+        if not name.endswith(".toml") or name.startswith("."):
             continue
         text = open(path).read()
         k = kind(text)
