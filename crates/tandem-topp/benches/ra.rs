@@ -1,6 +1,6 @@
-//! RA on the fixture problems at N = 100, 1000, 10000 (row building + solve), and the solve
-//! alone, exact (the default) and greedy ([`RaSettings::exact`] off, toppra's answer: the cost
-//! of the planner without the refinement, in the same run). Run:
+//! RA on the fixture problems at N = 100, 1000, 10000 (row building + solve, the default
+//! settings), and the solve alone, greedy (the default, toppra's answer) and exact
+//! ([`RaSettings::exact`] on: the cost of the refinement, in the same run). Run:
 //! `cargo bench -p tandem-topp --bench ra`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
@@ -17,8 +17,8 @@ fn problems_dir() -> std::path::PathBuf {
 
 fn bench(c: &mut Criterion) {
     let settings = RaSettings::default();
-    let greedy = RaSettings {
-        exact: false,
+    let exact = RaSettings {
+        exact: true,
         ..RaSettings::default()
     };
     for name in ["a_panda_va", "b2_panda_vat_tight", "c_ur5_vt"] {
@@ -39,7 +39,7 @@ fn bench(c: &mut Criterion) {
                 })
             });
             let rows = GridRows::build(&loaded.problem, &grid).unwrap();
-            for (label, s) in [("solve", &settings), ("solve-greedy", &greedy)] {
+            for (label, s) in [("solve", &settings), ("solve-exact", &exact)] {
                 group.bench_with_input(BenchmarkId::new(label, n), &rows, |b, rows| {
                     b.iter(|| {
                         black_box(

@@ -111,9 +111,8 @@ fn certification_off_returns_the_planners_plan() {
     assert_eq!(a.x, b.x);
     let cert = c.certification.unwrap();
     assert!(!cert.enabled && !cert.certified && cert.rounds == 0);
-    // The planner's plan (RA's exact optimum) exceeds a torque limit between its gridpoints by
-    // about 5 % (RA's greedy profile, `RaSettings::exact` off, by about 22 %).
-    assert!(cert.violation > 0.03, "{}", cert.violation);
+    // The planner's plan exceeds a torque limit between its gridpoints by about 22 %.
+    assert!(cert.violation > 0.1, "{}", cert.violation);
     assert_eq!(cert.price_percent, 0.0);
 }
 

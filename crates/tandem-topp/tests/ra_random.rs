@@ -130,20 +130,30 @@ fn coarse_grids_never_stop_for_a_whole_stage() {
                 );
             }
             // On such coarse grids RA's greedy pass (toppra's too) may be slower than the
-            // discretized optimum; the exact refinement (the default) returns the optimum,
-            // which DP's profiles (feasible for the same problem) cannot beat beyond the
-            // transition test's tolerance.
+            // discretized optimum; the exact refinement (`RaSettings::exact`) returns the
+            // optimum, which DP's profiles (feasible for the same problem) cannot beat beyond
+            // the transition test's tolerance.
             let dp = solve_dp(&loaded.problem, &grid, &DpSettings::default()).unwrap();
             let t_dp = dp.outcome.profile().unwrap().duration();
+            let exact = RaSettings {
+                exact: true,
+                ..RaSettings::default()
+            };
+            let t_exact = solve_ra(&loaded.problem, &grid, &exact)
+                .unwrap()
+                .outcome
+                .profile()
+                .unwrap()
+                .duration();
             eprintln!(
-                "{name} N={n}: RA {:.6} s, DP {t_dp:.6} s ({:+.2} %)",
+                "{name} N={n}: RA {:.6} s, exact {t_exact:.6} s, DP {t_dp:.6} s ({:+.2} %)",
                 p.duration(),
                 100.0 * (p.duration() / t_dp - 1.0)
             );
+            assert!(t_exact <= p.duration(), "{name} N={n}: exact above greedy");
             assert!(
-                t_dp >= p.duration() * (1.0 - 1e-7),
-                "{name} N={n}: DP {t_dp} below RA {}",
-                p.duration()
+                t_dp >= t_exact * (1.0 - 1e-7),
+                "{name} N={n}: DP {t_dp} below exact RA {t_exact}"
             );
         }
     }

@@ -32,17 +32,21 @@ fn ra_matches_toppra_durations_and_profiles() {
             for (a, b) in grid.points().iter().zip(&reference.gridpoints) {
                 assert!((a - b).abs() < 1e-15);
             }
-            // toppra's answer is the greedy profile; the exact one (the default) is never
+            // toppra's answer is the greedy profile (the default); the exact one is never
             // slower and, where the greedy choice is not optimal, faster.
             let greedy = RaSettings {
                 exact: false,
+                ..RaSettings::default()
+            };
+            let exact_settings = RaSettings {
+                exact: true,
                 ..RaSettings::default()
             };
             let result = solve_ra(&loaded.problem, &grid, &greedy).unwrap();
             let Outcome::Solved(profile) = &result.outcome else {
                 panic!("{name} N={n}: {:?}", result.outcome);
             };
-            let exact = solve_ra(&loaded.problem, &grid, &RaSettings::default()).unwrap();
+            let exact = solve_ra(&loaded.problem, &grid, &exact_settings).unwrap();
             let t_exact = exact.outcome.profile().unwrap().duration();
             assert!(
                 t_exact <= profile.duration(),

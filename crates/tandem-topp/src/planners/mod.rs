@@ -3,8 +3,8 @@
 //! * [`ra`]: reachability analysis (TOPP-RA). Fast; its greedy forward pass is optimal when
 //!   starting a stage faster never lowers the best reachable next speed; where that fails
 //!   (coarse grids with collocated dynamics, a few stages of fine ones) an interior-point
-//!   refinement makes its profile the exact optimum of the discretized problem (switchable:
-//!   [`RaSettings::exact`]).
+//!   refinement makes its profile the exact optimum of the discretized problem (off by default
+//!   for its cost: [`RaSettings::exact`]).
 //! * [`ni`]: phase-plane numerical integration, in continuous `s`; exact for speed-dependent
 //!   limits.
 //! * [`mod@reach`]: the two passes of reachability, generic over how a stage's sets are computed

@@ -16,8 +16,8 @@
 //! `x_(i+1)` of opposite signs or one zero: the lattice property). With collocated rows this
 //! fails where `b / a > 1 / (2 Delta)`: on coarse grids often, on fine ones near the zeros of
 //! a row's `a` (b2_panda_vat_tight at N = 100: greedy 6.77866 s, optimum 6.67962 s, 1.5 %;
-//! at N = 1000: 1.0e-4; c_ur5_vt at N = 1000: 6.3e-4). With [`RaSettings::exact`] (the
-//! default) RA then returns the optimum, `min T(x) = sum_i 2 Delta_i / (sqrt(x_i) +
+//! at N = 1000: 1.0e-4; c_ur5_vt at N = 1000: 6.3e-4). With [`RaSettings::exact`] (off by
+//! default, for its cost below) RA then returns the optimum, `min T(x) = sum_i 2 Delta_i / (sqrt(x_i) +
 //! sqrt(x_(i+1)))` (convex) subject to exactly the stage rows above:
 //!
 //! 1. *Certificate.* Stage by stage the greedy values are shown to be the largest feasible
@@ -41,13 +41,16 @@
 //!    ([`Refinement::Kept`] says why).
 //!
 //! *Cost* (criterion medians, `cargo bench -p tandem-topp --bench ra -- /solve --warm-up-time 1
-//! --measurement-time 3`, exact over greedy in the same run, at N = 100, 1000, 10000):
+//! --measurement-time 3`, `solve-exact` over `solve` (greedy) in the same run, at N = 100, 1000,
+//! 10000):
 //! c_ur5_vt 20, 1.69, 1.37 (at N = 1000 and 10000 every window by the one-parameter method);
 //! a_panda_va 16, 12, 20 and b2_panda_vat_tight 13.5, 9.2, 12, where windows still go to the
 //! interior-point method (their optimum has several degrees of freedom near a singular
 //! point). The interior-point window starts as far back as the one-parameter method's last
 //! left chain reached, so each is solved once rather than grown by doubling (at N = 1000 that
-//! took the a_panda_va and b2 ratios from 30 and 22 to 12 and 9.2).
+//! took the a_panda_va and b2 ratios from 30 and 22 to 12 and 9.2). At that cost it is off by
+//! default: the default RA is the greedy pass, as fast as before; the exact optimum is one
+//! setting away, and certified planning (`crate::certify`) works with either.
 //!
 //! The profile's `u`, binding limits and switching points are those of the refined `x`. An
 //! interior-point method was chosen over an active-set or cutting-plane method because its
@@ -78,7 +81,8 @@ pub struct RaSettings {
     /// Whether the greedy profile is made the exact optimum of the discretized problem (see the
     /// module docs): certified optimal by a cheap test, or else replaced by the optimum of the
     /// interior-point method. `false` gives the greedy profile of TOPP-RA (toppra's answer).
-    /// Default `true`.
+    /// Default `false`: the exact optimum costs 9 to 20 times the greedy pass on two of the
+    /// three benchmark problems (module docs).
     pub exact: bool,
 }
 
@@ -87,7 +91,7 @@ impl Default for RaSettings {
         Self {
             lp: Lp2Settings::default(),
             recovery_tolerance: 1e-7,
-            exact: true,
+            exact: false,
         }
     }
 }
