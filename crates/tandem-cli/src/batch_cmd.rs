@@ -19,7 +19,7 @@ use tandem_scenario::Overrides;
   tandem batch studies/ --resume                        (after an interruption: plan the rest)
 
 A folder means every .toml and .json file in it (not in subfolders), except model files
-(with [[joint]] sections); a glob pattern is
+(with [[joint]] sections) and hidden files (names starting with '.'); a glob pattern is
 expanded by Tandem (quote it). Each scenario writes its results to its own output folder, or
 to <out>/<file name>/ with --out. Exit code 0 when every plan is found, 2 when some problem is
 infeasible, 1 when some file is bad, 3 on an internal error.
@@ -59,11 +59,15 @@ fn collect(inputs: &[String]) -> Result<Vec<PathBuf>, CliError> {
         if p.is_dir() {
             let rd = std::fs::read_dir(&p)
                 .map_err(|e| CliError::input(format!("{input}: cannot list: {e}")))?;
-            // Model files (`[[joint]]`) next to the scenarios that use them are not plans.
+            // Model files (`[[joint]]`) next to the scenarios that use them are not plans, and
+            // hidden files (an editor's, a script's temporary copy) are not the user's.
             let mut found: Vec<PathBuf> = rd
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| {
                     f.is_file()
+                        && !f
+                            .file_name()
+                            .is_some_and(|n| n.to_string_lossy().starts_with('.'))
                         && f.extension().is_some_and(|e| e == "toml" || e == "json")
                         && !std::fs::read_to_string(f)
                             .is_ok_and(|t| tandem_scenario::is_model_file(&t))

@@ -78,7 +78,7 @@ fn list(dir: &str, ext: &str) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(root().join(dir))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(ext))
+        .filter(|n| n.ends_with(ext) && !n.starts_with('.'))
         .map(|n| format!("{dir}/{n}"))
         .collect();
     v.sort();
