@@ -18,11 +18,11 @@
 //! grids).
 
 use crate::Real;
-use crate::check::{checker_limits, trajectory};
+use crate::check::{arm_joints, checker_limits, force_limits, trajectory};
 use crate::error::{CoopError, Result};
 use crate::plan::{CoopMethod, CoopPlan, PlanSettings, plan_with};
-use crate::rows::{LimitId, PointRows, build_rows};
-use crate::system::{CoopSystem, SystemPoint};
+use crate::rows::{LimitId, PointRows};
+use crate::system::CoopSystem;
 use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::Arc;
@@ -113,30 +113,9 @@ struct RowMap {
 
 impl RowMap {
     fn new(sys: &CoopSystem, shares: bool) -> Result<Self> {
-        let mut start = 0;
-        let arm_joints = sys
-            .arms
-            .iter()
-            .map(|a| {
-                let r = start..start + a.model.dof();
-                start = r.end;
-                r
-            })
-            .collect();
-        let mut ws = sys.workspace();
-        let mut pt = SystemPoint::new(sys);
-        let mut rows = PointRows::default();
-        sys.eval_point(0.0, false, &mut ws, &mut pt)?;
-        build_rows(sys, &pt, shares, &mut rows)?;
-        let force_ids = rows
-            .rows
-            .iter()
-            .map(|r| r.id)
-            .filter(|id| matches!(id, LimitId::Force { .. }))
-            .collect();
         Ok(Self {
-            arm_joints,
-            force_ids,
+            arm_joints: arm_joints(sys),
+            force_ids: force_limits(sys, shares)?,
         })
     }
 

@@ -40,7 +40,7 @@ pub fn joint_names(sys: &CoopSystem) -> Vec<String> {
 }
 
 /// Each arm's system joints.
-fn arm_joints(sys: &CoopSystem) -> Vec<Range<usize>> {
+pub(crate) fn arm_joints(sys: &CoopSystem) -> Vec<Range<usize>> {
     let mut start = 0;
     sys.arms
         .iter()
@@ -194,17 +194,30 @@ struct LoadWork {
     forces: Vec<BoundedValue>,
 }
 
+/// The internal-force limits of the system's rows, in row order (the rows of the checker's
+/// internal-force limit).
+pub(crate) fn force_limits(sys: &CoopSystem, shares: bool) -> Result<Vec<LimitId>> {
+    let mut ws = sys.workspace();
+    let mut pt = SystemPoint::new(sys);
+    let mut rows = PointRows::default();
+    sys.eval_point(0.0, false, &mut ws, &mut pt)?;
+    build_rows(sys, &pt, shares, &mut rows)?;
+    Ok(rows
+        .rows
+        .iter()
+        .map(|r| r.id)
+        .filter(|id| matches!(id, LimitId::Force { .. }))
+        .collect())
+}
+
 impl Loads {
     fn new(sys: &CoopSystem, shares: bool) -> Result<Self> {
-        let mut ws = sys.workspace();
-        let mut pt = SystemPoint::new(sys);
-        let mut rows = PointRows::default();
-        sys.eval_point(0.0, false, &mut ws, &mut pt)?;
-        build_rows(sys, &pt, shares, &mut rows)?;
-        let force_rows = rows
-            .rows
-            .iter()
-            .filter_map(|r| match r.id {
+        let ws = sys.workspace();
+        let pt = SystemPoint::new(sys);
+        let rows = PointRows::default();
+        let force_rows = force_limits(sys, shares)?
+            .into_iter()
+            .filter_map(|id| match id {
                 LimitId::Force { arm, component } => {
                     Some((arm, format!("{}.{}", sys.arms[arm].name, component.name())))
                 }

@@ -63,36 +63,17 @@ fn bench(c: &mut Criterion) {
             );
             let cert = on.certification.unwrap();
             assert!(cert.certified, "{name} {}: {cert:?}", method.name());
-            g.bench_with_input(
-                BenchmarkId::new(format!("{}/plan+check", method.name()), n),
-                &n,
-                |b, _| {
+            for (label, settings) in [
+                ("plan+check", CertifySettings::off()),
+                ("certified", CertifySettings::default()),
+            ] {
+                let id = BenchmarkId::new(format!("{}/{label}", method.name()), n);
+                g.bench_with_input(id, &settings, |b, settings| {
                     b.iter(|| {
-                        black_box(plan_and_certify(
-                            &problem,
-                            &grid,
-                            method,
-                            &limits,
-                            &CertifySettings::off(),
-                        ))
+                        black_box(plan_and_certify(&problem, &grid, method, &limits, settings))
                     })
-                },
-            );
-            g.bench_with_input(
-                BenchmarkId::new(format!("{}/certified", method.name()), n),
-                &n,
-                |b, _| {
-                    b.iter(|| {
-                        black_box(plan_and_certify(
-                            &problem,
-                            &grid,
-                            method,
-                            &limits,
-                            &CertifySettings::default(),
-                        ))
-                    })
-                },
-            );
+                });
+            }
         }
         g.finish();
     }
