@@ -251,11 +251,43 @@ impl Limits {
     /// `limits.acceleration[0] (panda_joint1)`); vectors whose length is not the dof, NaN,
     /// `lower > upper`; an unknown frame or a non-positive Cartesian speed.
     pub fn constraints(&self, model: &Arc<Model>) -> Result<Vec<Arc<dyn Constraint>>> {
-        let names = model.joint_names();
+        self.constraints_for(JointsOf::Model(model))
+    }
+
+    /// The constraints without a robot model, for a path of `dof` joints (named `joint_1`
+    /// ... `joint_dof` in messages): per-joint velocity and acceleration limits and extra
+    /// constraints only, as toppra plans a kinematic problem.
+    ///
+    /// Errors: as [`Limits::constraints`], and a limit that needs a model (from the model,
+    /// torque, Cartesian speed), named.
+    pub fn kinematic_constraints(&self, dof: usize) -> Result<Vec<Arc<dyn Constraint>>> {
+        self.constraints_for(JointsOf::Path(dof))
+    }
+
+    fn constraints_for(&self, joints: JointsOf<'_>) -> Result<Vec<Arc<dyn Constraint>>> {
+        let (names, dof) = match joints {
+            JointsOf::Model(m) => (m.joint_names(), m.dof()),
+            JointsOf::Path(dof) => ((1..=dof).map(|j| format!("joint_{j}")).collect(), dof),
+        };
+        let model = match joints {
+            JointsOf::Model(m) => Some(m),
+            JointsOf::Path(_) => None,
+        };
+        // A limit that only a model can give, refused by name when there is none.
+        let needs_model = |what: &str| -> Result<&Arc<Model>> {
+            model.ok_or_else(|| {
+                ToppError::Unsupported(format!(
+                    "limits.{what}: needs a robot model (plan with a robot, or give per-joint \
+                     velocity and acceleration limits only)"
+                ))
+                .into()
+            })
+        };
         let mut out: Vec<Arc<dyn Constraint>> = Vec::new();
         match &self.velocity {
             Bound::Unlimited => {}
             Bound::FromModel => {
+                let model = needs_model("velocity (from the model)")?;
                 let c = JointVelocity::from_model(model);
                 all_finite("velocity", model, c.bounds().1)?;
                 out.push(Arc::new(c));
@@ -270,6 +302,7 @@ impl Limits {
         match &self.acceleration {
             Bound::Unlimited => {}
             Bound::FromModel => {
+                let model = needs_model("acceleration (from the model)")?;
                 let c = JointAcceleration::from_model(model, d);
                 all_finite("acceleration", model, c.bounds().1)?;
                 out.push(Arc::new(c));
@@ -285,18 +318,20 @@ impl Limits {
         match &self.torque {
             Bound::Unlimited => {}
             Bound::FromModel => {
+                let model = needs_model("torque")?;
                 let c = JointTorque::from_model(model.clone(), o);
                 all_finite("torque", model, c.bounds().1)?;
                 out.push(Arc::new(c));
             }
             Bound::PerJoint { lower, upper } => out.push(Arc::new(JointTorque::new(
-                model.clone(),
+                needs_model("torque")?.clone(),
                 lower.clone(),
                 upper.clone(),
                 o,
             ))),
         }
         for c in &self.cartesian_speed {
+            let model = needs_model("cartesian_speed")?;
             let frame = model.frame_id(&c.frame)?;
             out.push(Arc::new(CartesianSpeed::new(
                 model.clone(),
@@ -314,10 +349,17 @@ impl Limits {
             .into());
         }
         for c in &out {
-            c.check(model.dof())?;
+            c.check(dof)?;
         }
         Ok(out)
     }
+}
+
+/// Whose joints the limits are on: a model's, or a path's without a model.
+#[derive(Clone, Copy)]
+enum JointsOf<'a> {
+    Model(&'a Arc<Model>),
+    Path(usize),
 }
 
 /// `Err` naming the first joint whose model limit of `kind` is missing (infinite).

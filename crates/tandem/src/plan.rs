@@ -61,7 +61,8 @@ pub fn plan<P: Path + Clone + 'static>(
 /// laws and viscous friction ([`crate::TorqueOptions`]) need [`Method::Dp`] or [`Method::Ni`].
 #[derive(Clone)]
 pub struct Planner {
-    model: Arc<Model>,
+    /// None: a kinematic problem (velocity and acceleration limits per joint).
+    model: Option<Arc<Model>>,
     path: Arc<dyn Path>,
     limits: Limits,
     method: Method,
@@ -76,8 +77,21 @@ pub struct Planner {
 impl Planner {
     /// Plans `model` along `path` (joint space, length dof) under `limits`.
     pub fn new(model: &Arc<Model>, path: Arc<dyn Path>, limits: &Limits) -> Self {
+        Self::with_model(Some(model.clone()), path, limits)
+    }
+
+    /// Plans along `path` without a robot model: a kinematic problem, as toppra plans one
+    /// with joint velocity and acceleration constraints only. `limits` must be per-joint
+    /// velocity and acceleration limits (and extra constraints): a limit that needs a model
+    /// is an error naming it ([`Limits::kinematic_constraints`]). The trajectory has no
+    /// torques.
+    pub fn kinematic(path: Arc<dyn Path>, limits: &Limits) -> Self {
+        Self::with_model(None, path, limits)
+    }
+
+    fn with_model(model: Option<Arc<Model>>, path: Arc<dyn Path>, limits: &Limits) -> Self {
         Self {
-            model: model.clone(),
+            model,
             path,
             limits: limits.clone(),
             method: Method::Ra,
@@ -148,10 +162,15 @@ impl Planner {
     /// The problem this planner solves: the path, the model, the constraints of the limits
     /// and the boundary speeds, validated.
     pub fn problem(&self) -> Result<Problem> {
-        let mut problem = Problem::new(self.path.clone())
-            .with_model(self.model.clone())
-            .with_boundary(self.sd_start, self.sd_end);
-        for c in self.limits.constraints(&self.model)? {
+        let mut problem = Problem::new(self.path.clone()).with_boundary(self.sd_start, self.sd_end);
+        let constraints = match &self.model {
+            Some(model) => {
+                problem = problem.with_model(model.clone());
+                self.limits.constraints(model)?
+            }
+            None => self.limits.kinematic_constraints(self.path.dof())?,
+        };
+        for c in constraints {
             problem = problem.with_constraint(c);
         }
         problem.validate()?;
@@ -179,6 +198,22 @@ impl Planner {
             parameterization: self.parameterization,
             friction: self.limits.torque_options.friction,
         };
+        if !self.certify.enabled {
+            // The planner's own plan, unchecked: `Plan::check` measures it when asked.
+            let trajectory = match &solution.outcome {
+                Outcome::Solved(profile) => Some(Trajectory::new(&problem, profile, &options)?),
+                Outcome::Infeasible(_) => None,
+            };
+            return Ok(Plan {
+                problem,
+                grid,
+                method: self.method,
+                outcome: solution.outcome,
+                dp: solution.dp,
+                trajectory,
+                certification: None,
+            });
+        }
         let certified = crate::certify::certify(
             &problem,
             &grid,
@@ -275,7 +310,8 @@ impl Plan {
 
     /// What certification did ([`Planner::certify`]): whether every limit holds between the
     /// gridpoints too, the repair rounds, the planner's own duration and the price in time.
-    /// None when infeasible.
+    /// None when infeasible, and when certification is off ([`CertifySettings::off`]: the
+    /// plan is the planner's own, unchecked; [`Plan::check`] measures it).
     pub fn certification(&self) -> Option<&Certification> {
         self.certification.as_ref()
     }

@@ -90,8 +90,8 @@ fn plan_is_the_pipeline_by_hand() {
     assert!(plan.dp_figures().is_none() && plan.infeasibility().is_none());
     let (a, b) = (plan.sample(0.01).unwrap(), traj.sample(0.01).unwrap());
     assert_eq!(a, b);
-    let off = plan.certification().unwrap();
-    assert!(!off.enabled && off.rounds == 0);
+    // Off: the planner's own plan, not checked (no certification to report).
+    assert!(plan.certification().is_none());
 
     // Certified (the default): the same followed by certification, the checker's defaults.
     let certified = tandem::certify::certify(
@@ -448,4 +448,65 @@ fn bad_plans_are_errors_not_panics() {
     assert!(e.to_string().contains("NI or DP"), "{e}");
     let dp = tandem::plan(&law, &path, &limits, Method::Dp, 50).unwrap();
     assert!(dp.is_solved() && dp.check().unwrap().ok_at_gridpoints == Some(true));
+}
+
+#[test]
+fn a_kinematic_plan_is_the_plan_with_a_model_under_the_same_limits() {
+    let model = panda();
+    let path = Arc::new(quickstart_path());
+    let velocity: Vec<Real> = (0..7).map(|j| model.joint(j).limits.velocity).collect();
+    let limits = Limits::new()
+        .velocity_symmetric(velocity)
+        .acceleration_symmetric(FRANKA_ACCELERATION);
+    for method in [Method::Ra, Method::Ni] {
+        let with_model = Planner::new(&model, path.clone(), &limits)
+            .method(method)
+            .stages(300)
+            .plan()
+            .unwrap();
+        let kinematic = Planner::kinematic(path.clone(), &limits)
+            .method(method)
+            .stages(300)
+            .plan()
+            .unwrap();
+        assert!(kinematic.is_solved() && with_model.is_solved());
+        assert_eq!(kinematic.duration(), with_model.duration(), "{method:?}");
+        assert_eq!(
+            kinematic.profile().unwrap().x,
+            with_model.profile().unwrap().x
+        );
+        let report = kinematic.check().unwrap();
+        assert!(report.ok, "{}", report.summary());
+        let samples = kinematic.sample(0.01).unwrap();
+        assert!(samples.tau.is_empty(), "no model, no torques");
+    }
+}
+
+#[test]
+fn a_kinematic_plan_refuses_limits_that_need_a_model() {
+    let path = Arc::new(quickstart_path());
+    for (limits, named) in [
+        (Limits::new().velocity_from_model(), "limits.velocity"),
+        (Limits::new().torque_symmetric([87.0; 7]), "limits.torque"),
+        (
+            Limits::new()
+                .velocity_symmetric([1.0; 7])
+                .cartesian_speed("panda_hand", 1.0),
+            "limits.cartesian_speed",
+        ),
+    ] {
+        let err = Planner::kinematic(path.clone(), &limits)
+            .plan()
+            .unwrap_err();
+        let message = err.to_string();
+        assert!(
+            message.contains(named) && message.contains("needs a robot model"),
+            "{message}"
+        );
+    }
+    // Wrong lengths are named as with a model.
+    let err = Planner::kinematic(path, &Limits::new().velocity_symmetric([1.0; 6]))
+        .plan()
+        .unwrap_err();
+    assert!(err.to_string().contains("velocity"), "{err}");
 }
