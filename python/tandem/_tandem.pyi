@@ -1,0 +1,113 @@
+"""Type stubs of the extension module (python/src): what editors complete and check."""
+
+import os
+from typing import Any, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+PathLike = Union[str, "os.PathLike[str]"]
+
+__version__: str
+
+class InputError(ValueError):
+    """Bad input; the message names the file, argument, joint or field and the value."""
+
+class Robot:
+    """A robot model with its dynamics; vectors over joints have length ``dof``."""
+
+    @staticmethod
+    def from_urdf(path: PathLike) -> "Robot":
+        """Reads a URDF file (``.urdf`` or ``.xml``)."""
+    @staticmethod
+    def from_toml(path: PathLike) -> "Robot":
+        """Reads a Tandem model file (``.toml``)."""
+    @staticmethod
+    def from_file(path: PathLike) -> "Robot":
+        """Reads a URDF or a Tandem model file, by its extension."""
+    @staticmethod
+    def from_string(text: str, format: str) -> "Robot":
+        """Parses a model's text; ``format`` is ``"urdf"`` or ``"toml"``."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def frame_names(self) -> list[str]: ...
+    @property
+    def limits(self) -> dict[str, np.ndarray]:
+        """``lower``, ``upper``, ``velocity``, ``acceleration``, ``effort`` (length dof; inf
+        where none)."""
+    def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
+        """Inverse dynamics torques (length dof; N m or N)."""
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """``M(q)``, dof x dof."""
+    def gravity(self, q: ArrayLike) -> np.ndarray:
+        """Gravity torques ``g(q)`` (length dof)."""
+    def jacobian(self, q: ArrayLike, frame: str) -> np.ndarray:
+        """6 x dof, world-aligned at the frame origin: linear rows (m/s) first."""
+
+class SplinePath:
+    """A not-a-knot cubic spline through waypoints (toppra's ``SplineInterpolator``)."""
+
+    def __init__(self, waypoints: ArrayLike, knots: Optional[ArrayLike] = None) -> None: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def domain(self) -> Tuple[float, float]: ...
+    @property
+    def knots(self) -> list[float]: ...
+    def __call__(self, s: Union[float, ArrayLike]) -> np.ndarray:
+        """``q(s)``: length dof for a number, len(s) x dof for an array."""
+    def d(self, s: Union[float, ArrayLike]) -> np.ndarray:
+        """``q'(s)``."""
+    def dd(self, s: Union[float, ArrayLike]) -> np.ndarray:
+        """``q''(s)``."""
+
+class PlanHandle:
+    """A planned motion in Rust (``tandem.Result`` wraps it)."""
+
+    def summary(self) -> dict[str, Any]: ...
+    def check(self) -> Optional[dict[str, Any]]: ...
+    def sample(self, dt: Optional[float] = None) -> dict[str, np.ndarray]: ...
+    def at(self, t: ArrayLike) -> dict[str, np.ndarray]: ...
+    def write_csv(self, path: PathLike, dt: Optional[float] = None) -> None: ...
+
+class ScenarioHandle:
+    """A scenario or benchmark problem file, read and built."""
+
+    @property
+    def file(self) -> str: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    def plan(
+        self,
+        method: Optional[str] = None,
+        gridpoints: Optional[int] = None,
+        certify: Optional[bool] = None,
+    ) -> "ScenarioPlanHandle": ...
+
+class ScenarioPlanHandle(PlanHandle):
+    """A scenario's plan in Rust, as ``tandem solve`` finds it."""
+
+def plan_path(
+    robot: Optional[Robot],
+    path: SplinePath,
+    *,
+    velocity: Any = None,
+    acceleration: Any = None,
+    torque: Any = None,
+    method: str = "ra",
+    gridpoints: Optional[int] = None,
+    grid: Optional[Sequence[float]] = None,
+    certify: bool = True,
+    sd_start: float = 0.0,
+    sd_end: float = 0.0,
+    acceleration_discretization: str = "interpolation",
+) -> PlanHandle: ...
+def load_scenario(path: PathLike) -> ScenarioHandle: ...
