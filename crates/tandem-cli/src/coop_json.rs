@@ -7,35 +7,11 @@ use tandem_coop::{
     CoopPlan, CoopReport, CoopSystem, GridpointCheck, LimitId, ReportSettings, report,
 };
 use tandem_model::Real;
-use tandem_topp::checker::{CheckReport, CheckSettings};
+use tandem_topp::checker::CheckReport;
 use tandem_topp::{Binding, Outcome, SwitchKind};
 
-/// Timing of repeated solves (ms): rows plus solve (median, minimum, repeats, as for a single
-/// arm), and the two parts' medians.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-pub struct Timing {
-    /// Rows plus solve.
-    #[serde(flatten)]
-    pub total: tandem_scenario::plan::Timing,
-    /// Median of the row building (dynamics on the grid) alone; 0 for NI.
-    pub rows_ms_median: Real,
-    /// Median of the planner alone.
-    pub planner_ms_median: Real,
-}
-
-impl Timing {
-    /// From the plans of repeated solves.
-    pub fn from_plans(plans: &[&CoopPlan]) -> Self {
-        let seconds = |f: fn(&CoopPlan) -> Real| -> tandem_scenario::plan::Timing {
-            tandem_scenario::plan::Timing::from_seconds(plans.iter().map(|p| f(p)).collect())
-        };
-        Self {
-            total: seconds(|p| p.rows_seconds + p.solve_seconds),
-            rows_ms_median: seconds(|p| p.rows_seconds).solve_ms_median,
-            planner_ms_median: seconds(|p| p.solve_seconds).solve_ms_median,
-        }
-    }
-}
+/// Timing of repeated solves (ms), as tandem-scenario measures them.
+pub use tandem_scenario::solve::CoopTiming as Timing;
 
 #[derive(Serialize)]
 struct SolvedJson<'a> {
@@ -69,24 +45,15 @@ struct CheckJson<'a> {
     gridpoint_forces: GridpointCheck,
 }
 
-/// How densely a cooperative plan is checked between its gridpoints: every checked state
-/// solves a force distribution, so fewer samples than for one arm. `tolerance`: the checker's
-/// (fraction of a limit; None: its default).
-pub fn check_settings(tolerance: Option<f64>) -> CheckSettings {
-    let default = CheckSettings::default();
-    CheckSettings {
-        min_samples: 2000,
-        samples_per_stage: 2,
-        tolerance: tolerance.unwrap_or(default.tolerance),
-        ..default
-    }
-}
-
 /// The trajectory check of a plan (None when infeasible).
 pub fn check_plan(sys: &CoopSystem, plan: &CoopPlan) -> Result<Option<CheckReport>, CliError> {
-    tandem_coop::check::check_plan(sys, plan, &check_settings(None))
-        .map(|c| c.map(|(_, r)| r))
-        .map_err(|e| CliError::internal(format!("checking the plan: {e}")))
+    tandem_coop::check::check_plan(
+        sys,
+        plan,
+        &tandem_scenario::solve::coop_check_settings(None),
+    )
+    .map(|c| c.map(|(_, r)| r))
+    .map_err(|e| CliError::internal(format!("checking the plan: {e}")))
 }
 
 /// Names of what binds on each stage of a plan.

@@ -127,6 +127,9 @@ impl std::error::Error for CliError {}
 /// A scenario that does not read or build is bad input.
 impl From<tandem_scenario::ScenarioError> for CliError {
     fn from(e: tandem_scenario::ScenarioError) -> Self {
-        CliError::input(e.to_string())
+        match e {
+            tandem_scenario::ScenarioError::Internal(m) => CliError::internal(m),
+            e => CliError::input(e.to_string()),
+        }
     }
 }

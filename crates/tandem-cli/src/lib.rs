@@ -8,9 +8,10 @@
 //! (`{"status": "error", "message": ...}` on errors).
 //!
 //! The pipeline: tandem-scenario reads the file and builds the system, its planning problem
-//! and settings (`tandem_scenario::Scenario`) and runs a single arm's planners
-//! (`tandem_scenario::plan`); here `solve` (trajectory, tandem-topp's checker, `plots`,
-//! summary; `solve_coop`, `solve_table` and `coop_json` for the other kinds of system) ->
+//! and settings (`tandem_scenario::Scenario`) and plans it, certified and checked
+//! (`tandem_scenario::solve`, the numbers a library user gets too); here `solve` (a single
+//! arm's compared planners, result files, `plots`, summary; `solve_coop`, `solve_table` and
+//! `coop_json` for the other kinds of system) ->
 //! `results` (the result files, written atomically, and when they are complete). Commands:
 //! `solve_cmd`, `check_cmd`, `dynamics_cmd`, `bench_cmd`, `batch_cmd`.
 //!

@@ -1,5 +1,5 @@
-//! Solving a single-arm scenario: plan, sample the trajectory, check it, write the results,
-//! summarize.
+//! Solving a single-arm scenario: the plan certified and checked by tandem-scenario
+//! ([`ArmScenario::solve`]), the compared planners, the results written, the summary.
 //!
 //! The result of every scenario is a [`Solved`]: the JSON object `--json` prints (`status`,
 //! `method`, `duration`, `gridpoints`, `sd_sq`, `switch_points`, `timing`, `check`, plus the
@@ -13,25 +13,16 @@ use serde::Serialize;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 use tandem_scenario::arm::{ArmScenario, Bounds, DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm};
 use tandem_scenario::plan::{PlanRun, run_planner};
-use tandem_topp::certify::{Certification, Certified, CertifySettings, certify};
-use tandem_topp::checker::{CheckReport, CheckSettings, LimitKind};
-use tandem_topp::planners::{PlannerSettings, solve};
-use tandem_topp::trajectory::{Trajectory, TrajectoryOptions, TrajectorySamples};
-use tandem_topp::{Grid, Outcome, Profile};
+use tandem_scenario::solve::{CertifiedArm, PlanOptions, check_samples};
+use tandem_topp::certify::Certification;
+use tandem_topp::checker::{CheckReport, LimitKind};
+use tandem_topp::trajectory::{Trajectory, TrajectorySamples};
+use tandem_topp::{Outcome, Profile};
 
 /// Most points of the maximum velocity curve computed for plots and `profile.json`.
 pub const MVC_POINTS: usize = 1500;
-/// Fewest samples of the dense time sampling the trajectory is checked on (between its
-/// gridpoints; the checker adds every gridpoint state).
-pub const MIN_CHECK_SAMPLES: usize = 20_000;
-/// Samples per stage of the dense check sampling.
-pub const CHECK_SAMPLES_PER_STAGE: usize = 20;
-/// Most samples of the dense check sampling.
-pub const MAX_CHECK_SAMPLES: usize = 400_000;
-
 /// How to solve.
 #[derive(Clone, Debug, Default)]
 pub struct SolveOptions {
@@ -185,66 +176,6 @@ pub(crate) fn certification_line(c: &Certification) -> String {
         (Some(why), false) => format!("no: {why}; {what}"),
         (None, false) => format!("no: {what}"),
     }
-}
-
-/// Samples of the dense check (and of the energy figures) of a plan on `stages` stages.
-fn check_samples(stages: usize) -> usize {
-    (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES)
-}
-
-/// The checker's settings for a plan on `stages` stages: at the gridpoints and on a dense
-/// uniform time sampling between them.
-fn check_settings(stages: usize, tolerance: Option<f64>) -> CheckSettings {
-    let default = CheckSettings::default();
-    CheckSettings {
-        min_samples: check_samples(stages),
-        samples_per_stage: CHECK_SAMPLES_PER_STAGE,
-        tolerance: tolerance.unwrap_or(default.tolerance),
-        ..default
-    }
-}
-
-/// The main planner's plan, certified when the scenario asks for it (tandem-topp's
-/// [`certify`]): its outcome, trajectory, dense check and what the repair did.
-fn certified_plan(
-    study: &ArmScenario,
-    grid: &Grid,
-    main: &PlanRun,
-    tolerance: Option<f64>,
-) -> Result<(Certified, f64), CliError> {
-    let arm = &study.arm;
-    let start = Instant::now();
-    let limits = arm
-        .limits
-        .checker_limits(&arm.model, &arm.problem)
-        .map_err(|e| CliError::internal(format!("checker limits: {e}")))?;
-    let options = TrajectoryOptions {
-        parameterization: study.output.parameterization,
-        friction: arm.limits.friction,
-    };
-    let settings = if study.planner.certify {
-        CertifySettings::default()
-    } else {
-        CertifySettings::off()
-    };
-    let planner = PlannerSettings {
-        dp: study.planner.dp.clone(),
-        ..PlannerSettings::default()
-    };
-    let method = main.method;
-    let certified = certify(
-        &arm.problem,
-        grid,
-        method,
-        &limits,
-        &check_settings(grid.stages(), tolerance),
-        &options,
-        &settings,
-        main.outcome.clone(),
-        |problem, grid| Ok(solve(problem, grid, method, &planner)?.outcome),
-    )
-    .map_err(|e| CliError::internal(format!("certifying the plan: {e}")))?;
-    Ok((certified, start.elapsed().as_secs_f64() * 1e3))
 }
 
 fn fmt_time(t: f64) -> String {
@@ -588,7 +519,6 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         return Ok(done);
     }
     let problem = &arm.problem;
-    let grid = study.planner.grid.build(problem.path.as_ref())?;
     let spinner = crate::progress::spinner(
         opts.progress,
         &format!(
@@ -597,13 +527,19 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
             study.planner.method.name()
         ),
     );
-    let main = run_planner(
-        problem,
-        &grid,
-        study.planner.method,
-        &study.planner.dp,
-        opts.repeats,
-    )?;
+    // The main planner's plan, certified and checked; from here on its outcome is the
+    // certified one.
+    let CertifiedArm {
+        grid,
+        run: main,
+        trajectory,
+        report: checked,
+        certification,
+        certify_ms,
+    } = study.solve(&PlanOptions {
+        repeats: opts.repeats,
+        check_tolerance: opts.check_tolerance,
+    })?;
     let mut others = Vec::new();
     for &m in &study.planner.compare {
         spinner.set_message(format!("planning {} with {}", study.name, m.name()));
@@ -630,9 +566,6 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
     };
     let mut files: Vec<PathBuf> = Vec::new();
     let phase_title = |extra: &str| format!("{}: phase plane{extra}", study.name);
-    let (certified, certify_ms) = certified_plan(study, &grid, &main, opts.check_tolerance)?;
-    let mut main = main;
-    main.outcome = certified.outcome.clone();
     let mut all_runs: Vec<&PlanRun> = vec![&main];
     all_runs.extend(others.iter());
     let profile = match &main.outcome {
@@ -714,7 +647,7 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         }
         Outcome::Solved(p) => p,
     };
-    let (Some(traj), Some(report)) = (&certified.trajectory, certified.report.clone()) else {
+    let (Some(traj), Some(report)) = (&trajectory, checked) else {
         return Err(CliError::internal("a solved plan without its trajectory"));
     };
     let en = energy(traj, check_samples(grid.stages()))?;
@@ -766,14 +699,14 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         "binding_shares": shares.iter().map(|(k, f)| json!({"limit": k, "fraction_of_stages": f})).collect::<Vec<_>>(),
         "timing": main.timing,
         "dp": main.dp,
-        "certification": certification_json(certified.certification.as_ref(), certify_ms),
+        "certification": certification_json(certification.as_ref(), certify_ms),
         "check": report,
         "compare": compare_json(arm, &others, duration),
     });
     // The planner's profile must pass the checker where the planner imposed the limits (the
     // gridpoints); one that does not is no plan, whatever the planner said: exit 2, with the
     // files kept for inspection.
-    let rejection = gridpoint_failure(&report);
+    let rejection = tandem_scenario::solve::gridpoint_failure(&report);
     if let Some(m) = &rejection {
         mark_rejected(&mut value, m);
     }
@@ -819,7 +752,7 @@ pub fn solve_single_arm(study: &ArmScenario, opts: &SolveOptions) -> Result<Solv
         &shares,
         folder,
         &files,
-        certified.certification.as_ref(),
+        certification.as_ref(),
     );
     let (status, message) = match rejection {
         None => (Status::Optimal, String::new()),
@@ -864,48 +797,6 @@ pub fn mark_rejected(value: &mut Value, message: &str) {
         obj.insert("cause".into(), json!("plan_fails_check"));
         obj.insert("message".into(), json!(message));
     }
-}
-
-/// The checker's finding when the plan exceeds a limit at the gridpoints, where the planners
-/// impose them (between gridpoints a grid planner's plan may exceed them slightly; the summary
-/// says by how much).
-pub fn gridpoint_failure(report: &CheckReport) -> Option<String> {
-    if report.ok || report.ok_at_gridpoints == Some(true) {
-        return None;
-    }
-    let at_grid = report.at_gridpoints.as_ref().map_or_else(
-        || report.max_violation.max_planned(),
-        |f| f.max_violation.max_planned(),
-    );
-    let worst = report
-        .worst_at_gridpoints_planned()
-        .and_then(|l| l.at_gridpoints.map(|e| (l, e)))
-        .map(|(l, e)| match e.s {
-            Some(s) => format!(" (worst: {}[{}] at s = {s:.6})", l.constraint, l.label),
-            None => format!(
-                " (worst: {}[{}] at t = {:.4} s)",
-                l.constraint, l.label, e.t
-            ),
-        })
-        .unwrap_or_default();
-    let ends = match &report.boundary {
-        Some(b) if !b.ok => {
-            let e = if b.start.deviation >= b.end.deviation {
-                &b.start
-            } else {
-                &b.end
-            };
-            format!(
-                "; it does not start or end at the boundary's speeds ({} moves at {:.6} instead of {:.6} at t = {:.4} s)",
-                e.label, e.value, e.expected, e.t
-            )
-        }
-        _ => String::new(),
-    };
-    Some(format!(
-        "the planner's profile exceeds the limits at its gridpoints by up to {}{worst}{ends}: the checker rejects it, so there is no valid plan; the limits may allow almost no motion (a tiny bound), or the grid is too coarse",
-        pct(at_grid)
-    ))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -6,18 +6,19 @@
 //! `gridpoints.csv` (joint states, torques, wrenches and load shares at the gridpoints),
 //! `figures.json` (the data of the paper's figures) and the plots to the output folder.
 
-use crate::coop_json::{Timing, solve_json};
+use crate::coop_json::solve_json;
 use crate::exit::CliError;
 use crate::solve::{
     SolveOptions, Solved, Status, profile_json, verdict_line, write_trajectory_csv,
 };
 use std::fmt::Write as _;
-use tandem_coop::{CoopPlan, ReportSettings, figure_data, report};
+use tandem_coop::figure_data;
 use tandem_scenario::coop::CoopScenario;
+use tandem_scenario::solve::PlanOptions;
 
 /// Plans a cooperative scenario.
 pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, CliError> {
-    let (sys, method, settings) = (&scenario.system, scenario.method, &scenario.settings);
+    let (sys, method) = (&scenario.system, scenario.method);
     let name = &scenario.name;
     let Some(folder) = scenario.output.folder.clone() else {
         return Err(CliError::internal(
@@ -31,84 +32,32 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         opts.progress,
         &format!("planning {name} with {}", method.name()),
     );
-    let plans: Vec<CoopPlan> = (0..opts.repeats.max(1))
-        .map(|_| scenario.plan())
-        .collect::<Result<_, _>>()?;
-    spinner.finish_and_clear();
-    let timing = Timing::from_plans(&plans.iter().collect::<Vec<_>>());
-    let own = plans
-        .last()
-        .ok_or_else(|| CliError::internal("no plan was run"))?;
     // Certified (or, off, the planner's own plan checked): the plan reported from here on.
-    let start = std::time::Instant::now();
-    let certified = tandem_coop::certify::certify(
-        sys,
-        method,
-        settings,
-        &crate::coop_json::check_settings(opts.check_tolerance),
-        &if scenario.certify {
-            tandem_topp::certify::CertifySettings::default()
-        } else {
-            tandem_topp::certify::CertifySettings::off()
-        },
-        own.clone(),
-    )
-    .map_err(|e| CliError::internal(format!("certifying the plan: {e}")))?;
-    let certify_ms = start.elapsed().as_secs_f64() * 1e3;
+    let solved = scenario.solve(&PlanOptions {
+        repeats: opts.repeats,
+        check_tolerance: opts.check_tolerance,
+    })?;
+    spinner.finish_and_clear();
+    let (certified, timing) = (&solved.certified, solved.timing);
     let last = &certified.plan;
-    let report_settings = ReportSettings::default();
-    let rep = last
-        .profile()
-        .map(|_| report(sys, last, &report_settings))
-        .transpose()
-        .map_err(|e| CliError::internal(format!("checking the plan: {e}")))?;
-    let checked = certified.trajectory.clone().zip(certified.report.clone());
-    let mut value = solve_json(
-        name,
-        sys,
-        last,
-        (rep.as_ref(), checked.as_ref().map(|c| &c.1)),
-        timing,
-    )?;
+    let rep = solved.at_gridpoints.as_ref();
+    let checked = certified.trajectory.as_ref().zip(certified.report.as_ref());
+    let mut value = solve_json(name, sys, last, (rep, checked.map(|c| c.1)), timing)?;
     value["certification"] =
-        crate::solve::certification_json(certified.certification.as_ref(), certify_ms);
-    // A plan that exceeds a limit at its gridpoints (beyond the checker's tolerance) is no
-    // plan, whatever the planner said (exit 2; the files are written for inspection). The
-    // object equation residual is reported, not judged here: it measures how well the arms'
-    // joint splines follow the object path, which a coarse grid makes worse, not a limit.
-    let tolerance = report_settings.violation_tolerance;
-    let check_failure = rep
-        .as_ref()
-        .map(|r| &r.check)
-        .filter(|c| {
-            [
-                c.torque_violation,
-                c.force_limit_violation,
-                c.speed_violation,
-                c.acceleration_violation,
-            ]
-            .iter()
-            .any(|v| *v > tolerance || v.is_nan())
-        })
-        .map(|c| {
-            format!(
-                "the planner's plan exceeds the limits at its gridpoints (relative violations: torque {:.3e}, internal force {:.3e}, speed {:.3e}, acceleration {:.3e}; tolerance {tolerance:.0e}): the checker rejects it, so there is no valid plan; the limits may allow almost no motion, or the grid is too coarse",
-                c.torque_violation,
-                c.force_limit_violation,
-                c.speed_violation,
-                c.acceleration_violation,
-            )
-        });
+        crate::solve::certification_json(certified.certification.as_ref(), solved.certify_ms);
+    // A plan that exceeds a limit at its gridpoints is no plan, whatever the planner said
+    // (exit 2; the files are written for inspection).
+    let check_failure = solved.rejection();
     if let Some(m) = &check_failure {
         crate::solve::mark_rejected(&mut value, m);
     }
     crate::results::prepare_folder(&folder)?;
     let mut files = Vec::new();
     let mut plot_count = 0;
-    if let Some(rep) = &rep {
+    if let Some(rep) = rep {
         let fig = figure_data(&format!("{name} ({})", method.name()), sys, last, rep)
             .map_err(|e| CliError::internal(e.to_string()))?;
-        if let Some((traj, _)) = &checked {
+        if let Some((traj, _)) = checked {
             files.push(write_trajectory_csv(&folder, traj, scenario.output.dt)?.0);
         }
         if let Some(p) = last.profile() {
@@ -140,7 +89,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
             "{}: {} planned on {} stages: {} arms ({}) carrying an object",
             name,
             method.name(),
-            settings.stages,
+            scenario.settings.stages,
             arms.len(),
             arms.join(", ")
         );
@@ -161,7 +110,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
                 }
             );
         }
-        if let Some(rep) = &rep {
+        if let Some(rep) = rep {
             let c = &rep.check;
             let _ = writeln!(
                 summary,
@@ -179,7 +128,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
                 crate::solve::certification_line(c)
             );
         }
-        if let Some((_, c)) = &checked {
+        if let Some((_, c)) = checked {
             let _ = writeln!(summary, "  checker         {}", verdict_line(c));
         }
     } else {
@@ -216,7 +165,7 @@ pub fn solve(scenario: &CoopScenario, opts: &SolveOptions) -> Result<Solved, Cli
         },
         message: value["message"].as_str().unwrap_or_default().to_string(),
         duration: if solved { last.duration } else { f64::INFINITY },
-        check: checked.as_ref().map(|c| c.1.max_violation.max()),
+        check: checked.map(|c| c.1.max_violation.max()),
         solve_ms: timing.total.solve_ms_median,
         json: value,
         summary,

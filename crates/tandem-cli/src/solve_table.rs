@@ -6,11 +6,11 @@
 
 use crate::exit::CliError;
 use crate::solve::{
-    SolveOptions, Solved, Status, gridpoint_failure, profile_json, verdict_line,
-    write_trajectory_csv,
+    SolveOptions, Solved, Status, profile_json, verdict_line, write_trajectory_csv,
 };
 use std::fmt::Write as _;
 use std::sync::Mutex;
+use tandem_scenario::solve::{PlanOptions, gridpoint_failure, table_duration};
 use tandem_scenario::table::TableScenario;
 use tandem_table::plots;
 
@@ -46,14 +46,11 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
             }
         }
     };
-    let report = match opts.check_tolerance {
-        None => scenario.run(&progress)?,
-        Some(tol) => {
-            let mut with_tolerance = scenario.clone();
-            with_tolerance.plan.check_tolerance = Some(tol);
-            with_tolerance.run(&progress)?
-        }
+    let options = PlanOptions {
+        repeats: opts.repeats,
+        check_tolerance: opts.check_tolerance,
     };
+    let report = scenario.solve(&options, &progress)?;
     if let Ok(mut b) = bar.lock()
         && let Some((_, pb)) = b.take()
     {
@@ -132,7 +129,6 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
         },
         plot_count
     );
-    let best = report.refined.as_ref().or(report.best.as_ref());
     let (status, message) = match (solved, rejection) {
         (true, None) => (Status::Optimal, String::new()),
         (true, Some(m)) => (Status::Infeasible, m),
@@ -145,10 +141,7 @@ pub fn solve(scenario: &TableScenario, opts: &SolveOptions) -> Result<Solved, Cl
         status,
         message,
         // The plan written out: the certified one when certification replanned it.
-        duration: match (&report.certification, best) {
-            (Some(c), Some(_)) if c.duration.is_finite() => c.duration,
-            (_, b) => b.map_or(f64::INFINITY, |b| b.duration),
-        },
+        duration: table_duration(&report).unwrap_or(f64::INFINITY),
         check: report.check.as_ref().map(|c| c.max_violation.max()),
         solve_ms: value["timing"]["total_ms"].as_f64().unwrap_or(f64::NAN),
         json: value,

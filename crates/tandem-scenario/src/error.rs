@@ -1,14 +1,14 @@
-//! The error type of `tandem-scenario`: bad input in a scenario file, or a system or problem
-//! that the crates below refuse to build from it.
+//! The error type of `tandem-scenario`: bad input in a scenario file, a system or problem
+//! that the crates below refuse to build from it, or (internal) a plan that cannot be checked.
 
 use tandem_coop::CoopError;
 use tandem_table::TableError;
 use thiserror::Error;
 
-/// Bad input: the message names the file, the line and column where the field is written
-/// (when known), the field path and the value (`scenario.toml:7:16: limits.acceleration has 3
-/// entries, the robot has 7 joints`). serde's "unknown field" messages carry the nearest valid
-/// name ([`crate::suggest::improve_serde_message`]).
+/// What goes wrong. Bad input: the message names the file, the line and column where the
+/// field is written (when known), the field path and the value (`scenario.toml:7:16:
+/// limits.acceleration has 3 entries, the robot has 7 joints`). serde's "unknown field"
+/// messages carry the nearest valid name ([`crate::suggest::improve_serde_message`]).
 #[derive(Clone, Debug, PartialEq, Error)]
 #[non_exhaustive]
 pub enum ScenarioError {
@@ -33,6 +33,9 @@ pub enum ScenarioError {
         /// tandem-table's error.
         source: TableError,
     },
+    /// A plan that cannot be timed, checked or certified: a fault of Tandem, not of the file.
+    #[error("{0}")]
+    Internal(String),
 }
 
 impl ScenarioError {

@@ -1,29 +1,36 @@
 //! # tandem-scenario
 //!
 //! Tandem's scenario files in one place: the TOML format of every kind of system, read once,
-//! and the problem or system each one builds. The algorithm crates (`tandem-topp`,
-//! `tandem-coop`, `tandem-table`) take plain values and know nothing of files; the program
-//! (`tandem-cli`) plans, checks and writes results. This crate sits between them, so that a
-//! library user gets from a file to something to plan in one call:
+//! the problem or system each one builds, and its plan as `tandem solve` finds it. The
+//! algorithm crates (`tandem-topp`, `tandem-coop`, `tandem-table`) take plain values and know
+//! nothing of files; the program (`tandem-cli`) writes results, plots and summaries. This
+//! crate sits between them, so that a library user gets from a file to its plan in one call:
 //!
 //! ```
-//! use tandem_scenario::{Plan, Scenario};
+//! use tandem_scenario::Scenario;
 //!
 //! fn main() -> Result<(), tandem_scenario::ScenarioError> {
 //! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).unwrap();
 //!     // Any kind of scenario file: one arm, cooperating arms, a robot with a table.
 //!     let scenario = Scenario::load("scenarios/moon_ahmad_5_1.toml")?;
-//!     let Plan::Coop(plan) = scenario.plan()? else {
-//!         panic!("moon_ahmad_5_1.toml describes cooperating arms");
-//!     };
-//!     println!("{:.2} ms", plan.duration * 1e3); // Moon & Ahmad, section 5.1: 339 ms
-//!     assert!((plan.duration - 0.33896).abs() < 1e-5);
+//!     // Planned, certified and checked as `tandem solve` does.
+//!     let plan = scenario.plan()?;
+//!     let duration = plan.duration().expect("moon_ahmad_5_1.toml has a plan");
+//!     println!("{:.2} ms", duration * 1e3); // Moon & Ahmad, section 5.1: 339 ms
+//!     assert!((duration - 0.33899).abs() < 1e-5);
+//!     assert!(plan.check().is_some_and(|c| c.ok)); // every limit holds, between gridpoints too
+//!     let own = plan.certification().map(|c| c.uncertified_duration); // the planner's plan
+//!     assert!(own.is_some_and(|t| (t - 0.33896).abs() < 1e-5));
 //!     Ok(())
 //! }
 //! ```
 //!
-//! [`Scenario::plan`] returns the kind's plan ([`Plan`]); the program `tandem solve` adds the
-//! checker, the result files and the plots.
+//! [`Scenario::plan`] returns the kind's plan ([`Plan`]) as `tandem solve` reports it: the
+//! scenario's planner run, its plan certified as the scenario's `certify` says (replanned
+//! until every limit holds between the gridpoints too; off: the planner's own), timed and
+//! checked densely ([`solve`]); [`Scenario::plan_with`] takes the options of the command line
+//! (`--repeat`, `--tolerance`). The program adds the compared planners of a single arm, the
+//! result files and the plots.
 //!
 //! ## The format
 //!
@@ -50,7 +57,8 @@
 //! ([`coop::CoopScenario`]) or tandem-table's `SearchPlan` ([`table::TableScenario`]), each
 //! with its planner and output settings, which [`Overrides`] (`--method`, `--gridpoints`,
 //! `--out`, `--no-plots`) replace. [`Scenario::load`] does both, for benchmark problem files
-//! (`.json`) too. Checking, plotting and writing results are the program's.
+//! (`.json`) too. Planning, certifying and checking are [`solve`]'s; plotting and writing
+//! results are the program's.
 
 pub mod arm;
 pub mod coop;
@@ -59,6 +67,7 @@ pub mod methods;
 pub mod ocp;
 pub mod plan;
 pub mod sections;
+pub mod solve;
 mod source;
 pub mod suggest;
 pub mod table;
@@ -169,17 +178,71 @@ pub enum Scenario {
     Ocp(Box<ocp::OcpScenario>),
 }
 
-/// What [`Scenario::plan`] found, per kind.
+/// What [`Scenario::plan`] found, per kind: the plan `tandem solve` reports, certified and
+/// checked as the scenario says.
 #[non_exhaustive]
 pub enum Plan {
-    /// The main planner's run on the scenario's grid.
-    SingleArm(plan::PlanRun),
-    /// The cooperating arms' plan.
-    Coop(tandem_coop::CoopPlan),
-    /// Every search of the robot-and-table study.
+    /// The main planner's plan on the scenario's grid, certified, in time and checked.
+    SingleArm(Box<solve::CertifiedArm>),
+    /// The cooperating arms' plan, certified, in time and checked.
+    Coop(Box<solve::CertifiedCoop>),
+    /// Every search of the robot-and-table study, with the best split's plan certified and
+    /// checked (`best_motion`, `check`, `certification`).
     Table(Box<tandem_table::Report>),
-    /// Every case of the optimal-control sweep.
+    /// Every case of the optimal-control sweep (each checked by simulation).
     Ocp(Vec<tandem_ocp::ocp::study::CaseReport>),
+}
+
+impl Plan {
+    /// The duration of the plan `tandem solve` writes (s): the certified one, or with
+    /// certification off the planner's own. None: no plan (infeasible), or an optimal-control
+    /// sweep (its cases share the scenario's final time).
+    pub fn duration(&self) -> Option<f64> {
+        match self {
+            Plan::SingleArm(p) => p.run.outcome.profile().map(|p| p.duration()),
+            Plan::Coop(p) => p
+                .certified
+                .plan
+                .profile()
+                .map(|_| p.certified.plan.duration),
+            Plan::Table(r) => solve::table_duration(r),
+            Plan::Ocp(_) => None,
+        }
+    }
+
+    /// What certification did (also when it is off: the planner's own duration and largest
+    /// violation). None: no plan, or an optimal-control sweep.
+    pub fn certification(&self) -> Option<&tandem_topp::certify::Certification> {
+        match self {
+            Plan::SingleArm(p) => p.certification.as_ref(),
+            Plan::Coop(p) => p.certified.certification.as_ref(),
+            Plan::Table(r) => r.certification.as_ref(),
+            Plan::Ocp(_) => None,
+        }
+    }
+
+    /// The dense check of the plan in time (the `check` of `tandem solve`'s JSON). None: no
+    /// plan, or an optimal-control sweep (checked by simulation, in each case's report).
+    pub fn check(&self) -> Option<&tandem_topp::checker::CheckReport> {
+        match self {
+            Plan::SingleArm(p) => p.report.as_ref(),
+            Plan::Coop(p) => p.certified.report.as_ref(),
+            Plan::Table(r) => r.check.as_ref(),
+            Plan::Ocp(_) => None,
+        }
+    }
+
+    /// Why `tandem solve` rejects the plan although the planner found it (exit 2, cause
+    /// `plan_fails_check`): it exceeds a limit at its gridpoints. None: accepted, no plan, or
+    /// an optimal-control sweep.
+    pub fn rejection(&self) -> Option<String> {
+        match self {
+            Plan::SingleArm(p) => p.rejection(),
+            Plan::Coop(p) => p.rejection(),
+            Plan::Table(r) => r.check.as_ref().and_then(solve::gridpoint_failure),
+            Plan::Ocp(_) => None,
+        }
+    }
 }
 
 impl Scenario {
@@ -229,24 +292,26 @@ impl Scenario {
         }
     }
 
-    /// Plans once with the scenario's planner (single arm: its main method on its grid; the
-    /// compared planners are the program's to run). A grid plan stalled on a stage is
-    /// infeasible ([`plan::stalled_stage`]).
+    /// Plans as `tandem solve` does, at the default [`solve::PlanOptions`] (one run, the
+    /// checker's default tolerance): [`Scenario::plan_with`].
     pub fn plan(&self) -> Result<Plan> {
+        self.plan_with(&solve::PlanOptions::default())
+    }
+
+    /// Plans as `tandem solve` does with `options` (`--repeat`, `--tolerance`): the
+    /// scenario's planner, its plan certified as the scenario's `certify` says and checked
+    /// densely in time ([`arm::ArmScenario::solve`], [`coop::CoopScenario::solve`],
+    /// [`table::TableScenario::solve`]; a single arm's compared planners are the program's to
+    /// run). An optimal-control scenario solves its sweep, each case checked by simulation
+    /// (`options` aside). A grid plan stalled on a stage is infeasible
+    /// ([`plan::stalled_stage`]).
+    pub fn plan_with(&self, options: &solve::PlanOptions) -> Result<Plan> {
         Ok(match self {
-            Scenario::SingleArm(s) => {
-                let problem = &s.arm.problem;
-                let grid = s.planner.grid.build(problem.path.as_ref())?;
-                Plan::SingleArm(plan::run_planner(
-                    problem,
-                    &grid,
-                    s.planner.method,
-                    &s.planner.dp,
-                    1,
-                )?)
+            Scenario::SingleArm(s) => Plan::SingleArm(Box::new(s.solve(options)?)),
+            Scenario::Coop(s) => Plan::Coop(Box::new(s.solve(options)?)),
+            Scenario::Table(s) => {
+                Plan::Table(Box::new(s.solve(options, &tandem_table::no_progress)?))
             }
-            Scenario::Coop(s) => Plan::Coop(s.plan()?),
-            Scenario::Table(s) => Plan::Table(Box::new(s.run(&tandem_table::no_progress)?)),
             Scenario::Ocp(s) => Plan::Ocp(
                 s.task
                     .solve(&mut |_, _| {})

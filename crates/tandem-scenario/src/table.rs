@@ -149,10 +149,10 @@ pub struct TableScenario {
 }
 
 impl TableScenario {
-    /// Runs every search of the plan ([`tandem_table::run_searches`]), reporting progress.
+    /// Runs every search of the plan ([`tandem_table::run_searches`]), reporting progress:
+    /// [`TableScenario::solve`] at the default options.
     pub fn run(&self, progress: tandem_table::ProgressFn) -> Result<tandem_table::Report> {
-        tandem_table::run_searches(&self.plan, progress)
-            .map_err(|e| SourceFile::reread(&self.file).table_error(e))
+        self.solve(&crate::solve::PlanOptions::default(), progress)
     }
 }
 

@@ -29,10 +29,11 @@ fn a_single_arm_scenario_loads_and_plans() {
         folder.ends_with("tandem-out/panda_quickstart"),
         "{folder:?}"
     );
-    let Plan::SingleArm(run) = s.plan().unwrap() else {
+    let Plan::SingleArm(plan) = s.plan().unwrap() else {
         panic!("not a single arm's plan");
     };
-    let p = run.outcome.profile().unwrap();
+    assert_eq!(plan.grid.stages(), 50);
+    let p = plan.run.outcome.profile().unwrap();
     assert_eq!(p.u.len(), 50);
     assert!(
         p.duration() > 0.1 && p.duration() < 100.0,
@@ -106,7 +107,8 @@ fn a_cooperative_scenario_takes_the_command_line_planner_and_stages() {
         panic!("not a cooperative plan");
     };
     // Moon & Ahmad's 339 ms, within 2 % on this coarser grid.
-    assert!((p.duration - 0.339).abs() < 0.02 * 0.339, "{}", p.duration);
+    let duration = p.certified.plan.duration;
+    assert!((duration - 0.339).abs() < 0.02 * 0.339, "{duration}");
     // A planner of another kind of system is refused, naming the kind it plans.
     let over = Overrides {
         method: Some("dp".into()),
