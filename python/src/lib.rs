@@ -40,8 +40,11 @@ fn _tandem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add_class::<robot::Robot>()?;
     m.add_class::<path::SplinePath>()?;
+    m.add_class::<path::CartesianPath>()?;
+    m.add_function(wrap_pyfunction!(path::_cartesian_path, m)?)?;
     m.add_class::<planning::PlanHandle>()?;
     m.add_class::<scenario::ScenarioHandle>()?;
+    m.add_class::<scenario::ScenarioPlanHandle>()?;
     m.add_function(wrap_pyfunction!(planning::plan_path, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -2,12 +2,14 @@
 //! its result (`tandem.Result` wraps it in Python).
 
 use crate::convert::{array1, array2, float_array, input_error, to_python, values_and_shape};
-use crate::path::SplinePath;
+use crate::path::{CartesianPath, SplinePath};
 use crate::robot::Robot;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
+use tandem::Path;
 use tandem::{
     Bound as LimitBound, CertifySettings, Discretization, Grid, Limits, Method, Outcome, Plan,
     Planner, Trajectory, TrajectorySamples,
@@ -67,17 +69,61 @@ fn limit_bound(spec: Option<&Bound<'_, PyAny>>, what: &str, dof: usize) -> PyRes
     }
 }
 
+/// The joint path of a `SplinePath` or a `CartesianPath`, and the latter's tool frame.
+fn joint_path(path: &Bound<'_, PyAny>) -> PyResult<(Arc<dyn Path>, Option<String>)> {
+    if let Ok(spline) = path.cast::<SplinePath>() {
+        return Ok((spline.get().path(), None));
+    }
+    if let Ok(cartesian) = path.cast::<CartesianPath>() {
+        let c = cartesian.get();
+        return Ok((c.path.clone(), c.frame_name()));
+    }
+    Err(input_error(format!(
+        "path: expected a tandem.SplinePath or a tandem.CartesianPath, got {}",
+        path.get_type().name()?
+    )))
+}
+
+/// Cartesian speed limits: a number (m/s, the Cartesian path's tool frame), a pair
+/// `(frame, max)` or a dict `{frame: max}`.
+fn cartesian_limits(
+    spec: Option<&Bound<'_, PyAny>>,
+    tool_frame: Option<&str>,
+) -> PyResult<Vec<(String, f64)>> {
+    let Some(spec) = spec.filter(|s| !s.is_none()) else {
+        return Ok(Vec::new());
+    };
+    if let Ok(max) = spec.extract::<f64>() {
+        let frame = tool_frame.ok_or_else(|| {
+            input_error(
+                "cartesian_speed: a number needs a CartesianPath (its tool frame); give \
+                 (frame, max) or {frame: max}",
+            )
+        })?;
+        return Ok(vec![(frame.to_string(), max)]);
+    }
+    if let Ok(pair) = spec.extract::<(String, f64)>() {
+        return Ok(vec![pair]);
+    }
+    if let Ok(map) = spec.extract::<std::collections::BTreeMap<String, f64>>() {
+        return Ok(map.into_iter().collect());
+    }
+    Err(input_error(
+        "cartesian_speed: expected a number (m/s), (frame, max) or {frame: max}",
+    ))
+}
+
 /// Plans a robot along a path (see `tandem.plan` for the arguments); the GIL is released
 /// while planning.
 #[pyfunction]
 #[pyo3(signature = (robot, path, *, velocity = None, acceleration = None, torque = None,
     method = "ra", gridpoints = None, grid = None, certify = true, sd_start = 0.0, sd_end = 0.0,
-    acceleration_discretization = "interpolation"))]
+    acceleration_discretization = "interpolation", cartesian_speed = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_path(
     py: Python<'_>,
     robot: Option<&Robot>,
-    path: &SplinePath,
+    path: &Bound<'_, PyAny>,
     velocity: Option<&Bound<'_, PyAny>>,
     acceleration: Option<&Bound<'_, PyAny>>,
     torque: Option<&Bound<'_, PyAny>>,
@@ -88,8 +134,10 @@ pub fn plan_path(
     sd_start: f64,
     sd_end: f64,
     acceleration_discretization: &str,
+    cartesian_speed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PlanHandle> {
-    let dof = tandem::Path::dof(path.spline.as_ref());
+    let (path, tool_frame) = joint_path(path)?;
+    let dof = path.dof();
     let discretization = match acceleration_discretization {
         "interpolation" => Discretization::Interpolation,
         "collocation" => Discretization::Collocation,
@@ -105,9 +153,13 @@ pub fn plan_path(
         .acceleration(limit_bound(acceleration, "acceleration", dof)?)
         .acceleration_discretization(discretization)
         .torque(limit_bound(torque, "torque", dof)?);
+    let mut limits = limits;
+    for (frame, max) in cartesian_limits(cartesian_speed, tool_frame.as_deref())? {
+        limits = limits.cartesian_speed(&frame, max);
+    }
     let planner = match robot {
-        Some(robot) => Planner::new(&robot.model, path.path(), &limits),
-        None => Planner::kinematic(path.path(), &limits),
+        Some(robot) => Planner::new(&robot.model, path, &limits),
+        None => Planner::kinematic(path, &limits),
     };
     let planner = match (gridpoints, grid) {
         (Some(_), Some(_)) => {

@@ -7,7 +7,10 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::Arc;
 use tandem::Model;
-use tandem::model::{crba, frame_jacobian, gravity_torques, rnea};
+use tandem::model::{crba, frame_jacobian, frame_placement, gravity_torques, rnea};
+
+/// A frame's placement: origin (3) and rotation (3 x 3).
+type Placement<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// The two formats a model is read from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -233,6 +236,28 @@ impl Robot {
             .map(|(r, c)| j[(r, c)])
             .collect();
         array2(py, rows, 6, n)
+    }
+
+    /// The world placement of frame `frame` at `q`: its origin (3, m) and its rotation (3 x 3,
+    /// frame to world axes).
+    fn placement<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &str,
+    ) -> PyResult<Placement<'py>> {
+        let q = self.joints(q, "q")?;
+        let id = self.model.frame_id(frame).map_err(input_error)?;
+        let mut data = self.model.create_data();
+        let x = frame_placement(&self.model, &mut data, &q, id).map_err(input_error)?;
+        let rot: Vec<f64> = (0..3)
+            .flat_map(|r| (0..3).map(move |c| (r, c)))
+            .map(|(r, c)| x.rot[(r, c)])
+            .collect();
+        Ok((
+            array1(py, x.pos.iter().copied().collect()),
+            array2(py, rot, 3, 3)?,
+        ))
     }
 
     /// Pickles as the model's text.

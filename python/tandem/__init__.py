@@ -1,7 +1,7 @@
 """Tandem from Python: time-optimal robot trajectories that hold every limit.
 
 The package wraps Tandem's Rust library (the extension module ``tandem._tandem``): robot models
-and their dynamics (:class:`Robot`), joint-space paths (:class:`SplinePath`), planning along a
+and their dynamics (:class:`Robot`), joint-space and Cartesian paths (:class:`SplinePath`, :class:`CartesianPath`), planning along a
 path (:func:`plan`), scenario and benchmark problem files of every kind
 (:func:`load_scenario`), a bridge from toppra (:func:`from_toppra`) and sweeps over many
 problems on any ``concurrent.futures`` executor, a Dask cluster's included (:func:`sweep`).
@@ -13,12 +13,13 @@ names the argument, joint, file or field and the value; an infeasible problem is
 :class:`Result` whose ``status`` is ``"infeasible"`` and whose ``reason`` says where and why.
 """
 
-from ._tandem import InputError, Robot, SplinePath, __version__
+from ._tandem import CartesianPath, InputError, Robot, SplinePath, __version__
 from ._result import Problem, Result, Samples, Scenario, load_scenario, plan
 from ._sweep import sweep
 from ._toppra import from_toppra
 
 __all__ = [
+    "CartesianPath",
     "InputError",
     "Problem",
     "Result",

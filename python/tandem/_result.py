@@ -17,7 +17,7 @@ from typing import Any, Callable, NamedTuple, Optional, Sequence, Union
 import numpy as np
 
 from . import _tandem
-from ._tandem import InputError, Robot, SplinePath
+from ._tandem import CartesianPath, InputError, Robot, SplinePath
 
 # The fields every result has, whatever its system.
 _COMMON = (
@@ -193,7 +193,7 @@ class Problem:
     """
 
     robot: Optional[Robot]
-    path: SplinePath
+    path: Union[SplinePath, CartesianPath]
     velocity: Any = None
     acceleration: Any = None
     torque: Any = None
@@ -204,6 +204,7 @@ class Problem:
     sd_start: float = 0.0
     sd_end: float = 0.0
     acceleration_discretization: str = "interpolation"
+    cartesian_speed: Any = None
     name: str = ""
 
     def plan(self, method: Optional[str] = None, gridpoints: Optional[int] = None, **changes: Any) -> Result:
@@ -232,6 +233,7 @@ class Problem:
             sd_start=self.sd_start,
             sd_end=self.sd_end,
             acceleration_discretization=self.acceleration_discretization,
+            cartesian_speed=self.cartesian_speed,
         )
 
 
@@ -244,7 +246,7 @@ def _result(handle: Any, kind: str, name: str, recipe: Callable[[], Any]) -> Res
 
 def plan(
     robot: Optional[Robot],
-    path: SplinePath,
+    path: Union[SplinePath, CartesianPath],
     velocity: Any = None,
     acceleration: Any = None,
     torque: Any = None,
@@ -256,6 +258,7 @@ def plan(
     sd_start: float = 0.0,
     sd_end: float = 0.0,
     acceleration_discretization: str = "interpolation",
+    cartesian_speed: Any = None,
 ) -> Result:
     """The fastest motion of ``robot`` along ``path`` under the limits, certified by default
     (every limit holds between the gridpoints too, within 1e-6 relative).
@@ -277,6 +280,8 @@ def plan(
             gives the planner's own plan, feasible at the gridpoints as other tools' are.
         sd_start, sd_end: the path speeds at the ends (1/s; default rest to rest).
         acceleration_discretization: ``"interpolation"`` (default) or ``"collocation"``.
+        cartesian_speed: limits on the linear speed of frames' origins (m/s): a number (the
+            tool frame of a :class:`CartesianPath`), ``(frame, max)`` or ``{frame: max}``.
 
     Returns: a :class:`Result`; an infeasible problem is a result with ``status``
     ``"infeasible"``. Raises :class:`InputError` on bad input.
@@ -294,6 +299,7 @@ def plan(
         sd_start=sd_start,
         sd_end=sd_end,
         acceleration_discretization=acceleration_discretization,
+        cartesian_speed=cartesian_speed,
     ).plan()
 
 

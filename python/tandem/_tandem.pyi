@@ -49,6 +49,8 @@ class Robot:
         """Gravity torques ``g(q)`` (length dof)."""
     def jacobian(self, q: ArrayLike, frame: str) -> np.ndarray:
         """6 x dof, world-aligned at the frame origin: linear rows (m/s) first."""
+    def placement(self, q: ArrayLike, frame: str) -> Tuple[np.ndarray, np.ndarray]:
+        """The frame's origin (3, m) and rotation (3 x 3) in the world at ``q``."""
 
 class SplinePath:
     """A not-a-knot cubic spline through waypoints (toppra's ``SplineInterpolator``)."""
@@ -66,6 +68,37 @@ class SplinePath:
         """``q'(s)``."""
     def dd(self, s: Union[float, ArrayLike]) -> np.ndarray:
         """``q''(s)``."""
+
+class CartesianPath:
+    """A robot tool's Cartesian path (line, polyline with blends, arc) lifted to joint space by
+    inverse kinematics; evaluated as a ``SplinePath``."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        shape: str,
+        points: ArrayLike,
+        start: ArrayLike,
+        *,
+        frame: Optional[str] = None,
+        relative: bool = False,
+        blend: Optional[dict[str, Any]] = None,
+        orientation: Optional[str] = None,
+        tool: Optional[dict[str, Any]] = None,
+        ik: Optional[dict[str, Any]] = None,
+        exact_at: Optional[int] = 1000,
+    ) -> None: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def domain(self) -> Tuple[float, float]: ...
+    @property
+    def frame(self) -> Optional[str]: ...
+    @property
+    def breakpoints(self) -> list[float]: ...
+    def __call__(self, s: Union[float, ArrayLike]) -> np.ndarray: ...
+    def d(self, s: Union[float, ArrayLike]) -> np.ndarray: ...
+    def dd(self, s: Union[float, ArrayLike]) -> np.ndarray: ...
 
 class PlanHandle:
     """A planned motion in Rust (``tandem.Result`` wraps it)."""
@@ -97,7 +130,7 @@ class ScenarioPlanHandle(PlanHandle):
 
 def plan_path(
     robot: Optional[Robot],
-    path: SplinePath,
+    path: Union[SplinePath, CartesianPath],
     *,
     velocity: Any = None,
     acceleration: Any = None,
@@ -109,5 +142,6 @@ def plan_path(
     sd_start: float = 0.0,
     sd_end: float = 0.0,
     acceleration_discretization: str = "interpolation",
+    cartesian_speed: Any = None,
 ) -> PlanHandle: ...
 def load_scenario(path: PathLike) -> ScenarioHandle: ...

@@ -46,7 +46,10 @@ def test_same_numbers_as_tandem_solve(file, tandem_bin, tmp_path):
         pytest.fail(f"unknown kind {scenario.kind}")
     if scenario.kind != "optimal_control":
         samples = result.sample(dt=0.01)
-        assert samples.t[-1] == pytest.approx(result.duration, rel=1e-9)
+        # Cooperating arms planned by NI: the duration is NI's fine profile's, the trajectory
+        # times the profile at the gridpoints (as trajectory.csv), within 0.1 %.
+        rel = 1e-3 if result.method.endswith("-ni") else 1e-9
+        assert samples.t[-1] == pytest.approx(result.duration, rel=rel)
         again = pickle.loads(pickle.dumps(result))
         assert again.duration == result.duration
         assert again.sample(dt=0.01).q.tolist() == samples.q.tolist()

@@ -22,13 +22,11 @@ use tandem_topp::checker::{CheckReport, CheckSettings};
 use tandem_topp::planners::{PlannerSettings, solve};
 use tandem_topp::trajectory::{Trajectory, TrajectoryOptions};
 
-/// Fewest samples of a single arm's dense check sampling between its gridpoints (the checker
-/// adds every gridpoint state).
-pub const MIN_CHECK_SAMPLES: usize = 20_000;
-/// Samples per stage of a single arm's dense check sampling.
-pub const CHECK_SAMPLES_PER_STAGE: usize = 20;
-/// Most samples of a single arm's dense check sampling.
-pub const MAX_CHECK_SAMPLES: usize = 400_000;
+// A single arm's dense check: tandem-topp's, shared with the library facade.
+pub use tandem_topp::checker::{
+    DENSE_MAX_SAMPLES as MAX_CHECK_SAMPLES, DENSE_MIN_SAMPLES as MIN_CHECK_SAMPLES,
+    DENSE_SAMPLES_PER_STAGE as CHECK_SAMPLES_PER_STAGE,
+};
 /// Fewest samples of cooperating arms' dense check: every checked state solves a force
 /// distribution, so fewer than for one arm.
 pub const COOP_MIN_CHECK_SAMPLES: usize = 2000;
@@ -56,19 +54,17 @@ impl Default for PlanOptions {
 
 /// Samples of a single arm's dense check (and of its energy figures) on `stages` stages.
 pub fn check_samples(stages: usize) -> usize {
-    (CHECK_SAMPLES_PER_STAGE * stages).clamp(MIN_CHECK_SAMPLES, MAX_CHECK_SAMPLES)
+    tandem_topp::checker::dense_samples(stages)
 }
 
-/// The checker's settings for a single arm's plan on `stages` stages: at the gridpoints and
-/// on a dense uniform time sampling between them. `tolerance`: fraction of a limit (None: the
-/// checker's default).
+/// The checker's settings for a single arm's plan on `stages` stages
+/// ([`CheckSettings::dense`]): at the gridpoints and on a dense uniform time sampling between
+/// them. `tolerance`: fraction of a limit (None: the checker's default).
 pub fn check_settings(stages: usize, tolerance: Option<f64>) -> CheckSettings {
-    let default = CheckSettings::default();
+    let dense = CheckSettings::dense(stages);
     CheckSettings {
-        min_samples: check_samples(stages),
-        samples_per_stage: CHECK_SAMPLES_PER_STAGE,
-        tolerance: tolerance.unwrap_or(default.tolerance),
-        ..default
+        tolerance: tolerance.unwrap_or(dense.tolerance),
+        ..dense
     }
 }
 

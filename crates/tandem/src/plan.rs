@@ -149,7 +149,7 @@ impl Planner {
     }
 
     /// Certified planning ([`crate::certify`]; default [`CertifySettings::default`], on): the
-    /// trajectory is checked densely (the checker's default settings) and, where a limit is
+    /// trajectory is checked densely ([`CheckSettings::dense`], as `tandem solve` checks) and, where a limit is
     /// exceeded between the gridpoints by more than the tolerance, replanned with that limit
     /// tightened there until every limit holds. [`CertifySettings::off`] gives the planner's
     /// own plan, feasible at the gridpoints (as other tools' plans are). [`Plan::certification`]
@@ -219,7 +219,7 @@ impl Planner {
             &grid,
             self.method,
             &checker::Limits::from_problem(&problem)?,
-            &CheckSettings::default(),
+            &CheckSettings::dense(grid.stages()),
             &options,
             &self.certify,
             solution.outcome,
@@ -362,9 +362,9 @@ impl Plan {
     }
 
     /// Checks the trajectory against every limit with the independent checker
-    /// ([`checker`]), with its default settings: at every gridpoint (the one-sided states the
+    /// ([`checker`]), as `tandem solve` and certification check ([`CheckSettings::dense`]): at every gridpoint (the one-sided states the
     /// planner imposed the limits on) and on a uniform time sampling between the gridpoints
-    /// (at least 10 000 samples, 4 per stage). Joint velocities and accelerations are
+    /// (20 samples per stage, at least 20 000). Joint velocities and accelerations are
     /// recomputed from the trajectory, torques by the model's inverse dynamics. The report
     /// says whether every limit holds (`ok`, within 1e-6 of the limit), whether they hold at
     /// the gridpoints (`ok_at_gridpoints`; between them a grid planner's motion may exceed a
@@ -372,7 +372,7 @@ impl Plan {
     ///
     /// Errors: no trajectory ([`Error::Infeasible`]).
     pub fn check(&self) -> Result<CheckReport> {
-        self.check_with(&CheckSettings::default())
+        self.check_with(&CheckSettings::dense(self.grid.stages()))
     }
 
     /// [`Plan::check`] with other settings (a time step, more samples, another tolerance).

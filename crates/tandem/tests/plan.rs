@@ -93,13 +93,13 @@ fn plan_is_the_pipeline_by_hand() {
     // Off: the planner's own plan, not checked (no certification to report).
     assert!(plan.certification().is_none());
 
-    // Certified (the default): the same followed by certification, the checker's defaults.
+    // Certified (the default): the same followed by certification with the dense check.
     let certified = tandem::certify::certify(
         &problem,
         &grid,
         Method::Ra,
         &tandem::checker::Limits::from_problem(&problem).unwrap(),
-        &CheckSettings::default(),
+        &CheckSettings::dense(grid.stages()),
         &TrajectoryOptions::default(),
         &CertifySettings::default(),
         outcome.clone(),

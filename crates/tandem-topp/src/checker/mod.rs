@@ -91,4 +91,5 @@ pub use report::{
 pub use samples::{ExternalSamples, check_samples};
 pub use settings::{
     CheckSettings, DEFAULT_MIN_SAMPLES, DEFAULT_SAMPLES_PER_STAGE, DEFAULT_TOLERANCE,
+    DENSE_MAX_SAMPLES, DENSE_MIN_SAMPLES, DENSE_SAMPLES_PER_STAGE, dense_samples,
 };

@@ -14,6 +14,21 @@ pub const DEFAULT_MIN_SAMPLES: usize = 10_000;
 /// [`DEFAULT_MIN_SAMPLES`]).
 pub const DEFAULT_SAMPLES_PER_STAGE: usize = 4;
 
+/// Fewest uniform time samples of the dense check of a plan ([`CheckSettings::dense`]).
+pub const DENSE_MIN_SAMPLES: usize = 20_000;
+
+/// Uniform time samples per stage of the dense check of a plan.
+pub const DENSE_SAMPLES_PER_STAGE: usize = 20;
+
+/// Most uniform time samples of the dense check of a plan.
+pub const DENSE_MAX_SAMPLES: usize = 400_000;
+
+/// The number of samples of the dense check of a plan on `stages` stages:
+/// [`DENSE_SAMPLES_PER_STAGE`] per stage, from [`DENSE_MIN_SAMPLES`] to [`DENSE_MAX_SAMPLES`].
+pub fn dense_samples(stages: usize) -> usize {
+    (DENSE_SAMPLES_PER_STAGE * stages).clamp(DENSE_MIN_SAMPLES, DENSE_MAX_SAMPLES)
+}
+
 /// Settings of the checker.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CheckSettings {
@@ -35,6 +50,19 @@ impl Default for CheckSettings {
             min_samples: DEFAULT_MIN_SAMPLES,
             samples_per_stage: DEFAULT_SAMPLES_PER_STAGE,
             tolerance: DEFAULT_TOLERANCE,
+        }
+    }
+}
+
+impl CheckSettings {
+    /// The dense check of a plan on `stages` stages, as `tandem solve` and the library's
+    /// certified planning run it: [`dense_samples`] uniform samples in time (at least
+    /// [`DENSE_SAMPLES_PER_STAGE`] per stage), the default tolerance.
+    pub fn dense(stages: usize) -> Self {
+        Self {
+            min_samples: dense_samples(stages),
+            samples_per_stage: DENSE_SAMPLES_PER_STAGE,
+            ..Self::default()
         }
     }
 }
