@@ -14,7 +14,8 @@ For each problem file, interleaved in one run:
   ``certify=False`` (the planner's own plan, feasible at the gridpoints, as toppra's) and the
   default, certified (every limit holds between the gridpoints too).
 
-Medians over the repeats after one warm-up; the ratio is toppra's median over Tandem's.
+Interleaved (toppra, Tandem, Tandem certified, in turn), medians over the repeats after one
+warm-up round; the ratio is toppra's median over Tandem's.
 Run with the peers' environment (toppra 0.6.10, Pinocchio 4.1.0) and the package installed:
 
     bench/peers/.venv/bin/python -m pip install ./python
@@ -56,15 +57,14 @@ def tandem_problem(problem_file):
     return robot, path, kwargs
 
 
-def time_tandem(robot, path, kwargs, n, certify, repeats):
-    def once():
-        start = time.perf_counter()
-        r = tandem.plan(robot, path, gridpoints=n, certify=certify, **kwargs)
-        _ = (r.duration, r.sd_sq)
-        return time.perf_counter() - start, r
+def tandem_once(robot, path, kwargs, n, certify):
+    start = time.perf_counter()
+    r = tandem.plan(robot, path, gridpoints=n, certify=certify, **kwargs)
+    _ = (r.duration, r.sd_sq)
+    return time.perf_counter() - start, r
 
-    once()
-    runs = [once() for _ in range(repeats)]
+
+def summarize(runs):
     times = [t for t, _ in runs]
     r = runs[-1][1]
     return {
@@ -74,6 +74,28 @@ def time_tandem(robot, path, kwargs, n, certify, repeats):
         "duration": r.duration,
         "certified": None if r.certification is None else r.certification["certified"],
     }
+
+
+def time_interleaved(tp, robot, path, kwargs, n, repeats):
+    """toppra, Tandem uncertified and Tandem certified in turn, `repeats` rounds after one
+    warm-up round: the machine's drift hits all three alike."""
+    grid = tp.grid(n)
+    toppra_total, sd = [], None
+    own, certified = [], []
+    for k in range(repeats + 1):
+        wall, _, code, sd = tp.solve_once(grid)
+        a = tandem_once(robot, path, kwargs, n, False)
+        b = tandem_once(robot, path, kwargs, n, True)
+        if k == 0:
+            continue
+        toppra_total.append(wall[0] + wall[1])
+        own.append(a)
+        certified.append(b)
+    return (
+        {"total_ms": statistics.median(toppra_total) * 1e3, "duration": duration(grid, sd), "return_code": code},
+        summarize(own),
+        summarize(certified),
+    )
 
 
 def write_markdown(file, rows, args):
@@ -90,8 +112,8 @@ def write_markdown(file, rows, args):
         "```",
         "",
         f"Python {v.get('python')}, toppra {v.get('toppra')}, Pinocchio {v.get('pin')}, numpy "
-        f"{v.get('numpy')}; {os.cpu_count()} cores, shared (medians of {args.repeats} repeats after a "
-        "warm-up, wall clock). Ratio = toppra's total (constructor + solve) over `tandem.plan`'s "
+        f"{v.get('numpy')}; {os.cpu_count()} cores, shared (interleaved, medians of {args.repeats} "
+        "rounds after a warm-up, wall clock). Ratio = toppra's total (constructor + solve) over `tandem.plan`'s "
         "call, Python overhead included.",
         "",
         "| problem | N | toppra total (ms) | `tandem.plan`, certify=False (ms) | ratio | target | "
@@ -132,11 +154,9 @@ def main():
     rows = []
     for f in args.problems:
         tp = ToppraProblem(f)
-        theirs = tp.time(args.n, args.repeats)
         robot, path, kwargs = tandem_problem(f)
-        own = time_tandem(robot, path, kwargs, args.n, False, args.repeats)
-        certified = time_tandem(robot, path, kwargs, args.n, True, args.repeats)
-        t_ms = theirs["wall"]["total_ms"]["median"]
+        theirs, own, certified = time_interleaved(tp, robot, path, kwargs, args.n, args.repeats)
+        t_ms = theirs["total_ms"]
         row = {
             "problem": tp.name,
             "N": args.n,

@@ -12,7 +12,7 @@ use std::time::Instant;
 use tandem::Path;
 use tandem::{
     Bound as LimitBound, CertifySettings, Discretization, Grid, Limits, Method, Outcome, Plan,
-    Planner, Trajectory, TrajectorySamples,
+    Planner, TorqueOptions, Trajectory, TrajectorySamples,
 };
 
 /// A planner's name as a method.
@@ -69,6 +69,18 @@ fn limit_bound(spec: Option<&Bound<'_, PyAny>>, what: &str, dof: usize) -> PyRes
     }
 }
 
+/// A discretization by name (`what` names the argument in the error).
+fn discretization_of(what: &str, name: &str) -> PyResult<Discretization> {
+    match name {
+        "interpolation" => Ok(Discretization::Interpolation),
+        "collocation" => Ok(Discretization::Collocation),
+        other => Err(input_error(format!(
+            "{what} = {other:?}: expected \"interpolation\" (at both ends of a stage) or \
+             \"collocation\" (at its start)"
+        ))),
+    }
+}
+
 /// The joint path of a `SplinePath` or a `CartesianPath`, and the latter's tool frame.
 fn joint_path(path: &Bound<'_, PyAny>) -> PyResult<(Arc<dyn Path>, Option<String>)> {
     if let Ok(spline) = path.cast::<SplinePath>() {
@@ -118,7 +130,8 @@ fn cartesian_limits(
 #[pyfunction]
 #[pyo3(signature = (robot, path, *, velocity = None, acceleration = None, torque = None,
     method = "ra", gridpoints = None, grid = None, certify = true, sd_start = 0.0, sd_end = 0.0,
-    acceleration_discretization = "interpolation", cartesian_speed = None))]
+    acceleration_discretization = "interpolation", torque_discretization = "collocation",
+    cartesian_speed = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan_path(
     py: Python<'_>,
@@ -134,25 +147,24 @@ pub fn plan_path(
     sd_start: f64,
     sd_end: f64,
     acceleration_discretization: &str,
+    torque_discretization: &str,
     cartesian_speed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PlanHandle> {
     let (path, tool_frame) = joint_path(path)?;
     let dof = path.dof();
-    let discretization = match acceleration_discretization {
-        "interpolation" => Discretization::Interpolation,
-        "collocation" => Discretization::Collocation,
-        other => {
-            return Err(input_error(format!(
-                "acceleration_discretization = {other:?}: expected \"interpolation\" or \
-                 \"collocation\""
-            )));
-        }
+    let torque_options = TorqueOptions {
+        discretization: discretization_of("torque_discretization", torque_discretization)?,
+        ..TorqueOptions::default()
     };
     let limits = Limits::new()
         .velocity(limit_bound(velocity, "velocity", dof)?)
         .acceleration(limit_bound(acceleration, "acceleration", dof)?)
-        .acceleration_discretization(discretization)
-        .torque(limit_bound(torque, "torque", dof)?);
+        .acceleration_discretization(discretization_of(
+            "acceleration_discretization",
+            acceleration_discretization,
+        )?)
+        .torque(limit_bound(torque, "torque", dof)?)
+        .torque_options(torque_options);
     let mut limits = limits;
     for (frame, max) in cartesian_limits(cartesian_speed, tool_frame.as_deref())? {
         limits = limits.cartesian_speed(&frame, max);

@@ -102,8 +102,13 @@ impl ScenarioPlanHandle {
                 out.outcome = Some(plan.outcome.clone());
                 out.grid = plan.profile().map(|pr| pr.grid.clone()).unwrap_or_default();
                 out.trajectory = p.certified.trajectory.clone().map(Arc::new);
+                // The gridpoints' report, flat: load shares per arm, the states with their
+                // grasp forces, and the check at the gridpoints.
+                let report = json(&p.at_gridpoints)?;
                 out.extra = serde_json::json!({
-                    "gridpoints_report": json(&p.at_gridpoints)?,
+                    "load_shares": report["load_shares"],
+                    "gridpoint_states": report["gridpoints"],
+                    "gridpoint_check": report["check"],
                     "timing": json(&p.timing)?,
                     "certify_ms": p.certify_ms,
                 });

@@ -204,6 +204,7 @@ class Problem:
     sd_start: float = 0.0
     sd_end: float = 0.0
     acceleration_discretization: str = "interpolation"
+    torque_discretization: str = "collocation"
     cartesian_speed: Any = None
     name: str = ""
 
@@ -233,6 +234,7 @@ class Problem:
             sd_start=self.sd_start,
             sd_end=self.sd_end,
             acceleration_discretization=self.acceleration_discretization,
+            torque_discretization=self.torque_discretization,
             cartesian_speed=self.cartesian_speed,
         )
 
@@ -258,6 +260,7 @@ def plan(
     sd_start: float = 0.0,
     sd_end: float = 0.0,
     acceleration_discretization: str = "interpolation",
+    torque_discretization: str = "collocation",
     cartesian_speed: Any = None,
 ) -> Result:
     """The fastest motion of ``robot`` along ``path`` under the limits, certified by default
@@ -279,7 +282,9 @@ def plan(
         certify: replan until every limit holds between the gridpoints too (default); False
             gives the planner's own plan, feasible at the gridpoints as other tools' are.
         sd_start, sd_end: the path speeds at the ends (1/s; default rest to rest).
-        acceleration_discretization: ``"interpolation"`` (default) or ``"collocation"``.
+        acceleration_discretization: ``"interpolation"`` (default, toppra's) or
+            ``"collocation"``: the limits hold at both ends of a stage, or at its start.
+        torque_discretization: ``"collocation"`` (default, toppra's) or ``"interpolation"``.
         cartesian_speed: limits on the linear speed of frames' origins (m/s): a number (the
             tool frame of a :class:`CartesianPath`), ``(frame, max)`` or ``{frame: max}``.
 
@@ -299,6 +304,7 @@ def plan(
         sd_start=sd_start,
         sd_end=sd_end,
         acceleration_discretization=acceleration_discretization,
+        torque_discretization=torque_discretization,
         cartesian_speed=cartesian_speed,
     ).plan()
 

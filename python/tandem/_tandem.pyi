@@ -142,6 +142,7 @@ def plan_path(
     sd_start: float = 0.0,
     sd_end: float = 0.0,
     acceleration_discretization: str = "interpolation",
+    torque_discretization: str = "collocation",
     cartesian_speed: Any = None,
 ) -> PlanHandle: ...
 def load_scenario(path: PathLike) -> ScenarioHandle: ...

@@ -169,6 +169,7 @@ def test_infeasible_is_a_result(panda, quickstart_path):
         (dict(velocity=1.0, gridpoints=0), "at least one stage"),
         (dict(), "no limits"),
         (dict(velocity=1.0, acceleration_discretization="exact"), "acceleration_discretization"),
+        (dict(velocity=1.0, torque="model", torque_discretization="x"), "torque_discretization"),
     ],
 )
 def test_bad_input_raises_input_error(panda, quickstart_path, kwargs, match):
@@ -200,3 +201,20 @@ def test_a_kinematic_problem_needs_no_robot(panda, quickstart_path):
     assert without.sample(dt=0.1).tau.shape[1] == 0
     with pytest.raises(tandem.InputError, match="needs a robot model"):
         tandem.plan(None, quickstart_path, velocity=vmax, torque=10.0)
+
+
+def test_the_quickstart_scenario_is_this_plan(panda, quickstart_path):
+    from conftest import SCENARIOS
+
+    # Scenario files impose torque limits by interpolation (docs/scenarios.md).
+    ours = quickstart(panda, quickstart_path, torque_discretization="interpolation")
+    theirs = tandem.load_scenario(SCENARIOS / "panda_quickstart.toml").plan()
+    assert ours.duration == theirs.duration
+    np.testing.assert_array_equal(ours.sd_sq, theirs.sd_sq)
+    assert ours.certification == theirs.certification
+    # Where torque binds (0.7 x effort), the two discretizations give different plans.
+    tight = 0.7 * panda.limits["effort"]
+    kw = dict(velocity="model", acceleration=FRANKA_ACCELERATION, torque=tight, gridpoints=200)
+    a = tandem.plan(panda, quickstart_path, torque_discretization="collocation", **kw)
+    b = tandem.plan(panda, quickstart_path, torque_discretization="interpolation", **kw)
+    assert a.solved and b.solved and a.duration != b.duration

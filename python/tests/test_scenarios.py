@@ -29,7 +29,12 @@ def test_same_numbers_as_tandem_solve(file, tandem_bin, tmp_path):
         assert result.certification["certified"] == cli["certification"]["certified"]
         assert result.certification["rounds"] == cli["certification"]["rounds"]
         assert result.check["ok"] == cli["check"]["ok"]
-        assert len(result.sd_sq) == len(cli["sd_sq"]) if "sd_sq" in cli else True
+        if scenario.kind == "cooperating_arms":
+            shares = result.extra["load_shares"]
+            assert len(shares) == len(cli["load_shares"]) >= 2
+            for ours, theirs in zip(shares, cli["load_shares"]):
+                assert ours == pytest.approx(theirs, rel=1e-12, abs=1e-15)
+            assert len(result.extra["gridpoint_states"]) == len(result.gridpoints)
     elif scenario.kind == "robot_and_table":
         expected = (cli["certification"] or {}).get("duration") or cli["best"]["duration"]
         assert close(result.duration, expected), (result.duration, expected)
