@@ -124,12 +124,27 @@ impl ScenarioPlanHandle {
             }
             Plan::Ocp(cases) => {
                 out.method = "minimum_principle".to_string();
-                let figures: Vec<_> = cases.iter().map(|c| &c.figures).collect();
-                let checks: Vec<_> = cases.iter().map(|c| &c.check).collect();
-                out.extra = serde_json::json!({
-                    "cases": json(&figures)?,
-                    "checks": json(&checks)?,
-                });
+                // Each case: its figures, its check by simulation and its trajectory at
+                // uniform times.
+                let mut list = Vec::with_capacity(cases.len());
+                for c in &cases {
+                    let mut case = json(&c.figures)?;
+                    let tr = &c.trajectory;
+                    case["check"] = json(&c.check)?;
+                    case["trajectory"] = serde_json::json!({
+                        "t": tr.t,
+                        "base": tr.base,
+                        "x": tr.samples.x,
+                        "costate": tr.samples.lambda,
+                        "u": tr.samples.u,
+                        "u_lower": tr.lower,
+                        "u_upper": tr.upper,
+                        "end_effector": tr.end_effector,
+                        "deflection": tr.deflection,
+                    });
+                    list.push(case);
+                }
+                out.extra = serde_json::json!({ "cases": list });
             }
             _ => {
                 return Err(input_error(
@@ -143,10 +158,9 @@ impl ScenarioPlanHandle {
     fn trajectory(&self) -> PyResult<&Trajectory> {
         self.trajectory.as_deref().ok_or_else(|| {
             input_error(match self.kind {
-                "optimal_control" => {
-                    "an optimal-control sweep has one trajectory per case: see extra[\"cases\"]"
-                        .to_string()
-                }
+                "optimal_control" => "an optimal-control sweep has one trajectory per case: see \
+                     extra[\"cases\"][i][\"trajectory\"]"
+                    .to_string(),
                 _ => format!("the plan of {} has no trajectory", self.name),
             })
         })

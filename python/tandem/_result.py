@@ -72,8 +72,12 @@ class Result:
         certification: what certified planning did (``certified``, ``rounds``,
             ``uncertified_duration``, ``price_percent``, ...), or None.
         timing: ``{"plan_ms": ...}``, wall time of planning (and certifying) in Rust.
-        extra: the system's own fields (cooperating arms: load shares and grasp forces;
-            robot and table: the splits searched; optimal control: the cases).
+        extra: the system's own fields (cooperating arms: ``load_shares`` per arm and
+            gridpoint, ``gridpoint_states`` with the grasp forces, ``gridpoint_check``; robot
+            and table: the whole report, ``best``, ``splits``, ``robot_alone``, ...; optimal
+            control: ``cases``, each with its figures, ``check`` by simulation and
+            ``trajectory``: ``t`` (K), ``base`` (K x 3), ``x``, ``costate``, ``u``,
+            ``u_lower``, ``u_upper`` (K x n), ``end_effector`` (K x 2), ``deflection``).
         kind: the system (``"single_arm"``, ``"cooperating_arms"``, ``"robot_and_table"``,
             ``"optimal_control"``).
         name: the scenario's or problem's name.
@@ -98,6 +102,11 @@ class Result:
         for key in _COMMON:
             setattr(self, key, fields.get(key))
         self.extra = dict(fields.get("extra") or {})
+        for case in self.extra.get("cases", []):
+            # An optimal-control case's trajectory: numpy arrays, one row per time sample.
+            trajectory = case.get("trajectory")
+            if isinstance(trajectory, dict):
+                case["trajectory"] = {k: np.asarray(v, dtype=float) for k, v in trajectory.items()}
         self.kind = fields.get("kind", "single_arm")
         self.name = fields.get("name", "")
         self._handle = handle

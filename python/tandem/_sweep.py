@@ -89,7 +89,7 @@ def sweep(
     """
     items = list(items)
     own = executor is None
-    if own:
+    if executor is None:
         # spawn: a forked child would inherit the parent's threads' locks.
         executor = concurrent.futures.ProcessPoolExecutor(
             max_workers=os.cpu_count() or 1, mp_context=multiprocessing.get_context("spawn")

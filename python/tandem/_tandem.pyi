@@ -1,30 +1,45 @@
 """Type stubs of the extension module (python/src): what editors complete and check."""
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
-ArrayLike = npt.ArrayLike
-PathLike = Union[str, "os.PathLike[str]"]
+_ArrayLike = npt.ArrayLike
+_PathLike = Union[str, "os.PathLike[str]"]
+
+__all__ = [
+    "InputError",
+    "Robot",
+    "SplinePath",
+    "CartesianPath",
+    "_cartesian_path",
+    "PlanHandle",
+    "ScenarioHandle",
+    "ScenarioPlanHandle",
+    "plan_path",
+    "load_scenario",
+    "__version__",
+]
 
 __version__: str
 
 class InputError(ValueError):
     """Bad input; the message names the file, argument, joint or field and the value."""
 
+@final
 class Robot:
     """A robot model with its dynamics; vectors over joints have length ``dof``."""
 
     @staticmethod
-    def from_urdf(path: PathLike) -> "Robot":
+    def from_urdf(path: _PathLike) -> "Robot":
         """Reads a URDF file (``.urdf`` or ``.xml``)."""
     @staticmethod
-    def from_toml(path: PathLike) -> "Robot":
+    def from_toml(path: _PathLike) -> "Robot":
         """Reads a Tandem model file (``.toml``)."""
     @staticmethod
-    def from_file(path: PathLike) -> "Robot":
+    def from_file(path: _PathLike) -> "Robot":
         """Reads a URDF or a Tandem model file, by its extension."""
     @staticmethod
     def from_string(text: str, format: str) -> "Robot":
@@ -41,44 +56,46 @@ class Robot:
     def limits(self) -> dict[str, np.ndarray]:
         """``lower``, ``upper``, ``velocity``, ``acceleration``, ``effort`` (length dof; inf
         where none)."""
-    def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
+    def rnea(self, q: _ArrayLike, qd: _ArrayLike, qdd: _ArrayLike) -> np.ndarray:
         """Inverse dynamics torques (length dof; N m or N)."""
-    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+    def mass_matrix(self, q: _ArrayLike) -> np.ndarray:
         """``M(q)``, dof x dof."""
-    def gravity(self, q: ArrayLike) -> np.ndarray:
+    def gravity(self, q: _ArrayLike) -> np.ndarray:
         """Gravity torques ``g(q)`` (length dof)."""
-    def jacobian(self, q: ArrayLike, frame: str) -> np.ndarray:
+    def jacobian(self, q: _ArrayLike, frame: str) -> np.ndarray:
         """6 x dof, world-aligned at the frame origin: linear rows (m/s) first."""
-    def placement(self, q: ArrayLike, frame: str) -> Tuple[np.ndarray, np.ndarray]:
+    def placement(self, q: _ArrayLike, frame: str) -> Tuple[np.ndarray, np.ndarray]:
         """The frame's origin (3, m) and rotation (3 x 3) in the world at ``q``."""
 
+@final
 class SplinePath:
     """A not-a-knot cubic spline through waypoints (toppra's ``SplineInterpolator``)."""
 
-    def __init__(self, waypoints: ArrayLike, knots: Optional[ArrayLike] = None) -> None: ...
+    def __new__(cls, waypoints: _ArrayLike, knots: Optional[_ArrayLike] = None) -> "SplinePath": ...
     @property
     def dof(self) -> int: ...
     @property
     def domain(self) -> Tuple[float, float]: ...
     @property
     def knots(self) -> list[float]: ...
-    def __call__(self, s: Union[float, ArrayLike]) -> np.ndarray:
+    def __call__(self, s: Union[float, _ArrayLike]) -> np.ndarray:
         """``q(s)``: length dof for a number, len(s) x dof for an array."""
-    def d(self, s: Union[float, ArrayLike]) -> np.ndarray:
+    def d(self, s: Union[float, _ArrayLike]) -> np.ndarray:
         """``q'(s)``."""
-    def dd(self, s: Union[float, ArrayLike]) -> np.ndarray:
+    def dd(self, s: Union[float, _ArrayLike]) -> np.ndarray:
         """``q''(s)``."""
 
+@final
 class CartesianPath:
     """A robot tool's Cartesian path (line, polyline with blends, arc) lifted to joint space by
     inverse kinematics; evaluated as a ``SplinePath``."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         robot: Robot,
         shape: str,
-        points: ArrayLike,
-        start: ArrayLike,
+        points: _ArrayLike,
+        start: _ArrayLike,
         *,
         frame: Optional[str] = None,
         relative: bool = False,
@@ -86,8 +103,8 @@ class CartesianPath:
         orientation: Optional[str] = None,
         tool: Optional[dict[str, Any]] = None,
         ik: Optional[dict[str, Any]] = None,
-        exact_at: Optional[int] = 1000,
-    ) -> None: ...
+        exact_at: Optional[int] = ...,  # 1000 stages
+    ) -> "CartesianPath": ...
     @property
     def dof(self) -> int: ...
     @property
@@ -96,19 +113,21 @@ class CartesianPath:
     def frame(self) -> Optional[str]: ...
     @property
     def breakpoints(self) -> list[float]: ...
-    def __call__(self, s: Union[float, ArrayLike]) -> np.ndarray: ...
-    def d(self, s: Union[float, ArrayLike]) -> np.ndarray: ...
-    def dd(self, s: Union[float, ArrayLike]) -> np.ndarray: ...
+    def __call__(self, s: Union[float, _ArrayLike]) -> np.ndarray: ...
+    def d(self, s: Union[float, _ArrayLike]) -> np.ndarray: ...
+    def dd(self, s: Union[float, _ArrayLike]) -> np.ndarray: ...
 
+@final
 class PlanHandle:
     """A planned motion in Rust (``tandem.Result`` wraps it)."""
 
     def summary(self) -> dict[str, Any]: ...
     def check(self) -> Optional[dict[str, Any]]: ...
     def sample(self, dt: Optional[float] = None) -> dict[str, np.ndarray]: ...
-    def at(self, t: ArrayLike) -> dict[str, np.ndarray]: ...
-    def write_csv(self, path: PathLike, dt: Optional[float] = None) -> None: ...
+    def at(self, t: _ArrayLike) -> dict[str, np.ndarray]: ...
+    def write_csv(self, path: _PathLike, dt: Optional[float] = None) -> None: ...
 
+@final
 class ScenarioHandle:
     """A scenario or benchmark problem file, read and built."""
 
@@ -125,8 +144,15 @@ class ScenarioHandle:
         certify: Optional[bool] = None,
     ) -> "ScenarioPlanHandle": ...
 
-class ScenarioPlanHandle(PlanHandle):
+@final
+class ScenarioPlanHandle:
     """A scenario's plan in Rust, as ``tandem solve`` finds it."""
+
+    def summary(self) -> dict[str, Any]: ...
+    def check(self) -> Optional[dict[str, Any]]: ...
+    def sample(self, dt: Optional[float] = None) -> dict[str, np.ndarray]: ...
+    def at(self, t: _ArrayLike) -> dict[str, np.ndarray]: ...
+    def write_csv(self, path: _PathLike, dt: Optional[float] = None) -> None: ...
 
 def plan_path(
     robot: Optional[Robot],
@@ -137,7 +163,7 @@ def plan_path(
     torque: Any = None,
     method: str = "ra",
     gridpoints: Optional[int] = None,
-    grid: Optional[Sequence[float]] = None,
+    grid: Optional[_ArrayLike] = None,
     certify: bool = True,
     sd_start: float = 0.0,
     sd_end: float = 0.0,
@@ -145,4 +171,6 @@ def plan_path(
     torque_discretization: str = "collocation",
     cartesian_speed: Any = None,
 ) -> PlanHandle: ...
-def load_scenario(path: PathLike) -> ScenarioHandle: ...
+def load_scenario(path: _PathLike) -> ScenarioHandle: ...
+def _cartesian_path(robot: Robot, spec: str, exact_at: Sequence[float]) -> CartesianPath:
+    """Rebuilds a pickled CartesianPath."""

@@ -47,6 +47,16 @@ def test_same_numbers_as_tandem_solve(file, tandem_bin, tmp_path):
             assert close(a["cost"], b["cost"]), (a["cost"], b["cost"])
         with pytest.raises(tandem.InputError, match="one trajectory per case"):
             result.sample()
+        for case in ours:
+            tr = case["trajectory"]
+            k = len(tr["t"])
+            assert k > 10 and tr["t"][0] == 0.0 and tr["t"][-1] == pytest.approx(cli["t_final"])
+            assert tr["x"].shape[0] == tr["u"].shape[0] == tr["base"].shape[0] == k
+            # x = [q; qd], q the joint angles and (flexible links) the modal coordinates.
+            assert tr["x"].shape[1] % 2 == 0 and tr["x"].shape[1] >= 2 * tr["u"].shape[1]
+            # The controls stay within their bounds that move with the state.
+            assert (tr["u"] <= tr["u_upper"] + 1e-9).all() and (tr["u"] >= tr["u_lower"] - 1e-9).all()
+            assert case["check"]["bound_violation"] <= 1e-6
     else:
         pytest.fail(f"unknown kind {scenario.kind}")
     if scenario.kind != "optimal_control":
