@@ -2,6 +2,7 @@
 //! lists, tuples, scalars and arrays of any numeric dtype all work) and vectors to arrays.
 
 use crate::InputError;
+use nalgebra::{Dim, Matrix, RawStorage};
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -84,12 +85,33 @@ pub fn array2<'py>(
     PyArray1::from_vec(py, values).reshape([rows, cols])
 }
 
+/// A matrix as a 2-D array of the same shape.
+pub fn matrix_array<'py, R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &Matrix<f64, R, C, S>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (rows, cols) = m.shape();
+    let values = (0..rows)
+        .flat_map(|i| (0..cols).map(move |j| (i, j)))
+        .map(|ij| m[ij])
+        .collect();
+    array2(py, values, rows, cols)
+}
+
 /// A serializable value as a Python object (through JSON: dicts, lists, floats, None).
 pub fn to_python<'py, T: serde::Serialize>(
     py: Python<'py>,
     value: &T,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(value)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("serializing: {e}")))?;
+    let text = serde_json::to_string(value).map_err(serialization_error)?;
     py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A serializable value as JSON, for results assembled in Rust before they go to Python.
+pub fn to_json<T: serde::Serialize>(value: &T) -> PyResult<serde_json::Value> {
+    serde_json::to_value(value).map_err(serialization_error)
+}
+
+fn serialization_error(e: serde_json::Error) -> PyErr {
+    pyo3::exceptions::PyRuntimeError::new_err(format!("serializing: {e}"))
 }

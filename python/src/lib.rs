@@ -19,6 +19,7 @@
 //! `python/tests/` tests it through Python.
 
 mod convert;
+mod handle;
 mod path;
 mod planning;
 mod robot;
@@ -42,9 +43,8 @@ fn _tandem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<path::SplinePath>()?;
     m.add_class::<path::CartesianPath>()?;
     m.add_function(wrap_pyfunction!(path::_cartesian_path, m)?)?;
-    m.add_class::<planning::PlanHandle>()?;
+    m.add_class::<handle::PlanHandle>()?;
     m.add_class::<scenario::ScenarioHandle>()?;
-    m.add_class::<scenario::ScenarioPlanHandle>()?;
     m.add_function(wrap_pyfunction!(planning::plan_path, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -1,18 +1,17 @@
-//! `tandem._tandem.plan_path`: the facade's `Planner` on a robot and a path, and the handle of
-//! its result (`tandem.Result` wraps it in Python).
+//! `tandem._tandem.plan_path`: the facade's `Planner` on a robot and a path, the limits as
+//! Python spells them.
 
-use crate::convert::{array1, array2, float_array, input_error, to_python, values_and_shape};
+use crate::convert::{float_array, input_error, values_and_shape};
+use crate::handle::{PlanHandle, Planned};
 use crate::path::{CartesianPath, SplinePath};
 use crate::robot::Robot;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 use tandem::Path;
 use tandem::{
-    Bound as LimitBound, CertifySettings, Discretization, Grid, Limits, Method, Outcome, Plan,
-    Planner, TorqueOptions, Trajectory, TrajectorySamples,
+    Bound as LimitBound, CertifySettings, Discretization, Grid, Limits, Method, Planner,
+    TorqueOptions,
 };
 
 /// A planner's name as a method.
@@ -203,202 +202,8 @@ pub fn plan_path(
         let plan = planner.plan();
         (plan, start.elapsed().as_secs_f64())
     });
-    Ok(PlanHandle {
-        plan: plan.map_err(input_error)?,
-        plan_ms: seconds * 1e3,
-    })
-}
-
-/// What a planned motion returns to Python: the facade's plan and how long planning took.
-#[pyclass(module = "tandem._tandem", name = "PlanHandle", frozen)]
-pub struct PlanHandle {
-    plan: Plan,
-    plan_ms: f64,
-}
-
-/// The default sampling step of a trajectory of `duration` s: 1 ms, coarser past 20 000
-/// samples (as `tandem solve` writes `trajectory.csv`).
-pub fn default_dt(duration: f64) -> f64 {
-    tandem_scenario::arm::DEFAULT_DT
-        .max(duration / tandem_scenario::arm::MAX_DEFAULT_SAMPLES as f64)
-}
-
-/// Samples as a dict of arrays: `t`, `s`, `sd`, `sdd` (length K) and `q`, `qd`, `qdd`, `tau`
-/// (K x dof; `tau` is K x 0 without a model).
-pub fn samples_dict<'py>(py: Python<'py>, s: TrajectorySamples) -> PyResult<Bound<'py, PyDict>> {
-    let (k, n) = (s.t.len(), s.dof);
-    let d = PyDict::new(py);
-    d.set_item("t", array1(py, s.t))?;
-    d.set_item("s", array1(py, s.s))?;
-    d.set_item("sd", array1(py, s.sdot))?;
-    d.set_item("sdd", array1(py, s.sddot))?;
-    d.set_item("q", array2(py, s.q, k, n)?)?;
-    d.set_item("qd", array2(py, s.qdot, k, n)?)?;
-    d.set_item("qdd", array2(py, s.qddot, k, n)?)?;
-    let torques = s.tau.len().checked_div(k).unwrap_or(0);
-    d.set_item("tau", array2(py, s.tau, k, torques)?)?;
-    Ok(d)
-}
-
-/// The trajectory at the given times (s, clamped to `[0, T]`), as [`samples_dict`].
-pub fn samples_at<'py>(
-    py: Python<'py>,
-    traj: &Trajectory,
-    times: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let (times, shape) = values_and_shape(&float_array(times, "t")?)?;
-    if shape.len() > 1 {
-        return Err(input_error(format!(
-            "t: expected a 1-D array of times, got shape {shape:?}"
-        )));
-    }
-    let dof = traj.dof();
-    let mut out = TrajectorySamples {
-        joint_names: Vec::new(),
-        dof,
-        t: Vec::with_capacity(times.len()),
-        s: Vec::new(),
-        sdot: Vec::new(),
-        sddot: Vec::new(),
-        q: Vec::new(),
-        qdot: Vec::new(),
-        qddot: Vec::new(),
-        tau: Vec::new(),
-    };
-    let mut state = traj.new_state();
-    for &t in &times {
-        traj.eval(t, &mut state).map_err(input_error)?;
-        out.t.push(state.t);
-        out.s.push(state.s);
-        out.sdot.push(state.sdot);
-        out.sddot.push(state.sddot);
-        out.q.extend_from_slice(&state.q);
-        out.qdot.extend_from_slice(&state.qdot);
-        out.qddot.extend_from_slice(&state.qddot);
-        out.tau.extend_from_slice(&state.tau);
-    }
-    samples_dict(py, out)
-}
-
-/// Writes samples every `dt` s (default as [`default_dt`]) to a CSV file in the format
-/// `tandem check` reads.
-pub fn write_csv(traj: &Trajectory, path: PathBuf, dt: Option<f64>) -> PyResult<()> {
-    let dt = dt.unwrap_or_else(|| default_dt(traj.duration()));
-    let samples = traj.sample(dt).map_err(input_error)?;
-    let mut file = std::io::BufWriter::new(
-        std::fs::File::create(&path)
-            .map_err(|e| input_error(format!("{}: {e}", path.display())))?,
-    );
-    samples
-        .write_csv(&mut file)
-        .map_err(|e| input_error(format!("{}: {e}", path.display())))
-}
-
-impl PlanHandle {
-    fn trajectory(&self) -> PyResult<&Trajectory> {
-        self.plan.trajectory().ok_or_else(|| {
-            let why = self.plan.infeasibility().map_or("", |i| i.message.as_str());
-            input_error(format!("the plan has no trajectory: {why}"))
-        })
-    }
-}
-
-/// The summary of an outcome: status, reason, duration, grid, profile, switching points.
-pub fn outcome_dict<'py>(
-    py: Python<'py>,
-    outcome: &Outcome,
-    grid: &[f64],
-    duration: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    match outcome {
-        Outcome::Solved(p) => {
-            d.set_item("status", "solved")?;
-            d.set_item("reason", py.None())?;
-            d.set_item("infeasibility", py.None())?;
-            d.set_item("gridpoints", array1(py, p.grid.clone()))?;
-            d.set_item("sd_sq", array1(py, p.x.clone()))?;
-            d.set_item("u", array1(py, p.u.clone()))?;
-            let switches = PyList::empty(py);
-            for sp in &p.switch_points {
-                let item = PyDict::new(py);
-                item.set_item("s", sp.s)?;
-                item.set_item("kind", to_python(py, &sp.kind)?)?;
-                switches.append(item)?;
-            }
-            d.set_item("switch_points", switches)?;
-        }
-        Outcome::Infeasible(inf) => {
-            d.set_item("status", "infeasible")?;
-            d.set_item("reason", inf.message.clone())?;
-            let info = PyDict::new(py);
-            info.set_item("s", inf.s)?;
-            info.set_item("gridpoint", inf.gridpoint)?;
-            info.set_item("constraint", inf.constraint.clone())?;
-            info.set_item("message", inf.message.clone())?;
-            d.set_item("infeasibility", info)?;
-            d.set_item("gridpoints", array1(py, grid.to_vec()))?;
-            d.set_item("sd_sq", array1(py, Vec::new()))?;
-            d.set_item("u", array1(py, Vec::new()))?;
-            d.set_item("switch_points", PyList::empty(py))?;
-        }
-    }
-    d.set_item("duration", duration)?;
-    Ok(d)
-}
-
-#[pymethods]
-impl PlanHandle {
-    /// The result's fields: `status` ("solved" or "infeasible"), `reason`, `infeasibility`
-    /// (s, gridpoint, constraint, message), `method`, `duration` (s; inf without a motion),
-    /// `gridpoints` (N + 1), `sd_sq` (N + 1, 1/s^2), `u` (N, 1/s^2), `switch_points`,
-    /// `certification` and `timing` (`plan_ms`).
-    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = outcome_dict(
-            py,
-            self.plan.outcome(),
-            self.plan.grid().points(),
-            self.plan.duration(),
-        )?;
-        d.set_item("method", self.plan.method().name())?;
-        d.set_item("dof", self.plan.problem().path.dof())?;
-        match self.plan.certification() {
-            Some(c) => d.set_item("certification", to_python(py, c)?)?,
-            None => d.set_item("certification", py.None())?,
-        }
-        let timing = PyDict::new(py);
-        timing.set_item("plan_ms", self.plan_ms)?;
-        d.set_item("timing", timing)?;
-        Ok(d)
-    }
-
-    /// The checker's report on the trajectory (its default settings), as a dict; None
-    /// without a motion.
-    fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        if !self.plan.is_solved() {
-            return Ok(py.None().into_bound(py));
-        }
-        let report = py.detach(|| self.plan.check()).map_err(input_error)?;
-        to_python(py, &report)
-    }
-
-    /// Samples every `dt` s (default 1 ms) from 0 to the end (always the last sample).
-    #[pyo3(signature = (dt = None))]
-    fn sample<'py>(&self, py: Python<'py>, dt: Option<f64>) -> PyResult<Bound<'py, PyDict>> {
-        let traj = self.trajectory()?;
-        let dt = dt.unwrap_or_else(|| default_dt(traj.duration()));
-        let samples = py.detach(|| traj.sample(dt)).map_err(input_error)?;
-        samples_dict(py, samples)
-    }
-
-    /// The trajectory at the times `t` (s).
-    fn at<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
-        samples_at(py, self.trajectory()?, t)
-    }
-
-    /// Writes the trajectory sampled every `dt` s to a CSV file (`tandem check` reads it).
-    #[pyo3(signature = (path, dt = None))]
-    fn write_csv(&self, path: PathBuf, dt: Option<f64>) -> PyResult<()> {
-        write_csv(self.trajectory()?, path, dt)
-    }
+    Ok(PlanHandle::new(
+        Planned::Facade(Box::new(plan.map_err(input_error)?)),
+        seconds * 1e3,
+    ))
 }

@@ -1,6 +1,6 @@
 //! `tandem.Robot`: a robot model (URDF or Tandem model file) and its rigid-body dynamics.
 
-use crate::convert::{array1, array2, input_error, vector};
+use crate::convert::{array1, input_error, matrix_array, vector};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -197,12 +197,7 @@ impl Robot {
         let q = self.joints(q, "q")?;
         let mut data = self.model.create_data();
         let m = crba(&self.model, &mut data, &q).map_err(input_error)?;
-        let n = self.model.dof();
-        let rows: Vec<f64> = (0..n)
-            .flat_map(|i| (0..n).map(move |j| (i, j)))
-            .map(|(i, j)| m[(i, j)])
-            .collect();
-        array2(py, rows, n, n)
+        matrix_array(py, m)
     }
 
     /// The gravity torques `g(q)` (length dof).
@@ -230,12 +225,7 @@ impl Robot {
         let id = self.model.frame_id(frame).map_err(input_error)?;
         let mut data = self.model.create_data();
         let j = frame_jacobian(&self.model, &mut data, &q, id).map_err(input_error)?;
-        let n = self.model.dof();
-        let rows: Vec<f64> = (0..6)
-            .flat_map(|r| (0..n).map(move |c| (r, c)))
-            .map(|(r, c)| j[(r, c)])
-            .collect();
-        array2(py, rows, 6, n)
+        matrix_array(py, j)
     }
 
     /// The world placement of frame `frame` at `q`: its origin (3, m) and its rotation (3 x 3,
@@ -250,13 +240,9 @@ impl Robot {
         let id = self.model.frame_id(frame).map_err(input_error)?;
         let mut data = self.model.create_data();
         let x = frame_placement(&self.model, &mut data, &q, id).map_err(input_error)?;
-        let rot: Vec<f64> = (0..3)
-            .flat_map(|r| (0..3).map(move |c| (r, c)))
-            .map(|(r, c)| x.rot[(r, c)])
-            .collect();
         Ok((
             array1(py, x.pos.iter().copied().collect()),
-            array2(py, rot, 3, 3)?,
+            matrix_array(py, &x.rot)?,
         ))
     }
 

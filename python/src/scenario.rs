@@ -1,8 +1,8 @@
 //! `tandem.load_scenario`: scenario files of every kind and benchmark problem files, planned,
 //! certified and checked as `tandem solve` does (tandem-scenario's `Scenario::plan`).
 
-use crate::convert::{input_error, to_python};
-use crate::planning::{default_dt, outcome_dict, samples_at, samples_dict, write_csv};
+use crate::convert::{input_error, to_json, to_python};
+use crate::handle::{PlanHandle, Planned, outcome_dict};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -42,9 +42,8 @@ pub fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<ScenarioHandle> 
 }
 
 /// What a scenario's plan gives Python: the fields of every result, the system's own as JSON,
-/// the trajectory to sample.
-#[pyclass(module = "tandem._tandem", name = "ScenarioPlanHandle", frozen)]
-pub struct ScenarioPlanHandle {
+/// the dense check `tandem solve` ran and the trajectory to sample.
+pub struct ScenarioPlan {
     kind: &'static str,
     name: String,
     method: String,
@@ -53,74 +52,66 @@ pub struct ScenarioPlanHandle {
     duration: f64,
     rejection: Option<String>,
     certification: Option<Certification>,
-    report: Option<CheckReport>,
+    /// The dense check of the motion in time.
+    pub report: Option<CheckReport>,
     trajectory: Option<Arc<Trajectory>>,
     extra: serde_json::Value,
-    plan_ms: f64,
 }
 
-fn json<T: serde::Serialize>(value: &T) -> PyResult<serde_json::Value> {
-    serde_json::to_value(value)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("serializing: {e}")))
-}
-
-impl ScenarioPlanHandle {
-    fn from_plan(scenario: &Scenario, plan: Plan, plan_ms: f64) -> PyResult<Self> {
-        let duration = plan.duration().unwrap_or(f64::INFINITY);
-        let rejection = plan.rejection();
-        let certification = plan.certification().cloned();
-        let report = plan.check().cloned();
+impl ScenarioPlan {
+    fn from_plan(scenario: &Scenario, plan: Plan) -> PyResult<Self> {
         let mut out = Self {
             kind: kind_name(scenario),
             name: scenario.name().to_string(),
             method: String::new(),
             outcome: None,
             grid: Vec::new(),
-            duration,
-            rejection,
-            certification,
-            report,
+            duration: plan.duration().unwrap_or(f64::INFINITY),
+            rejection: plan.rejection(),
+            certification: plan.certification().cloned(),
+            report: plan.check().cloned(),
             trajectory: None,
             extra: serde_json::Value::Null,
-            plan_ms,
         };
         match plan {
             Plan::SingleArm(p) => {
+                let p = *p;
                 out.method = p.run.method.name().to_string();
                 out.grid = p.grid.points().to_vec();
-                out.outcome = Some(p.run.outcome.clone());
-                out.trajectory = p.trajectory.clone().map(Arc::new);
                 out.extra = serde_json::json!({
-                    "timing": json(&p.run.timing)?,
+                    "timing": to_json(&p.run.timing)?,
                     "certify_ms": p.certify_ms,
-                    "dp": json(&p.run.dp)?,
+                    "dp": to_json(&p.run.dp)?,
                 });
+                out.outcome = Some(p.run.outcome);
+                out.trajectory = p.trajectory.map(Arc::new);
             }
             Plan::Coop(p) => {
-                let plan = &p.certified.plan;
-                out.method = plan.method.name().to_string();
-                out.outcome = Some(plan.outcome.clone());
-                out.grid = plan.profile().map(|pr| pr.grid.clone()).unwrap_or_default();
-                out.trajectory = p.certified.trajectory.clone().map(Arc::new);
+                let p = *p;
                 // The gridpoints' report, flat: load shares per arm, the states with their
                 // grasp forces, and the check at the gridpoints.
-                let report = json(&p.at_gridpoints)?;
+                let report = to_json(&p.at_gridpoints)?;
                 out.extra = serde_json::json!({
                     "load_shares": report["load_shares"],
                     "gridpoint_states": report["gridpoints"],
                     "gridpoint_check": report["check"],
-                    "timing": json(&p.timing)?,
+                    "timing": to_json(&p.timing)?,
                     "certify_ms": p.certify_ms,
                 });
+                let plan = p.certified.plan;
+                out.method = plan.method.name().to_string();
+                out.grid = plan.profile().map(|pr| pr.grid.clone()).unwrap_or_default();
+                out.outcome = Some(plan.outcome);
+                out.trajectory = p.certified.trajectory.map(Arc::new);
             }
             Plan::Table(r) => {
                 out.method = "dp".to_string();
-                if let Some(m) = &r.best_motion {
+                out.extra = to_json(&r)?;
+                if let Some(m) = r.best_motion {
                     out.grid = m.profile.grid.clone();
-                    out.outcome = Some(Outcome::Solved(m.profile.clone()));
-                    out.trajectory = Some(m.trajectory.clone());
+                    out.outcome = Some(Outcome::Solved(m.profile));
+                    out.trajectory = Some(m.trajectory);
                 }
-                out.extra = json(&r)?;
             }
             Plan::Ocp(cases) => {
                 out.method = "minimum_principle".to_string();
@@ -128,9 +119,9 @@ impl ScenarioPlanHandle {
                 // uniform times.
                 let mut list = Vec::with_capacity(cases.len());
                 for c in &cases {
-                    let mut case = json(&c.figures)?;
+                    let mut case = to_json(&c.figures)?;
                     let tr = &c.trajectory;
-                    case["check"] = json(&c.check)?;
+                    case["check"] = to_json(&c.check)?;
                     case["trajectory"] = serde_json::json!({
                         "t": tr.t,
                         "base": tr.base,
@@ -155,7 +146,39 @@ impl ScenarioPlanHandle {
         Ok(out)
     }
 
-    fn trajectory(&self) -> PyResult<&Trajectory> {
+    /// The result's fields, as a facade plan's, plus `kind`, `name` and `extra` (the
+    /// system's own figures). A plan the checker rejects at its gridpoints is infeasible,
+    /// as `tandem solve` reports it.
+    pub fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = match &self.outcome {
+            Some(o) => outcome_dict(py, o, &self.grid, self.duration)?,
+            None => {
+                let d = PyDict::new(py);
+                let all_ok = self.extra["cases"]
+                    .as_array()
+                    .is_some_and(|c| c.iter().all(|c| c["status"] == "converged"));
+                d.set_item("status", if all_ok { "solved" } else { "infeasible" })?;
+                d.set_item("reason", py.None())?;
+                d.set_item("infeasibility", py.None())?;
+                d.set_item("duration", self.duration)?;
+                d
+            }
+        };
+        if let Some(why) = &self.rejection {
+            d.set_item("status", "infeasible")?;
+            d.set_item("reason", why.clone())?;
+            d.set_item("duration", f64::INFINITY)?;
+        }
+        d.set_item("kind", self.kind)?;
+        d.set_item("name", self.name.clone())?;
+        d.set_item("method", self.method.clone())?;
+        d.set_item("certification", to_python(py, &self.certification)?)?;
+        d.set_item("extra", to_python(py, &self.extra)?)?;
+        Ok(d)
+    }
+
+    /// The trajectory, or why there is none.
+    pub fn trajectory(&self) -> PyResult<&Trajectory> {
         self.trajectory.as_deref().ok_or_else(|| {
             input_error(match self.kind {
                 "optimal_control" => "an optimal-control sweep has one trajectory per case: see \
@@ -196,7 +219,7 @@ impl ScenarioHandle {
         method: Option<String>,
         gridpoints: Option<usize>,
         certify: Option<bool>,
-    ) -> PyResult<ScenarioPlanHandle> {
+    ) -> PyResult<PlanHandle> {
         let over = Overrides {
             method,
             gridpoints,
@@ -216,74 +239,7 @@ impl ScenarioHandle {
                 ))
             })
             .map_err(input_error)?;
-        ScenarioPlanHandle::from_plan(&scenario, plan, ms)
-    }
-}
-
-#[pymethods]
-impl ScenarioPlanHandle {
-    /// The result's fields, as `PlanHandle.summary`, plus `kind`, `name` and `extra` (the
-    /// system's own figures). A plan the checker rejects at its gridpoints is infeasible,
-    /// as `tandem solve` reports it.
-    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = match &self.outcome {
-            Some(o) => outcome_dict(py, o, &self.grid, self.duration)?,
-            None => {
-                let d = PyDict::new(py);
-                let all_ok = self.extra["cases"]
-                    .as_array()
-                    .is_some_and(|c| c.iter().all(|c| c["status"] == "converged"));
-                d.set_item("status", if all_ok { "solved" } else { "infeasible" })?;
-                d.set_item("reason", py.None())?;
-                d.set_item("infeasibility", py.None())?;
-                d.set_item("duration", self.duration)?;
-                d
-            }
-        };
-        if let Some(why) = &self.rejection {
-            d.set_item("status", "infeasible")?;
-            d.set_item("reason", why.clone())?;
-            d.set_item("duration", f64::INFINITY)?;
-        }
-        d.set_item("kind", self.kind)?;
-        d.set_item("name", self.name.clone())?;
-        d.set_item("method", self.method.clone())?;
-        match &self.certification {
-            Some(c) => d.set_item("certification", to_python(py, c)?)?,
-            None => d.set_item("certification", py.None())?,
-        }
-        let timing = PyDict::new(py);
-        timing.set_item("plan_ms", self.plan_ms)?;
-        d.set_item("timing", timing)?;
-        d.set_item("extra", to_python(py, &self.extra)?)?;
-        Ok(d)
-    }
-
-    /// The dense check `tandem solve` ran, as a dict; None without one.
-    fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        match &self.report {
-            Some(r) => to_python(py, r),
-            None => Ok(py.None().into_bound(py)),
-        }
-    }
-
-    /// Samples every `dt` s (default 1 ms).
-    #[pyo3(signature = (dt = None))]
-    fn sample<'py>(&self, py: Python<'py>, dt: Option<f64>) -> PyResult<Bound<'py, PyDict>> {
-        let traj = self.trajectory()?;
-        let dt = dt.unwrap_or_else(|| default_dt(traj.duration()));
-        let samples = py.detach(|| traj.sample(dt)).map_err(input_error)?;
-        samples_dict(py, samples)
-    }
-
-    /// The trajectory at the times `t` (s).
-    fn at<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
-        samples_at(py, self.trajectory()?, t)
-    }
-
-    /// Writes the trajectory to a CSV file (`tandem check` reads it).
-    #[pyo3(signature = (path, dt = None))]
-    fn write_csv(&self, path: PathBuf, dt: Option<f64>) -> PyResult<()> {
-        write_csv(self.trajectory()?, path, dt)
+        let plan = ScenarioPlan::from_plan(&scenario, plan)?;
+        Ok(PlanHandle::new(Planned::Scenario(Box::new(plan)), ms))
     }
 }

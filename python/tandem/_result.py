@@ -230,22 +230,13 @@ class Problem:
         return _result(handle, "single_arm", problem.name, functools.partial(Problem._handle, problem))
 
     def _handle(self) -> Any:
-        return _tandem.plan_path(
-            self.robot,
-            self.path,
-            velocity=self.velocity,
-            acceleration=self.acceleration,
-            torque=self.torque,
-            method=self.method,
-            gridpoints=self.gridpoints,
-            grid=self.grid,
-            certify=self.certify,
-            sd_start=self.sd_start,
-            sd_end=self.sd_end,
-            acceleration_discretization=self.acceleration_discretization,
-            torque_discretization=self.torque_discretization,
-            cartesian_speed=self.cartesian_speed,
-        )
+        # Every field but the robot, the path and the name is a keyword of plan_path.
+        settings = {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in ("robot", "path", "name")
+        }
+        return _tandem.plan_path(self.robot, self.path, **settings)
 
 
 def _result(handle: Any, kind: str, name: str, recipe: Callable[[], Any]) -> Result:

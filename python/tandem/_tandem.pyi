@@ -17,7 +17,6 @@ __all__ = [
     "_cartesian_path",
     "PlanHandle",
     "ScenarioHandle",
-    "ScenarioPlanHandle",
     "plan_path",
     "load_scenario",
     "__version__",
@@ -119,7 +118,8 @@ class CartesianPath:
 
 @final
 class PlanHandle:
-    """A planned motion in Rust (``tandem.Result`` wraps it)."""
+    """A planned motion in Rust, from ``plan_path`` or a scenario (``tandem.Result`` wraps
+    it)."""
 
     def summary(self) -> dict[str, Any]: ...
     def check(self) -> Optional[dict[str, Any]]: ...
@@ -142,17 +142,7 @@ class ScenarioHandle:
         method: Optional[str] = None,
         gridpoints: Optional[int] = None,
         certify: Optional[bool] = None,
-    ) -> "ScenarioPlanHandle": ...
-
-@final
-class ScenarioPlanHandle:
-    """A scenario's plan in Rust, as ``tandem solve`` finds it."""
-
-    def summary(self) -> dict[str, Any]: ...
-    def check(self) -> Optional[dict[str, Any]]: ...
-    def sample(self, dt: Optional[float] = None) -> dict[str, np.ndarray]: ...
-    def at(self, t: _ArrayLike) -> dict[str, np.ndarray]: ...
-    def write_csv(self, path: _PathLike, dt: Optional[float] = None) -> None: ...
+    ) -> PlanHandle: ...
 
 def plan_path(
     robot: Optional[Robot],

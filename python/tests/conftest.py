@@ -24,6 +24,15 @@ QUICKSTART = [
 ]
 
 
+# Figures the tests measure (wall times), printed at the end of every run.
+FIGURES = []
+
+
+def pytest_terminal_summary(terminalreporter):
+    for line in FIGURES:
+        terminalreporter.write_line(line)
+
+
 @pytest.fixture(scope="session")
 def panda():
     return tandem.Robot.from_urdf(ROOT / "robots" / "panda.urdf")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import tandem
-from conftest import ROOT, random_waypoints
+from conftest import FIGURES, ROOT, random_waypoints
 
 SWEEP_SIZE = 200
 
@@ -98,8 +98,8 @@ def test_process_pool_and_dask_agree_with_a_loop(tmp_path, panda):
     # Results travel between processes: sample one that came back from a worker.
     smp = on_dask[7].sample(dt=0.05)
     assert smp.t[-1] == pytest.approx(loop[7].duration)
-    print(
-        f"\n{SWEEP_SIZE} scenarios on {os.cpu_count()} cores: loop {t_loop:.2f} s, "
+    FIGURES.append(
+        f"sweep of {SWEEP_SIZE} scenarios on {os.cpu_count()} cores: loop {t_loop:.2f} s, "
         f"process pool {t_pool:.2f} s, Dask LocalCluster (2 workers) {t_dask:.2f} s "
         f"(Dask / pool = {t_dask / t_pool:.2f})"
     )

@@ -13,7 +13,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use tandem_scenario::arm::{ArmScenario, Bounds, DEFAULT_DT, MAX_DEFAULT_SAMPLES, SingleArm};
+use tandem_scenario::arm::{ArmScenario, Bounds, SingleArm, default_dt};
 use tandem_scenario::plan::{PlanRun, run_planner};
 use tandem_scenario::solve::{CertifiedArm, PlanOptions, check_samples};
 use tandem_topp::certify::Certification;
@@ -780,7 +780,7 @@ pub fn write_trajectory_csv(
     traj: &Trajectory,
     dt: Option<f64>,
 ) -> Result<(PathBuf, TrajectorySamples), CliError> {
-    let dt = dt.unwrap_or_else(|| DEFAULT_DT.max(traj.duration() / MAX_DEFAULT_SAMPLES as f64));
+    let dt = dt.unwrap_or_else(|| default_dt(traj.duration()));
     let samples = traj
         .sample(dt)
         .map_err(|e| CliError::input(format!("output.dt: {e}")))?;

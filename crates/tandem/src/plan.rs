@@ -198,50 +198,46 @@ impl Planner {
             parameterization: self.parameterization,
             friction: self.limits.torque_options.friction,
         };
-        if !self.certify.enabled {
+        let (outcome, trajectory, certification) = if self.certify.enabled {
+            let certified = crate::certify::certify(
+                &problem,
+                &grid,
+                self.method,
+                &checker::Limits::from_problem(&problem)?,
+                &CheckSettings::dense(grid.stages()),
+                &options,
+                &self.certify,
+                solution.outcome,
+                |p, g| Ok(solve(p, g, self.method, &self.settings)?.outcome),
+            )?;
+            (
+                certified.outcome,
+                certified.trajectory,
+                certified.certification,
+            )
+        } else {
             // The planner's own plan, unchecked: `Plan::check` measures it when asked.
             let trajectory = match &solution.outcome {
                 Outcome::Solved(profile) => Some(Trajectory::new(&problem, profile, &options)?),
                 Outcome::Infeasible(_) => None,
             };
-            return Ok(Plan {
-                problem,
-                grid,
-                method: self.method,
-                outcome: solution.outcome,
-                dp: solution.dp,
-                trajectory,
-                certification: None,
-            });
-        }
-        let certified = crate::certify::certify(
-            &problem,
-            &grid,
-            self.method,
-            &checker::Limits::from_problem(&problem)?,
-            &CheckSettings::dense(grid.stages()),
-            &options,
-            &self.certify,
-            solution.outcome,
-            |p, g| Ok(solve(p, g, self.method, &self.settings)?.outcome),
-        )?;
+            (solution.outcome, trajectory, None)
+        };
         // Repair may split stages: the plan's grid is its profile's.
-        let grid = match certified.outcome.profile() {
+        let grid = match outcome.profile() {
             Some(p) if p.grid.len() != grid.points().len() => Grid::from_points(p.grid.clone())?,
             _ => grid,
         };
-        let replanned = certified
-            .certification
-            .as_ref()
-            .is_some_and(|c| c.rounds > 0);
+        // DP's figures are the first plan's: gone when certification replanned.
+        let replanned = certification.as_ref().is_some_and(|c| c.rounds > 0);
         Ok(Plan {
             problem,
             grid,
             method: self.method,
-            outcome: certified.outcome,
+            outcome,
             dp: if replanned { None } else { solution.dp },
-            trajectory: certified.trajectory,
-            certification: certified.certification,
+            trajectory,
+            certification,
         })
     }
 }

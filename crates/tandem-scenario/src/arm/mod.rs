@@ -32,6 +32,12 @@ pub const DEFAULT_DT: f64 = 0.001;
 /// Most samples written to `trajectory.csv` with the default time step.
 pub const MAX_DEFAULT_SAMPLES: usize = 20_000;
 
+/// The time step of `trajectory.csv` for a motion of `duration` s when the scenario gives
+/// none: [`DEFAULT_DT`], coarser past [`MAX_DEFAULT_SAMPLES`] samples.
+pub fn default_dt(duration: f64) -> f64 {
+    DEFAULT_DT.max(duration / MAX_DEFAULT_SAMPLES as f64)
+}
+
 /// A single-arm scenario file, section by section.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
