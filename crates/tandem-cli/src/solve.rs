@@ -143,16 +143,16 @@ fn percent(f: f64) -> String {
 
 /// One line on what certified planning did.
 pub(crate) fn certification_line(c: &Certification) -> String {
-    let exceeded = if c.uncertified_violation > c.tolerance {
-        format!(
-            "exceeded a limit by {} between the gridpoints",
-            percent(c.uncertified_violation)
-        )
-    } else {
-        "held every limit".to_string()
+    let exceeded = match c.uncertified_violation {
+        Some(v) if v > c.tolerance => format!(
+            " and exceeded a limit by {} between the gridpoints",
+            percent(v)
+        ),
+        Some(_) => " and held every limit".to_string(),
+        None => String::new(),
     };
     let before = format!(
-        "the planner's own plan took {} and {exceeded}",
+        "the planner's own plan took {}{exceeded}",
         fmt_time(c.uncertified_duration)
     );
     if !c.enabled {

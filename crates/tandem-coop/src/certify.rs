@@ -261,7 +261,7 @@ pub fn certify(
         uncertified_duration,
         duration: plan.duration,
         price_percent: 100.0 * (plan.duration / uncertified_duration - 1.0),
-        uncertified_violation,
+        uncertified_violation: Some(uncertified_violation),
         violation: done.report.max_violation.max(),
         tolerance: tol,
         stopped: if done.report.ok { None } else { stopped },

@@ -81,10 +81,14 @@ pub fn coop_check_settings(tolerance: Option<f64>) -> CheckSettings {
     }
 }
 
-/// Certification on or off, as a scenario says.
+/// Certification on or off, as a scenario says; the planner's own plan is checked too, for
+/// the report's uncertified violation.
 fn certify_settings(on: bool) -> CertifySettings {
     if on {
-        CertifySettings::default()
+        CertifySettings {
+            check_uncertified: true,
+            ..CertifySettings::default()
+        }
     } else {
         CertifySettings::off()
     }

@@ -64,7 +64,7 @@ fn a_single_arm_plan_certified_passes_the_check_and_uncertified_is_the_planners_
     // the planner's own plan reports and certification repairs, at a price in time.
     let report = own.report.as_ref().unwrap();
     assert!(!report.ok && report.ok_at_gridpoints == Some(true));
-    assert_eq!(report.max_violation.max(), c.uncertified_violation);
+    assert_eq!(report.max_violation.max(), c.uncertified_violation.unwrap());
     assert!(duration > p.duration(), "{duration} {}", p.duration());
     assert_eq!(
         certified.certification.unwrap().uncertified_duration,

@@ -32,7 +32,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     &limits,
                     &CheckSettings::default(),
                     &TrajectoryOptions::default(),
-                    &CertifySettings::default(),
+                    &CertifySettings {
+                        check_uncertified: true,
+                        ..CertifySettings::default()
+                    },
                     solve(problem, &grid, method, &PlannerSettings::default())?.outcome,
                     |p, g| Ok(solve(p, g, method, &PlannerSettings::default())?.outcome),
                 )?;
@@ -50,7 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     cert.uncertified_duration,
                     cert.duration,
                     cert.price_percent,
-                    cert.uncertified_violation,
+                    cert.uncertified_violation.unwrap_or(f64::NAN),
                     cert.violation,
                     ms,
                     cert.stopped

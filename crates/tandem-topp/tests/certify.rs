@@ -52,10 +52,14 @@ fn benchmark_problems_are_certified_by_every_planner_at_a_small_price() {
             .problem;
         for (n, target) in [(100usize, 3.0), (1000, 0.5)] {
             for method in [Method::Ra, Method::Ni, Method::Dp] {
-                let c = run(&problem, n, method, &CertifySettings::default());
+                let settings = CertifySettings {
+                    check_uncertified: true,
+                    ..CertifySettings::default()
+                };
+                let c = run(&problem, n, method, &settings);
                 let cert = c.certification.clone().unwrap();
                 eprintln!(
-                    "{name} N={n} {}: certified {} after {} rounds, {:.5} s -> {:.5} s ({:+.4} %), violation {:.2e} -> {:.2e}",
+                    "{name} N={n} {}: certified {} after {} rounds, {:.5} s -> {:.5} s ({:+.4} %), violation {:?} -> {:.2e}",
                     method.name(),
                     cert.certified,
                     cert.rounds,
@@ -65,13 +69,6 @@ fn benchmark_problems_are_certified_by_every_planner_at_a_small_price() {
                     cert.uncertified_violation,
                     cert.violation
                 );
-                if (name, n, method) == ("c_ur5_vt", 100, Method::Ni) {
-                    // A known gap: NI's tightened profile turns sharply inside a stage here
-                    // and the repair stops short; it must say so.
-                    assert!(!cert.certified && cert.stopped.is_some(), "{cert:?}");
-                    assert!(!recheck(&problem, &c).ok);
-                    continue;
-                }
                 assert!(cert.certified, "{name} N={n} {}: {cert:?}", method.name());
                 let report = recheck(&problem, &c);
                 assert!(
@@ -89,9 +86,32 @@ fn benchmark_problems_are_certified_by_every_planner_at_a_small_price() {
                 );
                 // The uncertified plans of these problems do exceed their limits between the
                 // gridpoints: the repair had something to do.
-                assert!(cert.uncertified_violation > 1e-6 && cert.rounds >= 1);
+                assert!(cert.uncertified_violation.unwrap() > 1e-6 && cert.rounds >= 1);
+                // The grid planners' repair is predicted from the first plan: one replan.
+                if method != Method::Ni {
+                    assert_eq!(cert.rounds, 1, "{name} N={n} {}", method.name());
+                }
             }
         }
+    }
+}
+
+#[test]
+fn repair_by_measurement_alone_still_certifies() {
+    let problem = load_problem_file(fixture("topp/problems/b2_panda_vat_tight.json"))
+        .unwrap()
+        .problem;
+    for method in [Method::Ra, Method::Dp] {
+        let settings = CertifySettings {
+            predict: false,
+            ..CertifySettings::default()
+        };
+        let c = run(&problem, 1000, method, &settings);
+        let cert = c.certification.clone().unwrap();
+        assert!(cert.certified && cert.rounds >= 2, "{cert:?}");
+        assert!(recheck(&problem, &c).ok);
+        // Without the prediction the first plan is the first checked: its violation is known.
+        assert!(cert.uncertified_violation.unwrap() > 1e-3, "{cert:?}");
     }
 }
 
@@ -133,7 +153,7 @@ fn random_problems_are_certified() {
             };
             let report = recheck(&problem, &c);
             eprintln!(
-                "seed {seed} {}: certified {} in {} rounds, price {:+.4} %, violation {:.2e} -> {:.2e} {:?}",
+                "seed {seed} {}: certified {} in {} rounds, price {:+.4} %, violation {:?} -> {:.2e} {:?}",
                 method.name(),
                 cert.certified,
                 cert.rounds,

@@ -187,8 +187,18 @@ fn the_check_looks_at_and_between_the_gridpoints() {
     assert!(report.limits.iter().all(|l| l.independent));
     let at_grid = report.at_gridpoints.unwrap();
     assert!(at_grid.max_violation.max() <= report.tolerance);
-    // Some limit binds: the motion is as fast as they allow.
-    assert!(at_grid.max_utilization.max() > 0.999_999);
+    // Some limit binds: the motion is as fast as they allow. The certified plan holds its
+    // limits at the gridpoints with the margin that keeps them between the gridpoints too; the
+    // planner's own plan reaches them at the gridpoints.
+    let max = report.max_utilization.max();
+    assert!(max > 0.999 && max <= 1.0 + report.tolerance, "{max}");
+    let own = Planner::new(&panda(), Arc::new(quickstart_path()), &quickstart_limits())
+        .stages(200)
+        .certify(CertifySettings::off())
+        .plan()
+        .unwrap();
+    let own_report = own.check().unwrap();
+    assert!(own_report.at_gridpoints.unwrap().max_utilization.max() > 0.999_999);
     // Every stage's time adds up to the plan's duration.
     let times = plan.trajectory().unwrap().gridpoint_times();
     assert_eq!(times[times.len() - 1], plan.duration());

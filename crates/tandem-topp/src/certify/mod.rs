@@ -31,6 +31,16 @@
 //! same fraction, and a velocity-type bound on `x = sdot^2` is scaled by `(1 - delta)^2`, so
 //! that the joint speed falls by the fraction `delta`.
 //!
+//! # Predicted before it is measured
+//!
+//! Most of what the dense check finds is predictable from the planner's first plan alone
+//! (`predict.rs`): the excess of each row's curvature inside a stage, from the rows at the stage
+//! midpoints, and the stage-end values of collocated rows. Before any dense check, the repair
+//! tightens those rows by the predicted excess (and imposes such collocated rows at both
+//! gridpoints) and replans once; the dense check then usually passes, so that certification
+//! costs one more solve and one check instead of a round of both per repair.
+//! [`CertifySettings::predict`] switches the prediction off (repair by measurement alone).
+//!
 //! Joint ranges and boundary speeds are not repaired (the planners do not impose them: the path
 //! and the problem's ends fix them); a check that fails only there ends the repair and is
 //! reported.
@@ -51,6 +61,8 @@ use crate::trajectory::{Trajectory, TrajectoryOptions};
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
+mod predict;
+
 /// Settings of certified planning.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CertifySettings {
@@ -65,6 +77,12 @@ pub struct CertifySettings {
     /// Largest total tightening of a row at a point, as a fraction of its limit (in (0, 1)).
     /// Default 0.5.
     pub max_tightening: Real,
+    /// Seed the repair with the violations predicted from the first plan's rows at the stage
+    /// midpoints (see the module docs). Default true.
+    pub predict: bool,
+    /// Check the planner's own plan densely too, for [`Certification::uncertified_violation`]
+    /// (one more dense check when the prediction replans). Default false.
+    pub check_uncertified: bool,
 }
 
 impl Default for CertifySettings {
@@ -74,6 +92,8 @@ impl Default for CertifySettings {
             max_rounds: 12,
             margin: 1.5,
             max_tightening: 0.5,
+            predict: true,
+            check_uncertified: false,
         }
     }
 }
@@ -129,8 +149,10 @@ pub struct Certification {
     pub duration: Real,
     /// `100 (duration / uncertified_duration - 1)`: the price of certification in time (%).
     pub price_percent: Real,
-    /// Largest normalized violation of the uncertified plan (at and between gridpoints).
-    pub uncertified_violation: Real,
+    /// Largest normalized violation of the uncertified plan (at and between gridpoints), when
+    /// it was checked: always with certification off or when it was the first plan checked,
+    /// and with [`CertifySettings::check_uncertified`].
+    pub uncertified_violation: Option<Real>,
     /// Largest normalized violation of the returned plan.
     pub violation: Real,
     /// The check's tolerance (normalized violation that still passes).
@@ -337,7 +359,7 @@ impl Constraint for Tightened {
 
 /// Tightens one row by the fraction `delta` of its limit (see the module docs).
 fn tighten(row: &mut Row, speed: &mut Option<SpeedDependence>, delta: Real, first: bool) {
-    if first && row.c == 0.0 && row.b >= 0.0 && row.lo <= 0.0 && row.hi > 0.0 {
+    if first && predict::is_speed_bound(row) {
         // A bound on x = sdot^2: the joint speed falls by the fraction delta.
         row.hi *= (1.0 - delta) * (1.0 - delta);
         return;
@@ -486,9 +508,11 @@ fn check_plan(
 /// Takes `first`, the outcome of a planner on `problem` and `grid`, and repairs and replans
 /// with `plan` (the same planner: `plan(problem, grid)` returns its outcome) until the
 /// trajectory (built with `trajectory`) passes the dense check of `limits` at `check` (see the
-/// module docs). `method` says how a limit binds a
-/// stage's interior (NI: in continuous `s`). With `settings.enabled == false` the planner's
-/// plan is returned, checked, and `certification` says so.
+/// module docs): the first replan from the violations predicted on `first` (when any are
+/// predicted and [`CertifySettings::predict`] is on), then one per dense check that fails.
+/// `method` says how a limit binds a stage's interior (NI: in continuous `s`). With
+/// `settings.enabled == false` the planner's plan is returned, checked, and `certification`
+/// says so.
 ///
 /// The returned plan is always one the planner produced for some tightening: certified, or
 /// the last feasible one with `stopped` saying why the repair ended. An infeasible first plan
@@ -515,18 +539,72 @@ pub fn certify(
         });
     };
     let tol = check.tolerance;
-    let (traj, report, excess) = check_plan(problem, profile, limits, check, trajectory)?;
     let uncertified_duration = profile.duration();
-    let uncertified_violation = report.max_violation.max();
-    let mut best = (first.clone(), traj, report, excess);
+    let continuous = method == Method::Ni;
     let mut grid = grid.clone();
     let stages_before = grid.stages();
     let mut rounds = 0;
     let mut tightenings: HashMap<(usize, usize, StageKey), Real> = HashMap::new();
+    let mut interpolate = vec![false; problem.constraints.len()];
+    let mut uncertified_violation = None;
+    let check_first = |uncertified_violation: &mut Option<Real>| {
+        let checked = check_plan(problem, profile, limits, check, trajectory)?;
+        *uncertified_violation = Some(checked.1.max_violation.max());
+        Ok::<_, ToppError>(checked)
+    };
+    // The predicted violations replace the first round of measurement (module docs).
+    let predicted = if settings.enabled && settings.predict {
+        Some(predict::predict(problem, profile, tol, settings.margin)?)
+            .filter(|p| p.violation > tol)
+    } else {
+        None
+    };
+    let mut seeded = None;
+    if let Some(prediction) = predicted {
+        let points = grid.points().to_vec();
+        for &(c, row, stage, delta) in &prediction.tightenings {
+            let d = tightenings
+                .entry((c, row, stage_key(&points, stage)))
+                .or_insert(0.0);
+            *d = d.max(delta.min(settings.max_tightening));
+        }
+        if !continuous {
+            interpolate = prediction.interpolate;
+        }
+        let tight = tightened_problem(
+            problem,
+            &tightenings,
+            &interpolate,
+            &points,
+            continuous,
+            &HashSet::new(),
+        );
+        let next = plan(&tight, &grid)?;
+        if let Outcome::Solved(p) = &next {
+            let checked = check_plan(problem, p, limits, check, trajectory)?;
+            rounds = 1;
+            seeded = Some((next, checked));
+        } else {
+            // The predicted tightening left no plan: repair by measurement from the first.
+            tightenings.clear();
+            interpolate.fill(false);
+        }
+    }
+    let mut best = match seeded {
+        Some((next, (traj, report, excess))) => {
+            if settings.check_uncertified {
+                check_first(&mut uncertified_violation)?;
+            }
+            (next, traj, report, excess)
+        }
+        None => {
+            let (traj, report, excess) = check_first(&mut uncertified_violation)?;
+            (first.clone(), traj, report, excess)
+        }
+    };
     // The violations of the last round, per stage and limit row, to see which tightening did
     // not help.
     let mut last: HashMap<(StageKey, usize, usize), Real> = HashMap::new();
-    let mut interpolate = vec![false; problem.constraints.len()];
     // Midpoints whose split made the plan worse.
     let mut unsplit: Vec<u64> = Vec::new();
     // NI's stages whose tightening did not help: tightened with their neighbours.
@@ -534,7 +612,6 @@ pub fn certify(
     // How often a stage's row stayed violated after its tightening.
     let mut boost: HashMap<(StageKey, usize, usize), u32> = HashMap::new();
     let mut stopped = None;
-    let continuous = method == Method::Ni;
     loop {
         let (planned, other) = repairable(&best.2, tol);
         if !settings.enabled || best.2.ok {
