@@ -568,7 +568,14 @@ pub fn certify(
                 .or_insert(0.0);
             *d = d.max(delta.min(settings.max_tightening));
         }
-        if !continuous {
+        if continuous {
+            for &(c, row, stage, delta) in &prediction.stage_ends {
+                let d = tightenings
+                    .entry((c, row, stage_key(&points, stage)))
+                    .or_insert(0.0);
+                *d = (*d + delta).min(settings.max_tightening);
+            }
+        } else {
             interpolate = prediction.interpolate;
         }
         let tight = tightened_problem(

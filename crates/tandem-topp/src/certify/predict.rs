@@ -28,8 +28,12 @@ pub(super) struct Prediction {
     /// fraction `delta` of its limit (the units of the repair's tightening).
     pub tightenings: Vec<(usize, usize, usize, Real)>,
     /// Per constraint: collocated second-order constraints that the plan exceeds at a stage's
-    /// end (to impose at both gridpoints).
+    /// end (for the grid planners to impose at both gridpoints).
     pub interpolate: Vec<bool>,
+    /// `(constraint, row, stage, delta)`: collocated rows exceeded at the stage's end by the
+    /// fraction `delta / margin` (for NI, which integrates in continuous `s`, to tighten on the
+    /// stage).
+    pub stage_ends: Vec<(usize, usize, usize, Real)>,
     /// Largest predicted normalized violation (at the midpoints, and at the stage ends of
     /// collocated rows); `-inf` when nothing was predicted.
     pub violation: Real,
@@ -115,6 +119,7 @@ pub(super) fn predict(
     let mut out = Prediction {
         tightenings: Vec::new(),
         interpolate: vec![false; problem.constraints.len()],
+        stage_ends: Vec::new(),
         violation: Real::NEG_INFINITY,
     };
     for from in (0..stages).step_by(CHUNK_STAGES) {
@@ -217,6 +222,7 @@ impl Stage<'_> {
             out.violation = out.violation.max(at_mid).max(at_end);
             if at_end > tolerance {
                 out.interpolate[ci] = true;
+                out.stage_ends.push((ci, k, stage, margin * at_end));
             }
             // The excess over the chord, in units of the side it pushes towards.
             let e = fm - 0.5 * (f0 + f1);
