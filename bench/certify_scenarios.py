@@ -102,7 +102,7 @@ def main():
             print("| %s | %s | %d | %s | %s | %s | %s | %s | %s |" % (
                 name[:-5], k, n, d.get("status", "-"), "yes" if ok else "**no**", c.get("rounds", "-"),
                 "%+.4f%%" % c["price_percent"] if "price_percent" in c else "-",
-                "%.2e" % c["uncertified_violation"] if "uncertified_violation" in c else "-",
+                "%.2e" % c["uncertified_violation"] if c.get("uncertified_violation") is not None else "-",
                 "%.2e" % c["violation"] if "violation" in c else "-"), flush=True)
     print("\n%d runs not certified" % failed)
     return 1 if failed else 0

@@ -2,8 +2,10 @@
 //! RA, NI and DP, `plan+check` is the planner's solve, its trajectory and one dense check
 //! (`certify` switched off: what `tandem solve --certify off` does) and `certified` the same
 //! solve followed by certification (repair rounds, each one more solve and dense check, until
-//! the check passes). Both check with the checker's default settings. The ratio of the two
-//! medians is the figure docs/certified.md reports.
+//! the check passes). Both check with the checker's default settings. Besides criterion's
+//! medians, which time each variant in a block of its own, the bench prints the two medians
+//! of interleaved runs (off, on, off, ... : the same load for both on a shared machine) and
+//! their ratio, the figure docs/certified.md reports.
 //!
 //! Run: `cargo bench -p tandem-topp --bench certify`.
 
@@ -40,6 +42,28 @@ fn plan_and_certify(
     .unwrap()
 }
 
+/// Medians (ms) of `pairs` interleaved runs with certification off and on.
+fn interleaved(problem: &Problem, grid: &Grid, method: Method, limits: &Limits) -> (f64, f64) {
+    let pairs = 21;
+    let mut times = [Vec::new(), Vec::new()];
+    for k in 0..2 * pairs {
+        let settings = if k % 2 == 0 {
+            CertifySettings::off()
+        } else {
+            CertifySettings::default()
+        };
+        let start = std::time::Instant::now();
+        black_box(plan_and_certify(problem, grid, method, limits, &settings));
+        times[k % 2].push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let median = |t: &mut Vec<f64>| {
+        t.sort_by(f64::total_cmp);
+        t[t.len() / 2]
+    };
+    let [mut off, mut on] = times;
+    (median(&mut off), median(&mut on))
+}
+
 fn bench(c: &mut Criterion) {
     let n = 1000;
     for name in ["a_panda_va", "b2_panda_vat_tight", "c_ur5_vt"] {
@@ -63,6 +87,13 @@ fn bench(c: &mut Criterion) {
             );
             let cert = on.certification.unwrap();
             assert!(cert.certified, "{name} {}: {cert:?}", method.name());
+            let (off, on) = interleaved(&problem, &grid, method, &limits);
+            println!(
+                "interleaved certify/{name}/{}/{n}: plan+check {off:.3} ms, certified {on:.3} ms, ratio {:.2}, rounds {}",
+                method.name(),
+                on / off,
+                cert.rounds
+            );
             for (label, settings) in [
                 ("plan+check", CertifySettings::off()),
                 ("certified", CertifySettings::default()),
