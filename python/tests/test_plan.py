@@ -211,7 +211,12 @@ def test_the_quickstart_scenario_is_this_plan(panda, quickstart_path):
     theirs = tandem.load_scenario(SCENARIOS / "panda_quickstart.toml").plan()
     assert ours.duration == theirs.duration
     np.testing.assert_array_equal(ours.sd_sq, theirs.sd_sq)
-    assert ours.certification == theirs.certification
+    # `tandem solve` also checks the planner's own plan for its report; the library skips that
+    # check when certification replans from its prediction.
+    ours_c, theirs_c = dict(ours.certification), dict(theirs.certification)
+    assert ours_c.pop("uncertified_violation") is None
+    assert theirs_c.pop("uncertified_violation") > 0
+    assert ours_c == theirs_c
     # Where torque binds (0.7 x effort), the two discretizations give different plans.
     tight = 0.7 * panda.limits["effort"]
     kw = dict(velocity="model", acceleration=FRANKA_ACCELERATION, torque=tight, gridpoints=200)

@@ -349,8 +349,12 @@ pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
                     .unwrap_or(tandem_topp::checker::CheckSettings::default().tolerance),
                 ..tandem_topp::checker::CheckSettings::default()
             },
+            // The planner's own plan is checked too, for the report's uncertified violation.
             &if plan.certify {
-                tandem_topp::certify::CertifySettings::default()
+                tandem_topp::certify::CertifySettings {
+                    check_uncertified: true,
+                    ..tandem_topp::certify::CertifySettings::default()
+                }
             } else {
                 tandem_topp::certify::CertifySettings::off()
             },
