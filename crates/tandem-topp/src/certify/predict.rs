@@ -213,7 +213,13 @@ impl Stage<'_> {
             let f0 = r0.a * u + r0.b * x0 + r0.c;
             let f1 = r1.a * u + r1.b * x1 + r1.c;
             let fm = rm.a * u + rm.b * 0.5 * (x0 + x1) + rm.c;
-            let at_mid = violation(fm, rm);
+            let speed_bound = self.first && is_speed_bound(rm);
+            let at_mid = if speed_bound {
+                // In units of speed, as the checker measures a speed limit: x = sdot^2.
+                (1.0 + violation(fm, rm)).max(0.0).sqrt() - 1.0
+            } else {
+                violation(fm, rm)
+            };
             let at_end = if self.collocated {
                 violation(f1, r1)
             } else {
@@ -231,17 +237,63 @@ impl Stage<'_> {
             } else {
                 -e / bound_scale(rm.lo, rm.hi)
             };
-            let worst = violation(f0, r0).max(violation(f1, r1)).max(at_mid);
+            let worst = violation(f0, r0)
+                .max(violation(f1, r1))
+                .max(violation(fm, rm));
             if !(excess > 0.1 * tolerance && -worst < NEAR_SLACK.max(4.0 * excess)) {
                 continue;
             }
-            let delta = if self.first && is_speed_bound(rm) {
+            let delta = if speed_bound {
                 // `tighten` scales the bound on x by (1 - delta)^2.
                 1.0 - (1.0 + margin * excess).powf(-0.5)
             } else {
                 margin * excess
             };
             out.tightenings.push((ci, k, stage, delta));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::checker::{CheckSettings, Limits, check_trajectory_by_stage};
+    use crate::grid::Grid;
+    use crate::planners::{PlannerSettings, solve};
+    use crate::problem_file::load_problem_file;
+    use crate::profile::{Method, Outcome};
+    use crate::trajectory::{Trajectory, TrajectoryOptions};
+
+    /// The prediction against the independent checker, on the spline paths of the benchmark
+    /// problems with their knots on the grid (no higher derivative jumps inside a stage): the
+    /// largest predicted violation is the dense check's largest, within what the check's
+    /// sampling (uniform in time, not at the midpoints) and the cubic terms change.
+    #[test]
+    fn the_predicted_violation_is_the_one_the_checker_measures() {
+        for name in ["a_panda_va", "b2_panda_vat_tight", "c_ur5_vt"] {
+            let path = tandem_fixtures::fixture(&format!("topp/problems/{name}.json"));
+            let problem = load_problem_file(path).unwrap().problem;
+            let limits = Limits::from_problem(&problem).unwrap();
+            for n in [120, 600] {
+                let grid = Grid::uniform((0.0, 1.0), n).unwrap();
+                let planned = solve(&problem, &grid, Method::Ra, &PlannerSettings::default());
+                let Outcome::Solved(profile) = planned.unwrap().outcome else {
+                    panic!("{name} is feasible");
+                };
+                let traj = Trajectory::new(&problem, &profile, &TrajectoryOptions::default());
+                let settings = CheckSettings::default();
+                let (report, _) =
+                    check_trajectory_by_stage(&traj.unwrap(), &limits, &settings).unwrap();
+                let measured = report.max_violation.max_planned();
+                let predicted = predict(&problem, &profile, settings.tolerance, 1.5).unwrap();
+                eprintln!(
+                    "{name} N={n}: predicted {:.4e}, measured {measured:.4e}",
+                    predicted.violation
+                );
+                assert!(measured > 1e-5, "{name} N={n}: {measured}");
+                let ratio = predicted.violation / measured;
+                assert!((0.8..=1.05).contains(&ratio), "{name} N={n}: {ratio}");
+            }
         }
     }
 }
