@@ -85,10 +85,7 @@ pub fn coop_check_settings(tolerance: Option<f64>) -> CheckSettings {
 /// the report's uncertified violation.
 fn certify_settings(on: bool) -> CertifySettings {
     if on {
-        CertifySettings {
-            check_uncertified: true,
-            ..CertifySettings::default()
-        }
+        CertifySettings::reporting_uncertified()
     } else {
         CertifySettings::off()
     }

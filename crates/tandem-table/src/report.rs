@@ -351,10 +351,7 @@ pub fn run_searches(plan: &SearchPlan, progress: ProgressFn) -> Result<Report> {
             },
             // The planner's own plan is checked too, for the report's uncertified violation.
             &if plan.certify {
-                tandem_topp::certify::CertifySettings {
-                    check_uncertified: true,
-                    ..tandem_topp::certify::CertifySettings::default()
-                }
+                tandem_topp::certify::CertifySettings::reporting_uncertified()
             } else {
                 tandem_topp::certify::CertifySettings::off()
             },

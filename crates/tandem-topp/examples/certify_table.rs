@@ -32,10 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     &limits,
                     &CheckSettings::default(),
                     &TrajectoryOptions::default(),
-                    &CertifySettings {
-                        check_uncertified: true,
-                        ..CertifySettings::default()
-                    },
+                    &CertifySettings::reporting_uncertified(),
                     solve(problem, &grid, method, &PlannerSettings::default())?.outcome,
                     |p, g| Ok(solve(p, g, method, &PlannerSettings::default())?.outcome),
                 )?;

@@ -52,11 +52,12 @@ fn benchmark_problems_are_certified_by_every_planner_at_a_small_price() {
             .problem;
         for (n, target) in [(100usize, 3.0), (1000, 0.5)] {
             for method in [Method::Ra, Method::Ni, Method::Dp] {
-                let settings = CertifySettings {
-                    check_uncertified: true,
-                    ..CertifySettings::default()
-                };
-                let c = run(&problem, n, method, &settings);
+                let c = run(
+                    &problem,
+                    n,
+                    method,
+                    &CertifySettings::reporting_uncertified(),
+                );
                 let cert = c.certification.clone().unwrap();
                 eprintln!(
                     "{name} N={n} {}: certified {} after {} rounds, {:.5} s -> {:.5} s ({:+.4} %), violation {:?} -> {:.2e}",

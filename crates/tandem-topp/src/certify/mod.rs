@@ -99,6 +99,15 @@ impl Default for CertifySettings {
 }
 
 impl CertifySettings {
+    /// Certification on, with the planner's own plan checked too
+    /// ([`CertifySettings::check_uncertified`]): what `tandem solve` reports.
+    pub fn reporting_uncertified() -> Self {
+        Self {
+            check_uncertified: true,
+            ..Self::default()
+        }
+    }
+
     /// Certification off: the plan is the planner's.
     pub fn off() -> Self {
         Self {
@@ -561,17 +570,17 @@ pub fn certify(
     };
     let mut seeded = None;
     if let Some(prediction) = predicted {
-        let points = grid.points().to_vec();
+        let points = grid.points();
         for &(c, row, stage, delta) in &prediction.tightenings {
             let d = tightenings
-                .entry((c, row, stage_key(&points, stage)))
+                .entry((c, row, stage_key(points, stage)))
                 .or_insert(0.0);
             *d = d.max(delta.min(settings.max_tightening));
         }
         if continuous {
             for &(c, row, stage, delta) in &prediction.stage_ends {
                 let d = tightenings
-                    .entry((c, row, stage_key(&points, stage)))
+                    .entry((c, row, stage_key(points, stage)))
                     .or_insert(0.0);
                 *d = (*d + delta).min(settings.max_tightening);
             }
@@ -582,7 +591,7 @@ pub fn certify(
             problem,
             &tightenings,
             &interpolate,
-            &points,
+            points,
             continuous,
             &HashSet::new(),
         );
